@@ -1,0 +1,109 @@
+//! Reading TOML files with errors that name the file, the line, the column and the key, and
+//! checks for values serde accepts but physics does not (TOML allows `nan` and `inf`).
+
+use std::path::Path;
+
+use serde::de::DeserializeOwned;
+use toml::de::DeValue;
+
+use crate::error::{Error, Result};
+
+/// Read and deserialize a TOML file; returns the value and the text (for locating keys).
+pub fn read_toml<T: DeserializeOwned>(path: &Path) -> Result<(T, String)> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
+    let value = parse_toml(&text, path)?;
+    Ok((value, text))
+}
+
+/// Deserialize TOML text; `path` is only used in messages.
+pub fn parse_toml<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T> {
+    toml::from_str(text).map_err(|e| Error::Toml {
+        path: path.to_path_buf(),
+        // toml's message already reads "TOML parse error at line L, column C" with the
+        // offending line and the key or the expected values.
+        message: e.to_string().trim_end().to_string(),
+    })
+}
+
+/// Line and column (1-based) of a dotted key path such as `experiments[1].signal.low`.
+pub fn locate(text: &str, key: &str) -> Option<(usize, usize)> {
+    let root = DeValue::parse(text).ok()?;
+    let mut node = &root;
+    let mut best = None;
+    for part in key.split('.') {
+        let (name, indices) = match part.find('[') {
+            Some(i) => (&part[..i], &part[i..]),
+            None => (part, ""),
+        };
+        node = node.get_ref().get(name)?;
+        best = Some(node.span());
+        for idx in indices.split(['[', ']']).filter(|s| !s.is_empty()) {
+            node = node.get_ref().get(idx.parse::<usize>().ok()?)?;
+            best = Some(node.span());
+        }
+    }
+    let start = best?.start;
+    let before = text.get(..start)?;
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    Some((line, column))
+}
+
+/// Checks on numeric fields, each naming the file, the key and (when `text` is given) the
+/// line and column in its error.
+pub struct Check<'a> {
+    pub path: &'a Path,
+    pub text: Option<&'a str>,
+}
+
+impl Check<'_> {
+    /// An `Invalid` error at `key`, located in the file when possible.
+    pub fn error(&self, key: &str, message: impl Into<String>) -> Error {
+        let at = self
+            .text
+            .and_then(|t| locate(t, key))
+            .map(|(l, c)| format!(":{l}:{c}"))
+            .unwrap_or_default();
+        Error::Invalid {
+            path: self.path.to_path_buf(),
+            at,
+            key: key.to_string(),
+            message: message.into(),
+        }
+    }
+
+    pub fn finite(&self, key: &str, v: f64) -> Result<()> {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(self.error(key, format!("{v} is not a finite number")))
+        }
+    }
+
+    pub fn positive(&self, key: &str, v: f64) -> Result<()> {
+        self.finite(key, v)?;
+        if v > 0.0 {
+            Ok(())
+        } else {
+            Err(self.error(key, format!("{v} must be > 0")))
+        }
+    }
+
+    pub fn non_negative(&self, key: &str, v: f64) -> Result<()> {
+        self.finite(key, v)?;
+        if v >= 0.0 {
+            Ok(())
+        } else {
+            Err(self.error(key, format!("{v} must be >= 0")))
+        }
+    }
+
+    pub fn in_range(&self, key: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
+        self.finite(key, v)?;
+        if (lo..=hi).contains(&v) {
+            Ok(())
+        } else {
+            Err(self.error(key, format!("{v} must lie in [{lo}, {hi}]")))
+        }
+    }
+}

@@ -1,0 +1,93 @@
+//! The library's error type. Every variant names the file, key or channel at fault and says
+//! what was expected, so the CLI can print it as is.
+
+use std::path::PathBuf;
+
+/// Errors of the plantbench library.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{path}: {action} failed: {source}")]
+    Io {
+        path: PathBuf,
+        action: &'static str,
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// A TOML file did not parse or did not match the expected schema.
+    /// `message` already carries line, column and key from the TOML parser.
+    #[error("{path}: {message}")]
+    Toml { path: PathBuf, message: String },
+
+    /// A value is syntactically fine but not acceptable. `at` is "line L, column C" when the
+    /// key could be located in the file.
+    #[error("{path}{at}: key `{key}`: {message}")]
+    Invalid {
+        path: PathBuf,
+        at: String,
+        key: String,
+        message: String,
+    },
+
+    /// A URDF file did not parse or describes something we cannot simulate.
+    #[error("{path}: URDF: {message}")]
+    Urdf { path: PathBuf, message: String },
+
+    /// The simulation produced non-finite or runaway states.
+    #[error(
+        "simulation diverged at t = {time_secs:.4} s: {what}; \
+         reduce simulation.physics_dt_secs, raise simulation.solver_iterations, or lower the input amplitude"
+    )]
+    Diverged { time_secs: f64, what: String },
+
+    /// A plant was driven with an input vector of the wrong shape.
+    #[error("plant `{plant}` expects {expected} inputs, got {got}")]
+    InputCount {
+        plant: String,
+        expected: usize,
+        got: usize,
+    },
+
+    /// The Rerun stream could not be opened or written.
+    #[error("recording: {0}")]
+    Recording(String),
+
+    /// An experiment failed; `source` says why.
+    #[error("experiment `{name}`: {source}")]
+    Experiment { name: String, source: Box<Error> },
+
+    /// A run failed after writing some files, which were kept aside.
+    #[error("{source}\n(this run's partial files are in {}; the last good results are untouched)", kept.display())]
+    RunFailed { source: Box<Error>, kept: PathBuf },
+
+    /// CSV or JSON encoding failed.
+    #[error("{path}: {message}")]
+    Encode { path: PathBuf, message: String },
+}
+
+impl Error {
+    pub(crate) fn io(path: impl Into<PathBuf>, action: &'static str, source: std::io::Error) -> Self {
+        Self::Io {
+            path: path.into(),
+            action,
+            source,
+        }
+    }
+
+    pub(crate) fn invalid(
+        path: impl Into<PathBuf>,
+        key: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Self::Invalid {
+            path: path.into(),
+            at: String::new(),
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// Result alias of the library.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

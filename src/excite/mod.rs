@@ -1,0 +1,5 @@
+//! Excitation signals and reference trajectories, generated as sampled sequences.
+
+pub mod signal;
+
+pub use signal::SignalSpec;

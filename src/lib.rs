@@ -1,0 +1,21 @@
+//! plantbench: a physics-simulation benchmark harness for robot system identification and
+//! control. Scenario files drive experiments on Rapier-simulated robots; results stream to
+//! Rerun and land as tables under `results/`.
+//!
+//! The seams: [`plant::Plant`] (anything sampled with named channels), [`control::Controller`]
+//! and, in later stages, identified models.
+
+pub mod channel;
+pub mod config;
+pub mod control;
+pub mod data;
+pub mod error;
+pub mod excite;
+pub mod plant;
+pub mod record;
+pub mod robot;
+pub mod run;
+pub mod scenario;
+pub mod sim;
+
+pub use error::{Error, Result};

@@ -1,0 +1,60 @@
+//! The `Plant` seam: a sampled input-output system with named, unit-carrying channels.
+//! The SCARA, the tendon manipulator, a servomotor and identified models all implement it.
+
+use crate::channel::Channel;
+use crate::error::Result;
+
+/// A sampled plant. Sample `k` is taken at `t = k * sample_time_secs()`; `step` holds the
+/// input over one sample interval and returns the measurement at the next sample.
+pub trait Plant {
+    /// Short name used in messages and entity paths.
+    fn name(&self) -> &str;
+    /// Input channels, in the order `step` expects them.
+    fn inputs(&self) -> &[Channel];
+    /// Output channels, in the order `step` returns them.
+    fn outputs(&self) -> &[Channel];
+    /// Sample time [s].
+    fn sample_time_secs(&self) -> f64;
+    /// Measurement at the current sample (sensors included: quantisation, noise).
+    fn observe(&mut self) -> Vec<f64>;
+    /// Apply `u` (zero-order hold) for one sample, then measure.
+    fn step(&mut self, u: &[f64]) -> Result<Vec<f64>>;
+    /// The plant's 3D scene, if it has one to record.
+    fn scene(&self) -> Option<&dyn Scene> {
+        None
+    }
+}
+
+/// Shape of one visual element, in its link's frame [m].
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    Box { half_extents: [f32; 3] },
+    /// Cylinder along the local z axis.
+    Cylinder { radius: f32, length: f32 },
+    Sphere { radius: f32 },
+}
+
+/// A shape attached to a link, placed by `origin` (translation, rotation quaternion xyzw).
+#[derive(Clone, Debug, PartialEq)]
+pub struct VisualShape {
+    pub link: String,
+    pub translation: [f32; 3],
+    pub rotation_xyzw: [f32; 4],
+    pub shape: Shape,
+}
+
+/// The pose of a link in the world frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkPose {
+    pub link: String,
+    pub translation: [f32; 3],
+    pub rotation_xyzw: [f32; 4],
+}
+
+/// What a recorder needs to draw a plant: fixed shapes per link, and link poses now.
+pub trait Scene {
+    /// Fixed shapes of every link.
+    fn shapes(&self) -> Vec<VisualShape>;
+    /// Current pose of every link, in the same link names as `shapes`.
+    fn link_poses(&self) -> Vec<LinkPose>;
+}

@@ -1,0 +1,9 @@
+//! Recording: the Rerun stream and the durable result files.
+
+pub mod rerun_log;
+pub mod results;
+pub mod summary;
+
+pub use rerun_log::{Recorder, Sink};
+pub use results::{write_atomic, ResultsDir};
+pub use summary::{ExperimentSummary, Summary};

@@ -1,0 +1,178 @@
+//! Streaming a run to Rerun: the robot's links under `/world/<robot>/<link>` over `sim_time`,
+//! datasets as time series (`/outputs`, `/inputs`, `/references`, one subtree per
+//! experiment), and the scenario text as a document. Experiments follow each other on the
+//! timeline. No wall-clock timeline is logged, so recordings are reproducible.
+
+use std::path::PathBuf;
+
+use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, TextDocumentView, TimeSeriesView, Vertical};
+use rerun::{RecordingStream, RecordingStreamBuilder};
+
+use crate::data::{Dataset, Role};
+use crate::error::{Error, Result};
+use crate::plant::{LinkPose, Scene, Shape};
+
+/// Where the stream goes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Sink {
+    /// An `.rrd` file.
+    File(PathBuf),
+    /// A viewer spawned from `rerun` on PATH.
+    Spawn,
+    /// A running viewer at a gRPC URL (e.g. `rerun+http://127.0.0.1:9876/proxy`).
+    Connect(String),
+    /// Nothing is recorded.
+    None,
+}
+
+/// The timeline everything is logged on.
+pub const TIMELINE: &str = "sim_time";
+
+/// A Rerun recording of one scenario run. Dropping it flushes the stream and, for files,
+/// writes the footer, so an error exit still leaves a complete file.
+pub struct Recorder {
+    rec: Option<RecordingStream>,
+    /// Start of the current experiment on the timeline [s].
+    offset_secs: f64,
+}
+
+fn rec_err(e: impl std::fmt::Display) -> Error {
+    Error::Recording(e.to_string())
+}
+
+fn blueprint() -> Blueprint {
+    Blueprint::new(Horizontal::new([
+        Spatial3DView::new("Robot").with_origin("/world").into(),
+        Vertical::new([
+            TimeSeriesView::new("Outputs and references")
+                .with_contents(["+ /outputs/**", "+ /references/**"])
+                .into(),
+            TimeSeriesView::new("Inputs").with_contents(["+ /inputs/**"]).into(),
+            TextDocumentView::new("Scenario").with_origin("/scenario").into(),
+        ])
+        .into(),
+    ]))
+    .with_auto_views(false)
+    .with_auto_layout(false)
+}
+
+impl Recorder {
+    /// Open a stream. `recording_id` should be derived from the scenario (name and seed) so
+    /// that re-runs land in the same recording in the viewer.
+    pub fn new(app: &'static str, recording_id: &str, sink: &Sink, scenario_text: &str) -> Result<Self> {
+        let builder = RecordingStreamBuilder::new(app)
+            .recording_id(recording_id)
+            .with_blueprint(blueprint());
+        let rec = match sink {
+            Sink::None => return Ok(Self { rec: None, offset_secs: 0.0 }),
+            Sink::File(path) => builder.save(path).map_err(rec_err)?,
+            Sink::Spawn => builder.spawn().map_err(rec_err)?,
+            Sink::Connect(url) => builder.connect_grpc_opts(url.clone()).map_err(rec_err)?,
+        };
+        rec.set_log_time_enabled(false);
+        rec.set_log_tick_enabled(false);
+        rec.log_static(
+            "scenario",
+            &rerun::TextDocument::new(format!("```toml\n{scenario_text}\n```")).with_media_type(rerun::MediaType::markdown()),
+        )
+        .map_err(rec_err)?;
+        rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP()).map_err(rec_err)?;
+        Ok(Self { rec: Some(rec), offset_secs: 0.0 })
+    }
+
+    /// Whether anything is recorded.
+    pub fn is_enabled(&self) -> bool {
+        self.rec.is_some()
+    }
+
+    /// Log the fixed shapes of a plant's links (once per run).
+    pub fn log_scene(&self, robot: &str, scene: &dyn Scene) -> Result<()> {
+        let Some(rec) = &self.rec else { return Ok(()) };
+        let shapes = scene.shapes();
+        let mut links: Vec<&str> = shapes.iter().map(|s| s.link.as_str()).collect();
+        links.dedup();
+        for link in links {
+            let path = format!("world/{robot}/{link}");
+            let mine = || shapes.iter().filter(|s| s.link == link);
+            let quat = |r: [f32; 4]| rerun::Quaternion::from_xyzw(r);
+            let boxes: Vec<_> = mine().filter_map(|s| match s.shape { Shape::Box { half_extents } => Some((s, half_extents)), _ => None }).collect();
+            if !boxes.is_empty() {
+                let arch = rerun::Boxes3D::from_centers_and_half_sizes(boxes.iter().map(|(s, _)| s.translation), boxes.iter().map(|(_, h)| *h))
+                    .with_quaternions(boxes.iter().map(|(s, _)| quat(s.rotation_xyzw)))
+                    .with_colors([rerun::Color::from_rgb(90, 140, 200)])
+                    .with_fill_mode(rerun::FillMode::Solid);
+                rec.log_static(path.as_str(), &arch).map_err(rec_err)?;
+            }
+            let cyl: Vec<_> = mine().filter_map(|s| match s.shape { Shape::Cylinder { radius, length } => Some((s, radius, length)), _ => None }).collect();
+            if !cyl.is_empty() {
+                let arch = rerun::Cylinders3D::from_lengths_and_radii(cyl.iter().map(|c| c.2), cyl.iter().map(|c| c.1))
+                    .with_centers(cyl.iter().map(|c| c.0.translation))
+                    .with_quaternions(cyl.iter().map(|c| quat(c.0.rotation_xyzw)))
+                    .with_colors([rerun::Color::from_rgb(200, 160, 90)])
+                    .with_fill_mode(rerun::FillMode::Solid);
+                rec.log_static(path.as_str(), &arch).map_err(rec_err)?;
+            }
+            let sph: Vec<_> = mine().filter_map(|s| match s.shape { Shape::Sphere { radius } => Some((s, radius)), _ => None }).collect();
+            if !sph.is_empty() {
+                let arch = rerun::Ellipsoids3D::from_centers_and_radii(sph.iter().map(|c| c.0.translation), sph.iter().map(|c| c.1))
+                    .with_colors([rerun::Color::from_rgb(160, 200, 120)])
+                    .with_fill_mode(rerun::FillMode::Solid);
+                rec.log_static(path.as_str(), &arch).map_err(rec_err)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Log link poses at time `t_secs` of the current experiment.
+    pub fn log_poses(&self, robot: &str, t_secs: f64, poses: &[LinkPose]) -> Result<()> {
+        let Some(rec) = &self.rec else { return Ok(()) };
+        rec.set_duration_secs(TIMELINE, self.offset_secs + t_secs);
+        for p in poses {
+            let tf = rerun::Transform3D::from_translation_rotation(p.translation, rerun::Quaternion::from_xyzw(p.rotation_xyzw));
+            rec.log(format!("world/{robot}/{}", p.link), &tf).map_err(rec_err)?;
+        }
+        Ok(())
+    }
+
+    /// Log a dataset's series as time series of the current experiment (one call per series).
+    pub fn log_dataset(&self, dataset: &Dataset) -> Result<()> {
+        let Some(rec) = &self.rec else { return Ok(()) };
+        let times: Vec<f64> = (0..dataset.len()).map(|k| self.offset_secs + k as f64 * dataset.sample_time_secs).collect();
+        for s in &dataset.series {
+            let group = match s.role {
+                Role::Input => "inputs",
+                Role::Output => "outputs",
+                Role::Reference => "references",
+            };
+            let path = format!("{group}/{}/{}", dataset.name, s.channel.name);
+            let name = format!("{} {} [{}]", dataset.name, s.channel.name, s.channel.unit.symbol());
+            rec.log_static(path.as_str(), &rerun::SeriesLines::new().with_names([name])).map_err(rec_err)?;
+            let timeline = rerun::TimeColumn::new_duration_secs(TIMELINE, times.iter().copied());
+            let columns = rerun::Scalars::new(s.values.iter().copied()).columns_of_unit_batches().map_err(rec_err)?;
+            rec.send_columns(path.as_str(), [timeline], columns).map_err(rec_err)?;
+        }
+        Ok(())
+    }
+
+    /// Move the timeline past an experiment of `duration_secs`.
+    pub fn end_experiment(&mut self, duration_secs: f64) {
+        self.offset_secs += duration_secs;
+    }
+
+    /// Flush and close the stream, reporting errors (dropping does the same silently).
+    pub fn finish(mut self) -> Result<()> {
+        if let Some(rec) = self.rec.take() {
+            rec.flush_blocking().map_err(rec_err)?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        if let Some(rec) = self.rec.take() {
+            // Best effort on error paths; `finish` reports failures on the normal path.
+            let _ = rec.flush_blocking();
+        }
+    }
+}

@@ -1,0 +1,148 @@
+//! `summary.json` and `report.md`: what ran, with which seeds and versions, and the figures
+//! of every experiment. Nothing here depends on the wall clock, so equal runs give equal bytes.
+
+use serde::{Deserialize, Serialize};
+
+use crate::data::{Dataset, Role};
+
+/// Versions of the stack that produced a result.
+pub const PLANTBENCH_VERSION: &str = env!("CARGO_PKG_VERSION");
+/// Rapier version the simulation is built on (see Cargo.toml).
+pub const RAPIER_VERSION: &str = "0.36";
+/// Rerun SDK version; recordings open in the viewer of this version.
+pub const RERUN_VERSION: &str = "0.36.3";
+
+/// The whole run.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub description: String,
+    /// The scenario file as given on the command line.
+    pub scenario_file: String,
+    pub seed: u64,
+    pub robot: String,
+    pub plantbench_version: String,
+    pub rapier_version: String,
+    pub rerun_version: String,
+    pub physics_dt_secs: f64,
+    pub solver_iterations: usize,
+    pub sample_time_secs: f64,
+    pub experiments: Vec<ExperimentSummary>,
+}
+
+/// Figures of one experiment.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ExperimentSummary {
+    pub name: String,
+    pub samples: usize,
+    pub duration_secs: f64,
+    pub dataset_csv: String,
+    pub dataset_json: String,
+    pub channels: Vec<ChannelFigures>,
+    /// One entry per closed-loop channel.
+    pub tracking: Vec<TrackingFigures>,
+}
+
+/// Range and end value of one series.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ChannelFigures {
+    pub name: String,
+    pub unit: String,
+    pub role: Role,
+    pub min: f64,
+    pub max: f64,
+    pub last: f64,
+}
+
+/// Tracking error of a closed-loop output (reference minus measurement).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TrackingFigures {
+    pub output: String,
+    pub unit: String,
+    pub rms_error: f64,
+    pub max_abs_error: f64,
+    pub final_error: f64,
+}
+
+impl ExperimentSummary {
+    pub fn from_dataset(ds: &Dataset) -> Self {
+        let channels = ds
+            .series
+            .iter()
+            .map(|s| ChannelFigures {
+                name: s.channel.name.clone(),
+                unit: s.channel.unit.symbol().to_string(),
+                role: s.role,
+                min: s.values.iter().copied().fold(f64::INFINITY, f64::min),
+                max: s.values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                last: s.values.last().copied().unwrap_or(f64::NAN),
+            })
+            .collect();
+        let tracking = ds
+            .by_role(Role::Reference)
+            .filter_map(|r| {
+                let y = ds.get(&r.channel.name, Role::Output)?;
+                let e: Vec<f64> = r.values.iter().zip(&y.values).map(|(r, y)| r - y).collect();
+                let n = e.len().max(1) as f64;
+                Some(TrackingFigures {
+                    output: r.channel.name.clone(),
+                    unit: r.channel.unit.symbol().to_string(),
+                    rms_error: (e.iter().map(|v| v * v).sum::<f64>() / n).sqrt(),
+                    max_abs_error: e.iter().fold(0.0, |m, v| m.max(v.abs())),
+                    final_error: e.last().copied().unwrap_or(f64::NAN),
+                })
+            })
+            .collect();
+        Self {
+            name: ds.name.clone(),
+            samples: ds.len(),
+            duration_secs: ds.len() as f64 * ds.sample_time_secs,
+            dataset_csv: format!("{}.csv", ds.name),
+            dataset_json: format!("{}.json", ds.name),
+            channels,
+            tracking,
+        }
+    }
+}
+
+impl Summary {
+    /// The human-readable report.
+    pub fn to_markdown(&self) -> String {
+        let mut md = format!(
+            "# {}\n\n{}\n\nRobot `{}`, seed {}, physics dt {} s x {} solver iterations, sample time {} s.\n\
+             plantbench {}, Rapier {}, Rerun {}.\n",
+            self.scenario,
+            self.description,
+            self.robot,
+            self.seed,
+            self.physics_dt_secs,
+            self.solver_iterations,
+            self.sample_time_secs,
+            self.plantbench_version,
+            self.rapier_version,
+            self.rerun_version
+        );
+        for e in &self.experiments {
+            md.push_str(&format!(
+                "\n## {}\n\n{} samples ({} s), data in `{}`.\n\n| channel | role | unit | min | max | last |\n|---|---|---|---|---|---|\n",
+                e.name, e.samples, e.duration_secs, e.dataset_csv
+            ));
+            for c in &e.channels {
+                md.push_str(&format!(
+                    "| {} | {:?} | {} | {:.5} | {:.5} | {:.5} |\n",
+                    c.name, c.role, c.unit, c.min, c.max, c.last
+                ));
+            }
+            if !e.tracking.is_empty() {
+                md.push_str("\n| tracked output | unit | RMS error | max abs error | final error |\n|---|---|---|---|---|\n");
+                for t in &e.tracking {
+                    md.push_str(&format!(
+                        "| {} | {} | {:.5} | {:.5} | {:.5} |\n",
+                        t.output, t.unit, t.rms_error, t.max_abs_error, t.final_error
+                    ));
+                }
+            }
+        }
+        md
+    }
+}

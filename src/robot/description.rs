@@ -1,0 +1,138 @@
+//! A robot description: a URDF for the mechanism plus a TOML sidecar for what URDF cannot
+//! say (actuators, friction, sensors, channel names).
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use super::actuator::{ActuatorSpec, Friction};
+use super::sensor::SensorSpec;
+use super::urdf::RobotModel;
+use crate::config::{read_toml, Check};
+use crate::error::Result;
+
+/// The sidecar file (`robots/<name>/<name>.toml`).
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RobotFile {
+    /// Robot name, used in entity paths (`/world/<name>/...`).
+    pub name: String,
+    /// The URDF, relative to this file.
+    pub urdf: PathBuf,
+    /// One line for `plantbench list`.
+    #[serde(default)]
+    pub description: String,
+    /// Actuated joints, in the order of the plant's channels.
+    pub joints: Vec<JointSpec>,
+}
+
+/// Actuation and sensing of one URDF joint.
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct JointSpec {
+    /// Joint name in the URDF.
+    pub joint: String,
+    /// Input channel name (V for motors, rad for servos).
+    pub input: String,
+    /// Output channel name (rad or m).
+    pub output: String,
+    pub actuator: ActuatorSpec,
+    #[serde(default)]
+    pub friction: Option<Friction>,
+    #[serde(default)]
+    pub sensor: SensorSpec,
+}
+
+/// A loaded, validated robot.
+#[derive(Clone, Debug)]
+pub struct RobotDescription {
+    /// Path of the sidecar file.
+    pub path: PathBuf,
+    pub file: RobotFile,
+    pub model: RobotModel,
+    /// For each entry of `file.joints`, the index of its joint in `model.joints`.
+    pub joint_index: Vec<usize>,
+}
+
+impl RobotDescription {
+    /// Load the sidecar and its URDF.
+    pub fn load(path: &Path) -> Result<Self> {
+        let (file, text): (RobotFile, String) = read_toml(path)?;
+        let check = Check { path, text: Some(&text) };
+        let base = path.parent().unwrap_or(Path::new("."));
+        let urdf_path = base.join(&file.urdf);
+        if !urdf_path.is_file() {
+            return Err(check.error("urdf", format!("URDF file {} does not exist", urdf_path.display())));
+        }
+        let model = RobotModel::from_urdf_file(&urdf_path)?;
+        let mut joint_index = Vec::with_capacity(file.joints.len());
+        let mut names = HashSet::new();
+        for (i, j) in file.joints.iter().enumerate() {
+            let key = |k: &str| format!("joints[{i}].{k}");
+            let Some(idx) = model.joint_index(&j.joint) else {
+                return Err(check.error(
+                    &key("joint"),
+                    format!("`{}` is not a joint of {}", j.joint, urdf_path.display()),
+                ));
+            };
+            if !model.joints[idx].kind.is_actuable() {
+                return Err(check.error(&key("joint"), format!("`{}` is a fixed joint", j.joint)));
+            }
+            for name in [&j.input, &j.output] {
+                if !names.insert(name.clone()) {
+                    return Err(check.error(&key("output"), format!("channel `{name}` is used twice")));
+                }
+            }
+            validate_joint(&check, j, &key)?;
+            joint_index.push(idx);
+        }
+        Ok(Self {
+            path: path.to_path_buf(),
+            file,
+            model,
+            joint_index,
+        })
+    }
+}
+
+fn validate_joint(check: &Check, j: &JointSpec, key: &dyn Fn(&str) -> String) -> Result<()> {
+    match &j.actuator {
+        ActuatorSpec::DcMotor(m) => {
+            let k = |f: &str| key(&format!("actuator.{f}"));
+            check.positive(&k("supply_voltage_v"), m.supply_voltage_v)?;
+            check.positive(&k("resistance_ohm"), m.resistance_ohm)?;
+            check.positive(&k("torque_constant_nm_per_a"), m.torque_constant_nm_per_a)?;
+            check.non_negative(&k("back_emf_v_s_per_rad"), m.back_emf_v_s_per_rad)?;
+            check.non_negative(&k("rotor_inertia_kg_m2"), m.rotor_inertia_kg_m2)?;
+            check.positive(&k("gear_ratio"), m.gear_ratio)?;
+            check.in_range(&k("efficiency_positive"), m.efficiency_positive, 1e-3, 1.0)?;
+            check.in_range(&k("efficiency_negative"), m.efficiency_negative, 1e-3, 1.0)?;
+        }
+        ActuatorSpec::Servo(s) => {
+            let k = |f: &str| key(&format!("actuator.{f}"));
+            check.positive(&k("max_torque"), s.max_torque)?;
+            check.positive(&k("max_speed"), s.max_speed)?;
+            check.non_negative(&k("deadband"), s.deadband)?;
+            check.positive(&k("stiffness"), s.stiffness)?;
+            check.non_negative(&k("damping"), s.damping)?;
+            check.non_negative(&k("armature"), s.armature)?;
+        }
+    }
+    if let Some(f) = &j.friction {
+        let k = |f: &str| key(&format!("friction.{f}"));
+        check.non_negative(&k("viscous"), f.viscous)?;
+        check.non_negative(&k("coulomb_positive"), f.coulomb_positive)?;
+        check.non_negative(&k("coulomb_negative"), f.coulomb_negative)?;
+        check.positive(&k("smoothing_velocity"), f.smoothing_velocity)?;
+    }
+    match j.sensor {
+        SensorSpec::Encoder { resolution, noise_std } => {
+            check.positive(&key("sensor.resolution"), resolution)?;
+            check.non_negative(&key("sensor.noise_std"), noise_std)?;
+        }
+        SensorSpec::Ideal { noise_std } => check.non_negative(&key("sensor.noise_std"), noise_std)?,
+    }
+    Ok(())
+}

@@ -1,0 +1,206 @@
+//! The experiment runner: scenario -> plant (+ controllers) -> datasets -> recording + results.
+
+use std::path::{Path, PathBuf};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::control::{Controller, Pid};
+use crate::data::{Dataset, Role, Series};
+use crate::error::{Error, Result};
+use crate::plant::Plant;
+use crate::record::summary::{RAPIER_VERSION, RERUN_VERSION};
+use crate::record::{ExperimentSummary, Recorder, ResultsDir, Sink, Summary};
+use crate::scenario::{Experiment, Scenario};
+use crate::sim::ArmPlant;
+
+/// How a run reports and where it writes.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Results go to `<out_dir>/<scenario name>/`.
+    pub out_dir: PathBuf,
+    /// Rerun sink; `None` means `<results>/<scenario name>.rrd`.
+    pub sink: Option<Sink>,
+    /// Show a progress bar (only drawn when stdout is a terminal).
+    pub progress: bool,
+}
+
+/// What a successful run produced.
+#[derive(Clone, Debug)]
+pub struct RunOutcome {
+    pub results_dir: PathBuf,
+    pub recording: Option<PathBuf>,
+    pub summary: Summary,
+}
+
+/// Run one experiment on a plant; returns the dataset (inputs = applied actuation).
+pub fn run_experiment(
+    plant: &mut dyn Plant,
+    experiment: &Experiment,
+    seed: u64,
+    experiment_index: usize,
+    mut on_sample: impl FnMut(usize, &dyn Plant) -> Result<()>,
+) -> Result<Dataset> {
+    let ts = plant.sample_time_secs();
+    let n = experiment.samples;
+    let n_in = plant.inputs().len();
+    // One generator stream per experiment and input: adding a channel never shifts the others.
+    let signals: Vec<Vec<f64>> = experiment
+        .drives
+        .iter()
+        .map(|d| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            rng.set_stream((experiment_index as u64) << 32 | d.input as u64);
+            d.signal.generate(n, ts, d.scale, &mut rng)
+        })
+        .collect();
+    let mut pids: Vec<Option<Pid>> = experiment
+        .drives
+        .iter()
+        .map(|d| d.track.as_ref().map(|(_, spec)| Pid::new(spec.clone(), ts)))
+        .collect();
+    let mut u_log = vec![Vec::with_capacity(n); n_in];
+    let mut y_log = vec![Vec::with_capacity(n); plant.outputs().len()];
+    let mut r_log: Vec<Vec<f64>> = experiment.drives.iter().filter(|d| d.track.is_some()).map(|_| Vec::with_capacity(n)).collect();
+    let mut y = plant.observe();
+    let mut u = vec![0.0; n_in];
+    for k in 0..n {
+        on_sample(k, plant)?;
+        let mut r_i = 0;
+        for (d, (signal, pid)) in experiment.drives.iter().zip(signals.iter().zip(pids.iter_mut())) {
+            u[d.input] = match (&d.track, pid) {
+                (Some((out, _)), Some(pid)) => {
+                    r_log[r_i].push(signal[k]);
+                    r_i += 1;
+                    pid.update(signal[k], y[*out])
+                }
+                _ => signal[k],
+            };
+        }
+        for (log, v) in u_log.iter_mut().zip(&u) {
+            log.push(*v);
+        }
+        for (log, v) in y_log.iter_mut().zip(&y) {
+            log.push(*v);
+        }
+        y = plant.step(&u)?;
+    }
+    let mut series: Vec<Series> = Vec::new();
+    for (c, values) in plant.inputs().iter().zip(u_log) {
+        series.push(Series { channel: c.clone(), role: Role::Input, values });
+    }
+    for (c, values) in plant.outputs().iter().zip(y_log) {
+        series.push(Series { channel: c.clone(), role: Role::Output, values });
+    }
+    let tracked = experiment.drives.iter().filter_map(|d| d.track.as_ref());
+    for ((out, _), values) in tracked.zip(r_log) {
+        series.push(Series { channel: plant.outputs()[*out].clone(), role: Role::Reference, values });
+    }
+    Ok(Dataset {
+        name: experiment.name.clone(),
+        sample_time_secs: ts,
+        series,
+    })
+}
+
+fn progress_bar(total: u64, show: bool) -> ProgressBar {
+    use std::io::IsTerminal;
+    let bar = ProgressBar::new(total);
+    if show && std::io::stdout().is_terminal() {
+        bar.set_style(
+            ProgressStyle::with_template("{msg:>16} [{bar:40}] {pos}/{len} samples ({eta})")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+    } else {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar
+}
+
+/// Run every experiment of a scenario, record it, and write `results/<name>/`.
+pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutcome> {
+    let name = &scenario.file.name;
+    let results = ResultsDir::create(&options.out_dir, name)?;
+    let rrd_name = format!("{name}.rrd");
+    let sink = options.sink.clone().unwrap_or_else(|| Sink::File(results.staged(&rrd_name)));
+    let recorder = Recorder::new("plantbench", &format!("{name}-seed{}", scenario.file.seed), &sink, &scenario.text)?;
+    match run_into(scenario, options, &results, recorder) {
+        Ok(summary) => {
+            let dir = results.commit()?;
+            let recording = match sink {
+                Sink::File(p) if p.starts_with(dir.with_file_name(format!(".{name}.staging"))) => Some(dir.join(&rrd_name)),
+                Sink::File(p) => Some(p),
+                _ => None,
+            };
+            Ok(RunOutcome { results_dir: dir, recording, summary })
+        }
+        Err(e) => {
+            Err(match results.abandon() {
+                Some(kept) => Error::RunFailed { source: Box::new(e), kept },
+                None => e,
+            })
+        }
+    }
+}
+
+fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut recorder: Recorder) -> Result<Summary> {
+    let file = &scenario.file;
+    let robot_name = scenario.robot.file.name.clone();
+    let total: u64 = scenario.experiments.iter().map(|e| e.samples as u64).sum();
+    let bar = progress_bar(total, options.progress);
+    let mut experiments = Vec::new();
+    let mut scene_logged = false;
+    for (ei, experiment) in scenario.experiments.iter().enumerate() {
+        bar.set_message(experiment.name.clone());
+        let mut plant = ArmPlant::new(scenario.robot.clone(), scenario.arm_options(experiment))?;
+        if !scene_logged {
+            if let Some(scene) = plant.scene() {
+                recorder.log_scene(&robot_name, scene)?;
+            }
+            scene_logged = true;
+        }
+        let ts = plant.sample_time_secs();
+        let dataset = run_experiment(&mut plant, experiment, file.seed, ei, |k, p| {
+            bar.inc(1);
+            match p.scene() {
+                Some(scene) if recorder.is_enabled() => recorder.log_poses(&robot_name, k as f64 * ts, &scene.link_poses()),
+                _ => Ok(()),
+            }
+        });
+        let dataset = dataset.map_err(|e| {
+            bar.abandon();
+            Error::Experiment { name: experiment.name.clone(), source: Box::new(e) }
+        })?;
+        recorder.log_dataset(&dataset)?;
+        recorder.end_experiment(dataset.len() as f64 * ts);
+        results.write(&format!("{}.csv", dataset.name), &dataset.to_csv()?)?;
+        let meta = serde_json::to_vec_pretty(&dataset.meta()).map_err(|e| encode_err(&dataset.name, e))?;
+        results.write(&format!("{}.json", dataset.name), &meta)?;
+        experiments.push(ExperimentSummary::from_dataset(&dataset));
+    }
+    bar.finish_and_clear();
+    recorder.finish()?;
+    let summary = Summary {
+        scenario: file.name.clone(),
+        description: file.description.clone(),
+        scenario_file: scenario.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+        seed: file.seed,
+        robot: robot_name,
+        plantbench_version: crate::record::summary::PLANTBENCH_VERSION.to_string(),
+        rapier_version: RAPIER_VERSION.to_string(),
+        rerun_version: RERUN_VERSION.to_string(),
+        physics_dt_secs: file.simulation.physics_dt_secs,
+        solver_iterations: file.simulation.solver_iterations,
+        sample_time_secs: file.simulation.sample_time_secs,
+        experiments,
+    };
+    let json = serde_json::to_vec_pretty(&summary).map_err(|e| encode_err("summary", e))?;
+    results.write("summary.json", &json)?;
+    results.write("report.md", summary.to_markdown().as_bytes())?;
+    Ok(summary)
+}
+
+fn encode_err(name: &str, e: serde_json::Error) -> Error {
+    Error::Encode { path: Path::new(name).with_extension("json"), message: e.to_string() }
+}

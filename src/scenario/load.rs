@@ -1,0 +1,211 @@
+//! Loading a scenario file into a validated `Scenario`: paths resolved relative to the file,
+//! degrees converted to radians once, every value checked with its key and line.
+
+use std::path::{Path, PathBuf};
+
+use super::schema::{DriveSpec, ScenarioFile, ValueUnit};
+use crate::config::{read_toml, Check};
+use crate::control::PidSpec;
+use crate::error::Result;
+use crate::excite::SignalSpec;
+use crate::robot::actuator::ActuatorSpec;
+use crate::robot::urdf::JointKind;
+use crate::robot::RobotDescription;
+use crate::sim::{ArmOptions, Drive};
+
+/// A validated scenario, ready to run.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub path: PathBuf,
+    /// The file's text, recorded as a document.
+    pub text: String,
+    pub file: ScenarioFile,
+    pub robot: RobotDescription,
+    pub experiments: Vec<Experiment>,
+}
+
+/// An experiment in SI units with channels resolved to indices.
+#[derive(Clone, Debug)]
+pub struct Experiment {
+    pub name: String,
+    pub samples: usize,
+    /// By URDF joint name [rad or m].
+    pub initial_positions: Vec<(String, f64)>,
+    pub drives: Vec<InputDrive>,
+}
+
+/// How one plant input is computed each sample.
+#[derive(Clone, Debug)]
+pub struct InputDrive {
+    /// Index into the plant's inputs.
+    pub input: usize,
+    /// Output index tracked in closed loop, with its controller.
+    pub track: Option<(usize, PidSpec)>,
+    pub signal: SignalSpec,
+    /// Multiplier from the file's unit to SI (pi/180 for degrees).
+    pub scale: f64,
+}
+
+fn valid_name(s: &str) -> bool {
+    !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+}
+
+impl Scenario {
+    /// Load and validate a scenario file.
+    pub fn load(path: &Path) -> Result<Self> {
+        let (file, text): (ScenarioFile, String) = read_toml(path)?;
+        let check = Check { path, text: Some(&text) };
+        if !valid_name(&file.name) {
+            return Err(check.error("name", "use letters, digits, `-` and `_` only (it names a folder)"));
+        }
+        let base = path.parent().unwrap_or(Path::new("."));
+        let robot_path = base.join(&file.robot);
+        if !robot_path.is_file() {
+            return Err(check.error(
+                "robot",
+                format!("robot description {} does not exist (paths are relative to the scenario file)", robot_path.display()),
+            ));
+        }
+        let robot = RobotDescription::load(&robot_path)?;
+
+        let sim = &file.simulation;
+        check.positive("simulation.physics_dt_secs", sim.physics_dt_secs)?;
+        check.positive("simulation.sample_time_secs", sim.sample_time_secs)?;
+        let ratio = sim.sample_time_secs / sim.physics_dt_secs;
+        if ratio < 0.999 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
+            return Err(check.error(
+                "simulation.sample_time_secs",
+                format!("must be a whole multiple of physics_dt_secs ({}), got {} (ratio {ratio})", sim.physics_dt_secs, sim.sample_time_secs),
+            ));
+        }
+        if !(1..=64).contains(&sim.solver_iterations) {
+            return Err(check.error("simulation.solver_iterations", "must lie in 1..=64"));
+        }
+        for (i, g) in sim.gravity_m_s2.iter().enumerate() {
+            check.finite(&format!("simulation.gravity_m_s2[{i}]"), *g)?;
+        }
+        for (i, j) in sim.locked_joints.iter().enumerate() {
+            if robot.model.joint_index(j).is_none() {
+                return Err(check.error(&format!("simulation.locked_joints[{i}]"), format!("`{j}` is not a joint of the robot")));
+            }
+        }
+        if file.experiments.is_empty() {
+            return Err(check.error("experiments", "add at least one [[experiments]] table"));
+        }
+        let mut experiments = Vec::with_capacity(file.experiments.len());
+        for (ei, e) in file.experiments.iter().enumerate() {
+            experiments.push(resolve_experiment(&check, &file, &robot, ei)?);
+            if file.experiments[..ei].iter().any(|o| o.name == e.name) {
+                return Err(check.error(&format!("experiments[{ei}].name"), format!("`{}` is used twice", e.name)));
+            }
+        }
+        Ok(Self {
+            path: path.to_path_buf(),
+            text,
+            file,
+            robot,
+            experiments,
+        })
+    }
+
+    /// Plant options for one experiment.
+    pub fn arm_options(&self, experiment: &Experiment) -> ArmOptions {
+        let sim = &self.file.simulation;
+        ArmOptions {
+            physics_dt_secs: sim.physics_dt_secs,
+            solver_iterations: sim.solver_iterations,
+            sample_time_secs: sim.sample_time_secs,
+            gravity_m_s2: sim.gravity_m_s2,
+            drive: match sim.drive {
+                DriveSpec::Actuators => Drive::Actuators,
+                DriveSpec::Torque => Drive::Torque,
+            },
+            locked_joints: sim.locked_joints.clone(),
+            initial_positions: experiment.initial_positions.clone(),
+            output_velocities: sim.output_velocities,
+            seed: self.file.seed,
+            ..ArmOptions::default()
+        }
+    }
+}
+
+fn resolve_experiment(check: &Check, file: &ScenarioFile, robot: &RobotDescription, ei: usize) -> Result<super::Experiment> {
+    let e = &file.experiments[ei];
+    let key = |k: &str| format!("experiments[{ei}].{k}");
+    if !valid_name(&e.name) {
+        return Err(check.error(&key("name"), "use letters, digits, `-` and `_` only (it names a file)"));
+    }
+    check.positive(&key("duration_secs"), e.duration_secs)?;
+    let samples = (e.duration_secs / file.simulation.sample_time_secs).round() as usize;
+    if samples < 2 {
+        return Err(check.error(&key("duration_secs"), "shorter than two samples"));
+    }
+    let joint_kind = |name: &str| robot.model.joint_index(name).map(|i| robot.model.joints[i].kind);
+    let mut initial_positions = Vec::new();
+    for (map, scale, field) in [
+        (&e.initial_positions, 1.0, "initial_positions"),
+        (&e.initial_positions_deg, std::f64::consts::PI / 180.0, "initial_positions_deg"),
+    ] {
+        for (name, v) in map {
+            let k = key(&format!("{field}.{name}"));
+            check.finite(&k, *v)?;
+            match joint_kind(name) {
+                None => return Err(check.error(&k, format!("`{name}` is not a joint of the robot"))),
+                Some(JointKind::Prismatic) if scale != 1.0 => {
+                    return Err(check.error(&k, "a prismatic joint takes metres: use initial_positions"))
+                }
+                _ => initial_positions.push((name.clone(), v * scale)),
+            }
+        }
+    }
+    let torque = file.simulation.drive == DriveSpec::Torque;
+    let joints = &robot.file.joints;
+    let is_angle = |spec_i: usize| robot.model.joints[robot.joint_index[spec_i]].kind != JointKind::Prismatic;
+    let mut drives: Vec<super::InputDrive> = Vec::new();
+    for (ci, c) in e.channels.iter().enumerate() {
+        let ck = |k: &str| key(&format!("channels[{ci}].{k}"));
+        let names: Vec<&str> = joints.iter().map(|j| j.input.as_str()).collect();
+        let Some(input) = names.iter().position(|n| *n == c.input) else {
+            return Err(check.error(&ck("input"), format!("`{}` is not an input of the robot; inputs are {names:?}", c.input)));
+        };
+        if drives.iter().any(|d| d.input == input) {
+            return Err(check.error(&ck("input"), format!("`{}` is driven twice", c.input)));
+        }
+        c.signal.validate(check, &ck("signal"))?;
+        let track = match (&c.track, &c.pid) {
+            (Some(out), Some(pid)) => {
+                let outs: Vec<&str> = joints.iter().map(|j| j.output.as_str()).collect();
+                let Some(o) = outs.iter().position(|n| n == out) else {
+                    return Err(check.error(&ck("track"), format!("`{out}` is not an output of the robot; outputs are {outs:?}")));
+                };
+                pid.validate(check, &ck("pid"))?;
+                Some((o, pid.clone()))
+            }
+            (Some(_), None) => return Err(check.error(&ck("track"), "closed loop needs a `pid = { kp = ..., output_limit = ... }`")),
+            (None, Some(_)) => return Err(check.error(&ck("pid"), "a pid needs `track = \"<output>\"`")),
+            (None, None) => None,
+        };
+        // Which channel the signal's values are in: the tracked output, or the input itself.
+        let angle_valued = match track {
+            Some((o, _)) => is_angle(o),
+            None => !torque && matches!(joints[input].actuator, ActuatorSpec::Servo(_)) && is_angle(input),
+        };
+        let scale = match c.unit {
+            ValueUnit::Si => 1.0,
+            ValueUnit::Deg if angle_valued => std::f64::consts::PI / 180.0,
+            ValueUnit::Deg => return Err(check.error(&ck("unit"), "degrees apply only to angle channels (revolute outputs or servo set-points)")),
+        };
+        drives.push(super::InputDrive {
+            input,
+            track,
+            signal: c.signal.clone(),
+            scale,
+        });
+    }
+    Ok(super::Experiment {
+        name: e.name.clone(),
+        samples,
+        initial_positions,
+        drives,
+    })
+}

@@ -1,0 +1,7 @@
+//! Scenario files: schema, loading and validation into typed configuration.
+
+pub mod load;
+pub mod schema;
+
+pub use load::{Experiment, InputDrive, Scenario};
+pub use schema::ScenarioFile;

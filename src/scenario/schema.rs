@@ -1,0 +1,120 @@
+//! The scenario file schema (TOML). The same types derive the JSON Schema that
+//! `plantbench schema` prints, so editors validate and complete scenario files.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use crate::control::PidSpec;
+use crate::excite::SignalSpec;
+
+/// A scenario: one robot, its simulation settings and a list of experiments.
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Name; results go to `results/<name>/`. Letters, digits, `-` and `_`.
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// Seed of every random signal and sensor noise.
+    #[serde(default)]
+    pub seed: u64,
+    /// Robot description (the TOML sidecar next to its URDF), relative to this file.
+    pub robot: PathBuf,
+    pub simulation: SimulationSpec,
+    pub experiments: Vec<ExperimentSpec>,
+}
+
+/// Physics and sampling settings.
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Physics step [s].
+    pub physics_dt_secs: f64,
+    /// Rapier solver iterations; each is also a multibody substep (error ~ dt / iterations).
+    #[serde(default = "one")]
+    pub solver_iterations: usize,
+    /// Sample time of the datasets and controllers [s]; a multiple of `physics_dt_secs`.
+    pub sample_time_secs: f64,
+    /// Gravity in the world frame [m/s^2].
+    #[serde(default = "earth")]
+    pub gravity_m_s2: [f64; 3],
+    /// `actuators` (volts and servo set-points) or `torque` (joint torques, no motors or friction).
+    #[serde(default)]
+    pub drive: DriveSpec,
+    /// URDF joints held fixed.
+    #[serde(default)]
+    pub locked_joints: Vec<String>,
+    /// Also record joint velocities as outputs (`<output>_dot`).
+    #[serde(default)]
+    pub output_velocities: bool,
+}
+
+fn one() -> usize {
+    1
+}
+
+fn earth() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
+}
+
+/// How inputs reach the joints.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum DriveSpec {
+    #[default]
+    Actuators,
+    Torque,
+}
+
+/// One experiment: a record of `duration_secs` from given initial positions.
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentSpec {
+    /// Name; the dataset is `<name>.csv`. Letters, digits, `-` and `_`.
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub duration_secs: f64,
+    /// Initial joint positions by URDF joint name [rad or m].
+    #[serde(default)]
+    pub initial_positions: BTreeMap<String, f64>,
+    /// Initial positions of revolute joints [deg].
+    #[serde(default)]
+    pub initial_positions_deg: BTreeMap<String, f64>,
+    /// What drives each input; inputs not named here are held at 0.
+    #[serde(default)]
+    pub channels: Vec<ChannelSpec>,
+}
+
+/// The unit a signal's values are written in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ValueUnit {
+    /// The channel's own SI unit.
+    #[default]
+    Si,
+    /// Degrees, for angle channels; converted to radians at load.
+    Deg,
+}
+
+/// Drive of one input: open loop (`signal` is the input) or closed loop (`signal` is the
+/// reference of output `track`, followed by `pid`, whose actuation is recorded as the input).
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelSpec {
+    /// Input channel of the robot (e.g. `v1`).
+    pub input: String,
+    /// Output channel to track in closed loop (e.g. `q1`).
+    #[serde(default)]
+    pub track: Option<String>,
+    /// Unit of the signal's values.
+    #[serde(default)]
+    pub unit: ValueUnit,
+    pub signal: SignalSpec,
+    /// Controller, required with `track`.
+    #[serde(default)]
+    pub pid: Option<PidSpec>,
+}

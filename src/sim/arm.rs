@@ -1,0 +1,498 @@
+//! A serial arm described by URDF + sidecar, simulated as a Rapier multibody. The SCARA is one
+//! such arm; any robot in `robots/` with DC motors and servos runs through this plant.
+
+use nalgebra::{Isometry3, Vector3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rapier3d::math::{Matrix, Pose, Rotation, Vector};
+use rapier3d::prelude::*;
+
+use crate::channel::{Channel, Unit};
+use crate::error::{Error, Result};
+use crate::plant::{LinkPose, Plant, Scene, VisualShape};
+use crate::robot::actuator::{ActuatorSpec, ServoState};
+use crate::robot::urdf::JointKind;
+use crate::robot::RobotDescription;
+
+/// How the plant's inputs reach the joints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Drive {
+    /// Through the described actuators (volts to motors, set-points to servos), with friction
+    /// and reflected rotor inertia.
+    #[default]
+    Actuators,
+    /// Inputs are joint torques [N m] / forces [N] applied directly: no motors, no friction,
+    /// no armature. For validation against rigid-body dynamics and for torque-level control.
+    Torque,
+}
+
+/// Settings of an arm simulation.
+#[derive(Clone, Debug)]
+pub struct ArmOptions {
+    /// Physics step [s].
+    pub physics_dt_secs: f64,
+    /// Rapier solver iterations (also the number of multibody substeps).
+    pub solver_iterations: usize,
+    /// Sample time of `Plant::step` [s]; an integer multiple of the physics step.
+    pub sample_time_secs: f64,
+    /// Gravity in the world frame [m/s^2].
+    pub gravity_m_s2: [f64; 3],
+    pub drive: Drive,
+    /// Joints held fixed at their initial position (by URDF joint name).
+    pub locked_joints: Vec<String>,
+    /// Initial joint positions by URDF joint name [rad or m]; others start at 0.
+    pub initial_positions: Vec<(String, f64)>,
+    /// Also output joint velocities (true, not differentiated).
+    pub output_velocities: bool,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+    /// A joint faster than this counts as diverged [rad/s or m/s].
+    pub max_joint_speed: f64,
+}
+
+impl Default for ArmOptions {
+    fn default() -> Self {
+        Self {
+            physics_dt_secs: 1e-3,
+            solver_iterations: 1,
+            sample_time_secs: 1e-2,
+            gravity_m_s2: [0.0, 0.0, -9.81],
+            drive: Drive::Actuators,
+            locked_joints: Vec::new(),
+            initial_positions: Vec::new(),
+            output_velocities: false,
+            seed: 0,
+            max_joint_speed: 1e3,
+        }
+    }
+}
+
+/// One actuated joint of the multibody.
+struct Actuated {
+    /// Index into `RobotDescription::file.joints`.
+    spec: usize,
+    kind: JointKind,
+    link_id: usize,
+    child: RigidBodyHandle,
+    parent: RigidBodyHandle,
+    /// Joint axis in the child body frame.
+    axis_local: Vector,
+    servo: ServoState,
+    locked: bool,
+}
+
+/// The arm plant.
+pub struct ArmPlant {
+    robot: RobotDescription,
+    options: ArmOptions,
+    world: PhysicsWorld,
+    /// A handle of any joint of the (single) multibody, to reach it.
+    multibody_handle: MultibodyJointHandle,
+    /// Rigid body of each URDF link.
+    bodies: Vec<RigidBodyHandle>,
+    joints: Vec<Actuated>,
+    inputs: Vec<Channel>,
+    outputs: Vec<Channel>,
+    substeps: usize,
+    time_secs: f64,
+    rng: ChaCha8Rng,
+}
+
+fn pose_of(iso: &Isometry3<f64>) -> Pose {
+    let t = iso.translation.vector;
+    let q = iso.rotation.coords; // (x, y, z, w)
+    Pose::from_parts(
+        Vector::new(t.x as f32, t.y as f32, t.z as f32),
+        Rotation::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32).normalize(),
+    )
+}
+
+fn vec_of(v: &Vector3<f64>) -> Vector {
+    Vector::new(v.x as f32, v.y as f32, v.z as f32)
+}
+
+impl ArmPlant {
+    /// Build the multibody from a loaded robot description.
+    pub fn new(robot: RobotDescription, options: ArmOptions) -> Result<Self> {
+        let model = &robot.model;
+        let substeps = (options.sample_time_secs / options.physics_dt_secs).round() as usize;
+        let mut q0 = vec![0.0; model.joints.len()];
+        for (name, q) in &options.initial_positions {
+            let i = model.joint_index(name).ok_or_else(|| {
+                Error::invalid(&robot.path, "initial_positions", format!("no joint named `{name}`"))
+            })?;
+            q0[i] = *q;
+        }
+        for name in &options.locked_joints {
+            if model.joint_index(name).is_none() {
+                return Err(Error::invalid(&robot.path, "locked_joints", format!("no joint named `{name}`")));
+            }
+        }
+        let mut world = PhysicsWorld::new();
+        let g = options.gravity_m_s2;
+        world.gravity = Vector::new(g[0] as f32, g[1] as f32, g[2] as f32);
+        world.integration_parameters.dt = options.physics_dt_secs as f32;
+        world.integration_parameters.num_solver_iterations = options.solver_iterations.max(1);
+
+        let poses = model.forward_kinematics(&q0);
+        let bodies: Vec<RigidBodyHandle> = model
+            .links
+            .iter()
+            .enumerate()
+            .map(|(i, link)| {
+                let builder = if i == model.root {
+                    RigidBodyBuilder::fixed()
+                } else {
+                    // Rapier needs positive mass; a massless URDF link (a frame) gets a speck.
+                    let inertial = &link.inertial;
+                    let (mass, inertia) = if inertial.mass_kg > 0.0 {
+                        (inertial.mass_kg, inertial.inertia_kg_m2)
+                    } else {
+                        (1e-6, nalgebra::Matrix3::identity() * 1e-12)
+                    };
+                    let col = |c: usize| vec_of(&inertia.column(c).into_owned());
+                    let mprops = MassProperties::with_inertia_matrix(
+                        vec_of(&inertial.com_m),
+                        mass as f32,
+                        Matrix::from_cols(col(0), col(1), col(2)),
+                    );
+                    RigidBodyBuilder::dynamic()
+                        .additional_mass_properties(mprops)
+                        .can_sleep(false)
+                };
+                world.insert_body(builder.pose(pose_of(&poses[i])))
+            })
+            .collect();
+
+        let mut handle = None;
+        for (ji, joint) in model.joints.iter().enumerate() {
+            let locked = joint.kind == JointKind::Fixed || options.locked_joints.contains(&joint.name);
+            let align = Rotation::from_rotation_arc(Vector::X, vec_of(&joint.axis));
+            let mut origin = pose_of(&joint.origin);
+            let motion_offset = if locked { q0[ji] } else { 0.0 };
+            if locked {
+                // Bake the initial position into the fixed frame.
+                let m = match joint.kind {
+                    JointKind::Prismatic => Pose::from_translation(vec_of(&joint.axis) * motion_offset as f32),
+                    _ => Pose::from_rotation(Rotation::from_axis_angle(vec_of(&joint.axis), motion_offset as f32)),
+                };
+                origin = origin * m;
+            }
+            let axes = match (locked, joint.kind) {
+                (true, _) | (_, JointKind::Fixed) => JointAxesMask::LOCKED_FIXED_AXES,
+                (_, JointKind::Prismatic) => JointAxesMask::LOCKED_PRISMATIC_AXES,
+                _ => JointAxesMask::LOCKED_REVOLUTE_AXES,
+            };
+            let mut builder = GenericJointBuilder::new(axes)
+                .local_frame1(Pose::from_parts(origin.translation, origin.rotation * align))
+                .local_frame2(Pose::from_rotation(align));
+            if let (false, Some([lo, hi])) = (locked, joint.limits) {
+                let axis = if joint.kind == JointKind::Prismatic { JointAxis::LinX } else { JointAxis::AngX };
+                builder = builder.limits(axis, [lo as f32, hi as f32]);
+            }
+            let h = world
+                .multibody_joints
+                .insert(bodies[joint.parent], bodies[joint.child], builder.build(), true)
+                .ok_or_else(|| Error::Urdf {
+                    path: robot.path.clone(),
+                    message: format!("joint `{}` closes a kinematic loop", joint.name),
+                })?;
+            handle = Some(h);
+        }
+        let multibody_handle = handle.ok_or_else(|| Error::Urdf {
+            path: robot.path.clone(),
+            message: "the robot has no joints".into(),
+        })?;
+
+        // A fixed root starts as a free 6-DoF joint and collapses on the first step: take a
+        // zero-length step so DoF indices are final before we touch damping and armature.
+        world.integration_parameters.dt = 0.0;
+        world.step();
+        world.integration_parameters.dt = options.physics_dt_secs as f32;
+
+        let mut joints = Vec::new();
+        {
+            let (mb, _) = world
+                .multibody_joints
+                .get_mut(multibody_handle)
+                .ok_or_else(|| Error::Recording("multibody vanished".into()))?;
+            mb.damping_mut().fill(0.0);
+            let mut displacement = vec![0.0f32; mb.ndofs()];
+            for (spec_i, spec) in robot.file.joints.iter().enumerate() {
+                let ji = robot.joint_index[spec_i];
+                let joint = &model.joints[ji];
+                let locked = options.locked_joints.contains(&joint.name);
+                let link_id = mb
+                    .links()
+                    .find(|l| l.rigid_body_handle() == bodies[joint.child])
+                    .map(|l| l.link_id())
+                    .unwrap_or(0);
+                if !locked {
+                    let dof = mb.link(link_id).map_or(0, |l| l.assembly_id());
+                    displacement[dof] = q0[ji] as f32;
+                    if options.drive == Drive::Actuators {
+                        let armature = match &spec.actuator {
+                            ActuatorSpec::DcMotor(m) => m.reflected_inertia(),
+                            ActuatorSpec::Servo(s) => s.armature,
+                        };
+                        mb.armature_mut()[dof] = armature as f32;
+                    }
+                }
+                joints.push(Actuated {
+                    spec: spec_i,
+                    kind: joint.kind,
+                    link_id,
+                    child: bodies[joint.child],
+                    parent: bodies[joint.parent],
+                    axis_local: vec_of(&joint.axis),
+                    servo: ServoState::default(),
+                    locked,
+                });
+            }
+            mb.apply_displacements(&displacement);
+            mb.forward_kinematics(&world.bodies, false);
+            mb.update_rigid_bodies(&mut world.bodies, false);
+        }
+
+        let mut inputs = Vec::new();
+        let mut outputs = Vec::new();
+        for j in &joints {
+            let spec = &robot.file.joints[j.spec];
+            let pos_unit = if j.kind == JointKind::Prismatic { Unit::M } else { Unit::Rad };
+            let input_unit = match (options.drive, &spec.actuator) {
+                (Drive::Torque, _) if j.kind == JointKind::Prismatic => Unit::N,
+                (Drive::Torque, _) => Unit::Nm,
+                (Drive::Actuators, ActuatorSpec::DcMotor(_)) => Unit::V,
+                (Drive::Actuators, ActuatorSpec::Servo(_)) => pos_unit,
+            };
+            inputs.push(Channel::new(spec.input.clone(), input_unit));
+            outputs.push(Channel::new(spec.output.clone(), pos_unit));
+        }
+        if options.output_velocities {
+            let vel: Vec<Channel> = outputs
+                .iter()
+                .map(|c| Channel::new(format!("{}_dot", c.name), c.unit.per_second()))
+                .collect();
+            outputs.extend(vel);
+        }
+        let rng = ChaCha8Rng::seed_from_u64(options.seed);
+        Ok(Self {
+            robot,
+            options,
+            world,
+            multibody_handle,
+            bodies,
+            joints,
+            inputs,
+            outputs,
+            substeps: substeps.max(1),
+            time_secs: 0.0,
+            rng,
+        })
+    }
+
+    /// The robot description this plant simulates.
+    pub fn robot(&self) -> &RobotDescription {
+        &self.robot
+    }
+
+    /// Simulated time [s].
+    pub fn time_secs(&self) -> f64 {
+        self.time_secs
+    }
+
+    /// True positions and velocities of the actuated joints (locked ones read 0).
+    pub fn joint_state(&self) -> (Vec<f64>, Vec<f64>) {
+        let Some((mb, _)) = self.world.multibody_joints.get(self.multibody_handle) else {
+            return (vec![f64::NAN; self.joints.len()], vec![f64::NAN; self.joints.len()]);
+        };
+        self.joints
+            .iter()
+            .map(|j| {
+                if j.locked {
+                    return (0.0, 0.0);
+                }
+                let Some(link) = mb.link(j.link_id) else {
+                    return (f64::NAN, f64::NAN);
+                };
+                let coords = link.joint().coords();
+                let q = if j.kind == JointKind::Prismatic { coords[0] } else { coords[3] };
+                let qd = mb.joint_velocity(link)[0];
+                (q as f64, qd as f64)
+            })
+            .unzip()
+    }
+
+    /// Kinetic plus gravitational potential energy of all links [J].
+    pub fn mechanical_energy(&self) -> f64 {
+        let g = self.world.gravity;
+        self.bodies
+            .iter()
+            .filter_map(|&h| self.world.bodies.get(h))
+            .filter(|b| b.is_dynamic())
+            .map(|b| b.kinetic_energy() as f64 - (b.mass() * g.dot(b.center_of_mass())) as f64)
+            .sum()
+    }
+
+    /// Advance one physics step with inputs `u` held.
+    fn physics_step(&mut self, u: &[f64]) -> Result<()> {
+        let dt = self.options.physics_dt_secs;
+        let (q, qd) = self.joint_state();
+        for &h in &self.bodies {
+            if let Some(b) = self.world.bodies.get_mut(h) {
+                b.reset_forces(false);
+                b.reset_torques(false);
+            }
+        }
+        for (i, j) in self.joints.iter_mut().enumerate() {
+            if j.locked {
+                continue;
+            }
+            let spec = &self.robot.file.joints[j.spec];
+            let tau = match self.options.drive {
+                Drive::Torque => u[i],
+                Drive::Actuators => {
+                    let drive = match &spec.actuator {
+                        ActuatorSpec::DcMotor(m) => m.joint_torque(u[i], qd[i]),
+                        ActuatorSpec::Servo(s) => s.joint_torque(&mut j.servo, u[i], q[i], qd[i], dt),
+                    };
+                    drive + spec.friction.as_ref().map_or(0.0, |f| f.torque(qd[i]))
+                }
+            } as f32;
+            let bodies = &mut self.world.bodies;
+            let Some(child) = bodies.get(j.child) else { continue };
+            let axis = child.rotation() * j.axis_local;
+            let point = child.center_of_mass();
+            if j.kind == JointKind::Prismatic {
+                // Equal and opposite forces at one point: a pure joint force.
+                if let Some(c) = bodies.get_mut(j.child) {
+                    c.add_force(axis * tau, false);
+                }
+                if let Some(p) = bodies.get_mut(j.parent) {
+                    p.add_force_at_point(-axis * tau, point, false);
+                }
+            } else {
+                if let Some(c) = bodies.get_mut(j.child) {
+                    c.add_torque(axis * tau, false);
+                }
+                if let Some(p) = bodies.get_mut(j.parent) {
+                    p.add_torque(-axis * tau, false);
+                }
+            }
+        }
+        self.world.step();
+        self.time_secs += dt;
+        Ok(())
+    }
+
+    fn check_finite(&self) -> Result<()> {
+        let (q, qd) = self.joint_state();
+        for (i, (q, qd)) in q.iter().zip(&qd).enumerate() {
+            let name = &self.robot.file.joints[self.joints[i].spec].joint;
+            if !q.is_finite() || !qd.is_finite() || qd.abs() > self.options.max_joint_speed {
+                return Err(Error::Diverged {
+                    time_secs: self.time_secs,
+                    what: format!("joint `{name}` reached q = {q:.4e}, qd = {qd:.4e}"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Plant for ArmPlant {
+    fn name(&self) -> &str {
+        &self.robot.file.name
+    }
+
+    fn inputs(&self) -> &[Channel] {
+        &self.inputs
+    }
+
+    fn outputs(&self) -> &[Channel] {
+        &self.outputs
+    }
+
+    fn sample_time_secs(&self) -> f64 {
+        self.options.physics_dt_secs * self.substeps as f64
+    }
+
+    fn observe(&mut self) -> Vec<f64> {
+        let (q, qd) = self.joint_state();
+        let mut y: Vec<f64> = self
+            .joints
+            .iter()
+            .zip(&q)
+            .map(|(j, &q)| self.robot.file.joints[j.spec].sensor.measure(q, &mut self.rng))
+            .collect();
+        if self.options.output_velocities {
+            y.extend(qd);
+        }
+        y
+    }
+
+    fn step(&mut self, u: &[f64]) -> Result<Vec<f64>> {
+        if u.len() != self.inputs.len() {
+            return Err(Error::InputCount {
+                plant: self.robot.file.name.clone(),
+                expected: self.inputs.len(),
+                got: u.len(),
+            });
+        }
+        if let Some(i) = u.iter().position(|v| !v.is_finite()) {
+            return Err(Error::Diverged {
+                time_secs: self.time_secs,
+                what: format!("input `{}` is {}", self.inputs[i].name, u[i]),
+            });
+        }
+        for _ in 0..self.substeps {
+            self.physics_step(u)?;
+        }
+        self.check_finite()?;
+        Ok(self.observe())
+    }
+
+    fn scene(&self) -> Option<&dyn Scene> {
+        Some(self)
+    }
+}
+
+impl Scene for ArmPlant {
+    fn shapes(&self) -> Vec<VisualShape> {
+        self.robot
+            .model
+            .links
+            .iter()
+            .flat_map(|l| {
+                l.shapes.iter().map(move |s| {
+                    let t = s.origin.translation.vector;
+                    let r = s.origin.rotation.coords;
+                    VisualShape {
+                        link: l.name.clone(),
+                        translation: [t.x as f32, t.y as f32, t.z as f32],
+                        rotation_xyzw: [r.x as f32, r.y as f32, r.z as f32, r.w as f32],
+                        shape: s.shape.clone(),
+                    }
+                })
+            })
+            .collect()
+    }
+
+    fn link_poses(&self) -> Vec<LinkPose> {
+        self.robot
+            .model
+            .links
+            .iter()
+            .zip(&self.bodies)
+            .filter_map(|(l, h)| {
+                let p = self.world.bodies.get(*h)?.position();
+                let (t, r) = (p.translation, p.rotation);
+                Some(LinkPose {
+                    link: l.name.clone(),
+                    translation: [t.x, t.y, t.z],
+                    rotation_xyzw: [r.x, r.y, r.z, r.w],
+                })
+            })
+            .collect()
+    }
+}

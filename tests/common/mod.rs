@@ -1,0 +1,41 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+pub mod two_link;
+
+use std::path::{Path, PathBuf};
+
+use plantbench::robot::RobotDescription;
+use plantbench::sim::{ArmOptions, ArmPlant, Drive};
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn scara() -> RobotDescription {
+    RobotDescription::load(&root().join("robots/scara/scara.toml")).expect("SCARA description loads")
+}
+
+/// The SCARA in torque drive with joints 3-6 locked: a planar two-link arm.
+pub fn planar_scara(solver_iterations: usize) -> ArmPlant {
+    let options = ArmOptions {
+        physics_dt_secs: 1e-3,
+        sample_time_secs: 1e-3,
+        solver_iterations,
+        drive: Drive::Torque,
+        locked_joints: ["joint3", "joint4", "joint5", "joint6"].map(String::from).to_vec(),
+        ..ArmOptions::default()
+    };
+    ArmPlant::new(scara(), options).expect("plant builds")
+}
+
+/// A fresh temporary folder.
+pub fn tempdir() -> tempfile::TempDir {
+    tempfile::tempdir().expect("temp dir")
+}
+
+pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).expect("write fixture");
+    p
+}
