@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use serde::de::DeserializeOwned;
-use toml::de::DeValue;
+use toml::de::{DeTable, DeValue};
 
 use crate::error::{Error, Result};
 
@@ -27,22 +27,24 @@ pub fn parse_toml<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T> {
 
 /// Line and column (1-based) of a dotted key path such as `experiments[1].signal.low`.
 pub fn locate(text: &str, key: &str) -> Option<(usize, usize)> {
-    let root = DeValue::parse(text).ok()?;
+    let root = DeValue::Table(DeTable::parse(text).ok()?.into_inner());
     let mut node = &root;
-    let mut best = None;
+    let mut span = None;
     for part in key.split('.') {
         let (name, indices) = match part.find('[') {
             Some(i) => (&part[..i], &part[i..]),
             None => (part, ""),
         };
-        node = node.get_ref().get(name)?;
-        best = Some(node.span());
+        let child = node.get(name)?;
+        span = Some(child.span());
+        node = child.get_ref();
         for idx in indices.split(['[', ']']).filter(|s| !s.is_empty()) {
-            node = node.get_ref().get(idx.parse::<usize>().ok()?)?;
-            best = Some(node.span());
+            let child = node.get(idx.parse::<usize>().ok()?)?;
+            span = Some(child.span());
+            node = child.get_ref();
         }
     }
-    let start = best?.start;
+    let start = span?.start;
     let before = text.get(..start)?;
     let line = before.matches('\n').count() + 1;
     let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;

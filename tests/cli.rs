@@ -60,7 +60,7 @@ fn malformed_toml_names_file_and_line() {
 fn unknown_key_names_the_key_and_line() {
     let dir = common::tempdir();
     let s = scenario(dir.path(), "unknown", &format!("{SIM}\nphysics_dt = 0.002"), V1_STEP);
-    fails_with(&["check", &s], dir.path(), &["unknown.toml", "unknown field `physics_dt`", "line 6"]);
+    fails_with(&["check", &s], dir.path(), &["unknown.toml", "unknown field `physics_dt`", "line 8"]);
 }
 
 #[test]
@@ -100,7 +100,7 @@ fn broken_urdf_is_reported_with_its_path() {
 fn nan_parameter_is_rejected_with_key_and_line() {
     let dir = common::tempdir();
     let s = scenario(dir.path(), "nan", "physics_dt_secs = nan\nsample_time_secs = 0.01", V1_STEP);
-    fails_with(&["check", &s], dir.path(), &["nan.toml:5:", "simulation.physics_dt_secs", "not a finite number"]);
+    fails_with(&["check", &s], dir.path(), &["nan.toml:6:19", "simulation.physics_dt_secs", "not a finite number"]);
     let s = scenario(dir.path(), "nan2", SIM, "[[experiments.channels]]\ninput = \"v1\"\nsignal = { kind = \"rbs\", low = -1.0, high = inf, switch_probability = 0.1 }");
     fails_with(&["check", &s], dir.path(), &["experiments[0].channels[0].signal.high", "not a finite number"]);
 }

@@ -46,21 +46,33 @@ fn joints_1_2_follow_closed_form_two_link_dynamics() {
 
 #[test]
 fn energy_drift_below_one_percent_over_ten_seconds() {
-    let mut plant = planar_plant(4);
-    // Spin up with a torque pulse, then let it move freely (no friction, no motors).
+    // Gravity does no work on vertical-axis joints; switching it off keeps the f32 potential
+    // energy (about 8 J) from drowning the kinetic energy being checked in rounding.
+    let mut plant = common::planar_scara_with(4, [0.0; 3]);
+    let reference = TwoLink::from_model(&common::scara().model);
+    // Spin up with a torque pulse, then let it move freely (no friction, no motors), slowly
+    // enough to stay clear of the joint limits for 10 s.
     for _ in 0..200 {
-        plant.step(&[0.8, -0.3, 0.0, 0.0, 0.0, 0.0]).expect("step");
+        plant.step(&[0.004, -0.002, 0.0, 0.0, 0.0, 0.0]).expect("step");
     }
+    // Body velocities lag the joint velocities by a step while torques act: compare free.
+    plant.step(&[0.0; 6]).expect("step");
+    let (q, qd) = plant.joint_state();
+    let kinetic = plant.kinetic_energy();
+    let closed_form = reference.kinetic_energy([q[0], q[1], qd[0], qd[1]]);
+    assert!((kinetic / closed_form - 1.0).abs() < 1e-3, "Rapier {kinetic} J vs 1/2 qd'M qd {closed_form} J");
+    assert!(qd[0].abs() > 0.02 && qd[1].abs() > 0.02, "the arm must move: {qd:?}");
     let e0 = plant.mechanical_energy();
-    let (_, qd) = plant.joint_state();
-    assert!(qd[0].abs() > 0.1, "the arm must move: {qd:?}");
     let mut worst: f64 = 0.0;
     for _ in 0..10_000 {
         plant.step(&[0.0; 6]).expect("step");
-        worst = worst.max((plant.mechanical_energy() - e0).abs() / e0);
+        worst = worst.max((plant.mechanical_energy() - e0).abs());
     }
-    println!("energy {e0:.5} J, max relative drift over 10 s: {worst:.3e}");
-    assert!(worst < 0.01, "energy drifted by {:.3} %", worst * 100.0);
+    let (q, _) = plant.joint_state();
+    assert!(q.iter().take(2).all(|q| q.abs() < 2.3), "stayed clear of the limits: {q:?}");
+    let drift = worst / kinetic;
+    println!("kinetic energy {kinetic:.4e} J, max drift over 10 s: {:.3} % of it", drift * 100.0);
+    assert!(drift < 0.01, "energy drifted by {:.3} % of the kinetic energy", drift * 100.0);
 }
 
 /// Closed-form steady speed of a DC-motor joint: eta n kt (V - ke n w)/R = b w + Fc.

@@ -323,15 +323,20 @@ impl ArmPlant {
             .unzip()
     }
 
+    fn dynamic_bodies(&self) -> impl Iterator<Item = &RigidBody> {
+        self.bodies.iter().filter_map(|&h| self.world.bodies.get(h)).filter(|b| b.is_dynamic())
+    }
+
+    /// Kinetic energy of all links (rotor inertia not included) [J].
+    pub fn kinetic_energy(&self) -> f64 {
+        self.dynamic_bodies().map(|b| b.kinetic_energy() as f64).sum()
+    }
+
     /// Kinetic plus gravitational potential energy of all links [J].
     pub fn mechanical_energy(&self) -> f64 {
         let g = self.world.gravity;
-        self.bodies
-            .iter()
-            .filter_map(|&h| self.world.bodies.get(h))
-            .filter(|b| b.is_dynamic())
-            .map(|b| b.kinetic_energy() as f64 - (b.mass() * g.dot(b.center_of_mass())) as f64)
-            .sum()
+        let potential: f64 = self.dynamic_bodies().map(|b| -(b.mass() * g.dot(b.center_of_mass())) as f64).sum();
+        self.kinetic_energy() + potential
     }
 
     /// Advance one physics step with inputs `u` held.

@@ -18,7 +18,13 @@ pub fn scara() -> RobotDescription {
 
 /// The SCARA in torque drive with joints 3-6 locked: a planar two-link arm.
 pub fn planar_scara(solver_iterations: usize) -> ArmPlant {
+    planar_scara_with(solver_iterations, [0.0, 0.0, -9.81])
+}
+
+/// As `planar_scara`, with the given gravity [m/s^2].
+pub fn planar_scara_with(solver_iterations: usize, gravity_m_s2: [f64; 3]) -> ArmPlant {
     let options = ArmOptions {
+        gravity_m_s2,
         physics_dt_secs: 1e-3,
         sample_time_secs: 1e-3,
         solver_iterations,
