@@ -71,6 +71,8 @@ impl Recorder {
         };
         rec.set_log_time_enabled(false);
         rec.set_log_tick_enabled(false);
+        // A name but no start time: the wall clock would make files differ between runs.
+        rec.send_recording_name(recording_id).map_err(rec_err)?;
         rec.log_static(
             "scenario",
             &rerun::TextDocument::new(format!("```toml\n{scenario_text}\n```")).with_media_type(rerun::MediaType::markdown()),
