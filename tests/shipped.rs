@@ -1,0 +1,38 @@
+//! Every shipped scenario validates, and the results committed under `results/` are exactly
+//! what a fresh run produces (re-run `plantbench run` on a scenario after changing physics).
+
+mod common;
+
+use plantbench::record::Sink;
+use plantbench::run::{run_scenario, RunOptions};
+use plantbench::scenario::Scenario;
+
+fn shipped() -> Vec<std::path::PathBuf> {
+    let mut v: Vec<_> = std::fs::read_dir(common::root().join("scenarios"))
+        .expect("scenarios/")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    v.sort();
+    assert!(!v.is_empty());
+    v
+}
+
+#[test]
+fn committed_results_match_a_fresh_run() {
+    for path in shipped() {
+        let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let committed = common::root().join("results").join(&s.file.name);
+        let out = common::tempdir();
+        run_scenario(&s, &RunOptions { out_dir: out.path().to_path_buf(), sink: Some(Sink::None), progress: false })
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let fresh = out.path().join(&s.file.name);
+        let mut files: Vec<_> = std::fs::read_dir(&fresh).expect("fresh results").filter_map(|e| e.ok()).map(|e| e.file_name()).collect();
+        files.sort();
+        for f in files {
+            let want = std::fs::read(committed.join(&f)).unwrap_or_else(|_| panic!("results/{}/{} is not committed", s.file.name, f.to_string_lossy()));
+            let got = std::fs::read(fresh.join(&f)).expect("fresh file");
+            assert!(want == got, "results/{}/{} differs from a fresh run of {}", s.file.name, f.to_string_lossy(), path.display());
+        }
+    }
+}
