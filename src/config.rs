@@ -109,3 +109,17 @@ impl Check<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::locate;
+
+    #[test]
+    fn locates_nested_keys_and_array_items() {
+        let text = "a = 1\n[sim]\ndt = 2\n\n[[exp]]\nname = \"x\"\n[[exp]]\nname = \"y\"\nsig = { kind = \"k\", low = 3 }\n";
+        assert_eq!(locate(text, "sim.dt"), Some((3, 6)));
+        assert_eq!(locate(text, "exp[1].name"), Some((8, 8)));
+        assert_eq!(locate(text, "exp[1].sig.low"), Some((9, 27)));
+        assert_eq!(locate(text, "exp[2].name"), None);
+    }
+}

@@ -134,7 +134,10 @@ fn diverging_simulation_fails_cleanly_and_keeps_earlier_results() {
     let after = std::fs::read(dir.path().join("results/div/summary.json")).expect("summary kept");
     assert_eq!(before, after, "a failed run must not touch the last good results");
     let failed_rrd = dir.path().join("results/div.failed/div.rrd");
-    assert!(failed_rrd.is_file(), "the partial recording is kept for diagnosis");
+    let bytes = std::fs::read(&failed_rrd).expect("the partial recording is kept for diagnosis");
+    use re_log_encoding::Decodable as _;
+    let footer = &bytes[bytes.len() - re_log_encoding::StreamFooter::ENCODED_SIZE_BYTES..];
+    assert!(re_log_encoding::StreamFooter::from_rrd_bytes(footer).is_ok(), "the failed run's recording is complete");
 }
 
 #[test]

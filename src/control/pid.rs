@@ -82,3 +82,41 @@ impl Controller for Pid {
         u
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> PidSpec {
+        PidSpec { kp: 2.0, ki: 1.0, kd: 0.5, derivative_filter_secs: 0.05, output_limit: 1.0 }
+    }
+
+    #[test]
+    fn reference_step_gives_no_derivative_kick() {
+        let mut pid = Pid::new(spec(), 0.01);
+        assert_eq!(pid.update(0.0, 0.0), 0.0);
+        // Only the proportional part answers a reference step: 2 * 0.3 (+ one integral step after).
+        assert!((pid.update(0.3, 0.0) - 0.6).abs() < 1e-12);
+    }
+
+    #[test]
+    fn derivative_filter_reaches_kd_times_slope() {
+        let mut pid = Pid::new(PidSpec { kp: 0.0, ki: 0.0, output_limit: 100.0, ..spec() }, 0.01);
+        let mut u = 0.0;
+        for k in 0..2000 {
+            u = pid.update(0.0, 0.01 * k as f64); // y ramps at 1 per second
+        }
+        assert!((u + 0.5).abs() < 1e-9, "u = {u}, expected -kd * dy/dt = -0.5");
+    }
+
+    #[test]
+    fn saturation_stops_integration() {
+        let mut pid = Pid::new(spec(), 0.01);
+        for _ in 0..1000 {
+            assert!(pid.update(10.0, 0.0) <= 1.0);
+        }
+        // After long saturation the integral has not wound up: the output leaves saturation
+        // as soon as the error changes sign.
+        assert!(pid.update(-0.1, 0.0) < 0.0);
+    }
+}

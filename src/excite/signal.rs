@@ -117,3 +117,41 @@ fn cubic_at(points: &[[f64; 2]], t: f64) -> f64 {
     }
     points[points.len() - 1][1]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn rbs_switching_rate_matches_probability() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let p = 0.1;
+        let n = 100_000;
+        let x = SignalSpec::Rbs { low: -1.0, high: 1.0, switch_probability: p }.generate(n, 0.01, 1.0, &mut rng);
+        let switches = x.windows(2).filter(|w| w[0] != w[1]).count() as f64;
+        let trials = (n - 1) as f64;
+        let sigma = (trials * p * (1.0 - p)).sqrt();
+        assert!((switches - trials * p).abs() < 3.0 * sigma, "{switches} switches");
+        assert!(x.iter().all(|&v| v == 1.0 || v == -1.0));
+    }
+
+    #[test]
+    fn cubic_passes_way_points_with_zero_velocity() {
+        let pts = vec![[0.0, 0.0], [1.0, 2.0], [3.0, -1.0]];
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        let x = SignalSpec::Cubic { points: pts }.generate(401, 0.01, 1.0, &mut rng);
+        assert!((x[100] - 2.0).abs() < 1e-12 && (x[300] + 1.0).abs() < 1e-12 && x[400] == -1.0);
+        assert!((x[101] - x[99]).abs() < 1e-3, "zero velocity at the way-point");
+        assert!((x[50] - 1.0).abs() < 1e-12, "midpoint of a symmetric cubic");
+    }
+
+    #[test]
+    fn step_and_levels_switch_on_the_right_sample() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        let s = SignalSpec::Step { at_secs: 0.5, from: 1.0, to: 3.0 }.generate(100, 0.01, 2.0, &mut rng);
+        assert_eq!((s[49], s[50]), (2.0, 6.0));
+        let l = SignalSpec::Levels { levels: vec![[0.2, 5.0], [0.4, 7.0]] }.generate(100, 0.01, 1.0, &mut rng);
+        assert_eq!((l[0], l[19], l[20], l[39], l[40]), (5.0, 5.0, 5.0, 5.0, 7.0));
+    }
+}

@@ -340,7 +340,7 @@ impl ArmPlant {
     }
 
     /// Advance one physics step with inputs `u` held.
-    fn physics_step(&mut self, u: &[f64]) -> Result<()> {
+    fn physics_step(&mut self, u: &[f64]) {
         let dt = self.options.physics_dt_secs;
         let (q, qd) = self.joint_state();
         for &h in &self.bodies {
@@ -387,7 +387,6 @@ impl ArmPlant {
         }
         self.world.step();
         self.time_secs += dt;
-        Ok(())
     }
 
     fn check_finite(&self) -> Result<()> {
@@ -451,7 +450,7 @@ impl Plant for ArmPlant {
             });
         }
         for _ in 0..self.substeps {
-            self.physics_step(u)?;
+            self.physics_step(u);
         }
         self.check_finite()?;
         Ok(self.observe())
