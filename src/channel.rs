@@ -21,6 +21,8 @@ pub enum Unit {
     RadPerS,
     /// Metres per second.
     MPerS,
+    /// Per metre (curvature).
+    PerM,
     /// No unit.
     One,
 }
@@ -36,6 +38,7 @@ impl Unit {
             Self::N => "N",
             Self::RadPerS => "rad/s",
             Self::MPerS => "m/s",
+            Self::PerM => "1/m",
             Self::One => "1",
         }
     }

@@ -51,10 +51,24 @@ pub struct LinkPose {
     pub rotation_xyzw: [f32; 4],
 }
 
+/// A polyline that changes every sample (a tendon, a fitted arc), in world coordinates [m].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Overlay {
+    /// Entity name under the robot, e.g. `tendon1`.
+    pub name: String,
+    pub points: Vec<[f32; 3]>,
+    pub color_rgb: [u8; 3],
+    pub radius_m: f32,
+}
+
 /// What a recorder needs to draw a plant: fixed shapes per link, and link poses now.
 pub trait Scene {
     /// Fixed shapes of every link.
     fn shapes(&self) -> Vec<VisualShape>;
     /// Current pose of every link, in the same link names as `shapes`.
     fn link_poses(&self) -> Vec<LinkPose>;
+    /// Polylines to draw at the current sample.
+    fn overlays(&self) -> Vec<Overlay> {
+        Vec::new()
+    }
 }

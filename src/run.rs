@@ -164,7 +164,7 @@ fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut
         let dataset = run_experiment(&mut plant, experiment, file.seed, ei, |k, p| {
             bar.inc(1);
             match p.scene() {
-                Some(scene) if recorder.is_enabled() => recorder.log_poses(&robot_name, k as f64 * ts, &scene.link_poses()),
+                Some(scene) if recorder.is_enabled() => recorder.log_scene_state(&robot_name, k as f64 * ts, scene),
                 _ => Ok(()),
             }
         });

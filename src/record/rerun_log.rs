@@ -10,7 +10,7 @@ use rerun::{RecordingStream, RecordingStreamBuilder};
 
 use crate::data::{Dataset, Role};
 use crate::error::{Error, Result};
-use crate::plant::{LinkPose, Scene, Shape};
+use crate::plant::{Scene, Shape};
 
 /// Where the stream goes.
 #[derive(Clone, Debug, PartialEq)]
@@ -125,13 +125,20 @@ impl Recorder {
         Ok(())
     }
 
-    /// Log link poses at time `t_secs` of the current experiment.
-    pub fn log_poses(&self, robot: &str, t_secs: f64, poses: &[LinkPose]) -> Result<()> {
+    /// Log the scene at time `t_secs` of the current experiment: link poses and overlays.
+    pub fn log_scene_state(&self, robot: &str, t_secs: f64, scene: &dyn Scene) -> Result<()> {
         let Some(rec) = &self.rec else { return Ok(()) };
         rec.set_duration_secs(TIMELINE, self.offset_secs + t_secs);
-        for p in poses {
+        for p in scene.link_poses() {
             let tf = rerun::Transform3D::from_translation_rotation(p.translation, rerun::Quaternion::from_xyzw(p.rotation_xyzw));
             rec.log(format!("world/{robot}/{}", p.link), &tf).map_err(rec_err)?;
+        }
+        for o in scene.overlays() {
+            let [r, g, b] = o.color_rgb;
+            let strip = rerun::LineStrips3D::new([o.points])
+                .with_colors([rerun::Color::from_rgb(r, g, b)])
+                .with_radii([o.radius_m]);
+            rec.log(format!("world/{robot}/{}", o.name), &strip).map_err(rec_err)?;
         }
         Ok(())
     }

@@ -3,6 +3,7 @@
 pub mod actuator;
 pub mod description;
 pub mod sensor;
+pub mod tendon;
 pub mod urdf;
 
 pub use description::{JointSpec, RobotDescription, RobotFile};

@@ -1,5 +1,8 @@
 //! Rapier worlds and the `Plant` implementations.
 
 pub mod arm;
+pub mod pcc;
+pub mod tendon;
 
 pub use arm::{ArmOptions, ArmPlant, Drive};
+pub use tendon::{TendonOptions, TendonPlant};

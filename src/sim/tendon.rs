@@ -1,0 +1,594 @@
+//! The tendon-driven chain of springs as a Rapier multibody, with cables and motors of ours
+//! and a camera that reads the section in PCC parameters.
+//!
+//! Layout: the section stands along +z from a fixed base disk. Each spring is cut into
+//! `links_per_spring` rigid links whose bending joints sit at link midpoints (half links at
+//! base and tip: this keeps the tip on the PCC arc, see DESIGN.md). A bending joint is a
+//! revolute X then a revolute Y through a tiny link (Rapier 0.36 cannot take two free angular
+//! DoFs in one joint); the middle joint of each spring also carries the axial compression
+//! (prismatic z) and, through one more tiny link, the torsion (revolute z). Stiffness and
+//! damping are the multibody's implicit joint springs and damping.
+//!
+//! Cables: each tendon runs straight from eyelet to eyelet, one per disk, from the base to its
+//! anchor on the tip disk. Its tension is `k (path - free)` when taut and zero when slack; at
+//! each disk the tension pulls along both adjacent pieces. Motors wind the free length onto
+//! pulleys: `free = rest - r * angle`.
+
+use nalgebra::{Isometry3, Rotation3, UnitQuaternion, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use rapier3d::math::{Pose, Vector};
+use rapier3d::prelude::*;
+
+use super::pcc::{PhiHold, Pcc};
+use crate::channel::{Channel, Unit};
+use crate::error::{Error, Result};
+use crate::plant::{LinkPose, Overlay, Plant, Scene, Shape, VisualShape};
+use crate::robot::tendon::{TendonDescription, TendonInput};
+
+/// Settings of a tendon-chain simulation.
+#[derive(Clone, Debug)]
+pub struct TendonOptions {
+    pub physics_dt_secs: f64,
+    pub solver_iterations: usize,
+    /// Camera / sample period [s]; the study's camera runs at 25 Hz (0.04 s).
+    pub sample_time_secs: f64,
+    /// Gravity [m/s^2]; the section stands along +z, so [0, 0, -9.81] is standing up and
+    /// [0, 0, 9.81] hanging down.
+    pub gravity_m_s2: [f64; 3],
+    /// Seed of the camera noise and dropped frames.
+    pub seed: u64,
+}
+
+impl Default for TendonOptions {
+    fn default() -> Self {
+        Self {
+            physics_dt_secs: 1e-3,
+            solver_iterations: 1,
+            sample_time_secs: 0.04,
+            gravity_m_s2: [0.0, 0.0, -9.81],
+            seed: 0,
+        }
+    }
+}
+
+/// Mass of the tiny links between the revolute pairs [kg] (DESIGN.md: 1e-4 is fine).
+const SPECK_KG: f32 = 1e-4;
+
+struct Body {
+    name: String,
+    handle: RigidBodyHandle,
+}
+
+/// A disk: its body and its centre in that body's frame [m].
+struct Disk {
+    body: RigidBodyHandle,
+    center_local: Vector,
+}
+
+/// Camera frame: tag poses of disks 1..=N relative to the base.
+type Frame = Vec<Isometry3<f64>>;
+
+/// The tendon plant.
+pub struct TendonPlant {
+    desc: TendonDescription,
+    options: TendonOptions,
+    world: PhysicsWorld,
+    multibody: MultibodyJointHandle,
+    bodies: Vec<Body>,
+    disks: Vec<Disk>,
+    /// Eyelet offsets from a disk centre, per tendon [m].
+    eyelets: [Vector; 3],
+    /// Straight-chain cable path [m].
+    rest_path_m: f64,
+    motor_angle_rad: [f64; 3],
+    motor_speed_rad_s: [f64; 3],
+    tension_n: [f64; 3],
+    path_m: [f64; 3],
+    inputs: Vec<Channel>,
+    outputs: Vec<Channel>,
+    substeps: usize,
+    time_secs: f64,
+    rng: ChaCha8Rng,
+    phi_measured: PhiHold,
+    phi_true: PhiHold,
+    phi_springs: Vec<PhiHold>,
+    last_frame: Option<Frame>,
+    shapes: Vec<VisualShape>,
+}
+
+fn v(x: f64, y: f64, z: f64) -> Vector {
+    Vector::new(x as f32, y as f32, z as f32)
+}
+
+impl TendonPlant {
+    pub fn new(desc: TendonDescription, options: TendonOptions) -> Result<Self> {
+        let f = &desc.file;
+        let (n_springs, m) = (f.springs, f.links_per_spring);
+        let spring = &f.spring;
+        let ls = spring.free_length_m;
+        let h = ls / m as f64;
+        let joints = n_springs * m;
+        let section = ls * n_springs as f64;
+        let z_joint = |j: usize| (j as f64 + 0.5) * h;
+
+        let mut world = PhysicsWorld::new();
+        let g = options.gravity_m_s2;
+        world.gravity = v(g[0], g[1], g[2]);
+        world.integration_parameters.dt = options.physics_dt_secs as f32;
+        world.integration_parameters.num_solver_iterations = options.solver_iterations.max(1);
+
+        // Main bodies: 0 is the fixed base, body b >= 1 spans joint b-1 to joint b (or the tip).
+        let spring_mass_per_m = spring.mass_kg() / ls;
+        let coil_r = spring.coil_diameter_m / 2.0;
+        let (disk_m, disk_r, disk_t) = (f.disk.mass_kg, f.disk.radius_m, f.disk.thickness_m);
+        let mut bodies = Vec::with_capacity(joints + 1);
+        let mut disks = Vec::with_capacity(n_springs + 1);
+        let mut shapes = Vec::new();
+        for b in 0..=joints {
+            let origin_z = if b == 0 { 0.0 } else { z_joint(b - 1) };
+            let end_z = if b == joints { section } else { z_joint(b) };
+            let len = end_z - origin_z;
+            let has_disk = b == 0 || b % m == 0;
+            let disk_z = if b == 0 { 0.0 } else { 0.5 * h };
+            let name = if b == 0 { "base".to_string() } else { format!("link{b}") };
+            let builder = if b == 0 {
+                RigidBodyBuilder::fixed()
+            } else {
+                // Spring segment as a thin tube, plus the disk as a solid cylinder.
+                let ms = spring_mass_per_m * len;
+                let md = if has_disk { disk_m } else { 0.0 };
+                let mass = ms + md;
+                let com = (ms * len / 2.0 + md * disk_z) / mass;
+                let ixx = ms * (coil_r * coil_r / 2.0 + len * len / 12.0)
+                    + ms * (len / 2.0 - com).powi(2)
+                    + md * (3.0 * disk_r * disk_r + disk_t * disk_t) / 12.0
+                    + md * (disk_z - com).powi(2);
+                let izz = ms * coil_r * coil_r + md * disk_r * disk_r / 2.0;
+                let mp = MassProperties::new(v(0.0, 0.0, com), mass as f32, v(ixx, ixx, izz));
+                RigidBodyBuilder::dynamic().additional_mass_properties(mp).can_sleep(false)
+            };
+            let handle = world.insert_body(builder.pose(Pose::from_translation(v(0.0, 0.0, origin_z))));
+            if has_disk {
+                disks.push(Disk { body: handle, center_local: v(0.0, 0.0, disk_z) });
+                shapes.push(VisualShape {
+                    link: name.clone(),
+                    translation: [0.0, 0.0, disk_z as f32],
+                    rotation_xyzw: [0.0, 0.0, 0.0, 1.0],
+                    shape: Shape::Cylinder { radius: disk_r as f32, length: disk_t as f32 },
+                });
+            }
+            bodies.push(Body { name, handle });
+        }
+
+        let k_bend = (spring.bending_stiffness() * m as f64) as f32;
+        let k_twist = spring.torsional_stiffness() as f32;
+        let k_axial = spring.axial_stiffness() as f32;
+        let mut multibody = None;
+        // (child body, axis index, stiffness) of every implicit spring, set after the warm-up.
+        let mut springs: Vec<(RigidBodyHandle, usize, f32)> = Vec::new();
+        let speck = || {
+            RigidBodyBuilder::dynamic()
+                .additional_mass_properties(MassProperties::new(Vector::ZERO, SPECK_KG, Vector::splat(1e-9)))
+                .can_sleep(false)
+        };
+        let lock_all_but = |free: JointAxesMask| JointAxesMask::all() & !free;
+        for j in 0..joints {
+            let parent = bodies[j].handle;
+            let child = bodies[j + 1].handle;
+            let origin_z = if j == 0 { 0.0 } else { z_joint(j - 1) };
+            let at = Pose::from_translation(v(0.0, 0.0, z_joint(j) - origin_z));
+            let axial = j % m == m / 2;
+            let world_pose = Pose::from_translation(v(0.0, 0.0, z_joint(j)));
+            let inter_x = world.insert_body(speck().pose(world_pose));
+            let mut free = JointAxesMask::ANG_X;
+            if axial {
+                free |= JointAxesMask::LIN_Z;
+            }
+            let mut first = GenericJointBuilder::new(lock_all_but(free)).local_frame1(at);
+            if axial {
+                first = first.limits(JointAxis::LinZ, [-(ls - spring.solid_length_m()) as f32, ls as f32]);
+                springs.push((inter_x, 2, k_axial));
+            }
+            springs.push((inter_x, 3, k_bend));
+            let mut chain = vec![(parent, inter_x, first.build())];
+            if axial {
+                let inter_y = world.insert_body(speck().pose(world_pose));
+                chain.push((inter_x, inter_y, GenericJointBuilder::new(lock_all_but(JointAxesMask::ANG_Y)).build()));
+                chain.push((inter_y, child, GenericJointBuilder::new(lock_all_but(JointAxesMask::ANG_Z)).build()));
+                springs.push((inter_y, 4, k_bend));
+                springs.push((child, 5, k_twist));
+            } else {
+                chain.push((inter_x, child, GenericJointBuilder::new(lock_all_but(JointAxesMask::ANG_Y)).build()));
+                springs.push((child, 4, k_bend));
+            }
+            for (p, c, joint) in chain {
+                let handle = world.multibody_joints.insert(p, c, joint, true).ok_or_else(|| Error::Urdf {
+                    path: desc.path.clone(),
+                    message: "the chain could not be built as one multibody".into(),
+                })?;
+                multibody = Some(handle);
+            }
+        }
+        let multibody = multibody.ok_or_else(|| Error::Urdf { path: desc.path.clone(), message: "no joints".into() })?;
+
+        // Collapse the fixed root's free joint before addressing DoFs (see ArmPlant::new).
+        world.integration_parameters.dt = 0.0;
+        world.step();
+        world.integration_parameters.dt = options.physics_dt_secs as f32;
+        if let Some((mb, _)) = world.multibody_joints.get_mut(multibody) {
+            let angular_c = spring.angular_damping_nm_s_per_rad as f32;
+            let axial_c = spring.axial_damping_n_s_per_m as f32;
+            let mut damping = vec![angular_c; mb.ndofs()];
+            for (body, axis, k) in &springs {
+                let Some(id) = mb.links().find(|l| l.rigid_body_handle() == *body).map(|l| l.link_id()) else { continue };
+                if let Some(link) = mb.link_mut(id) {
+                    link.joint.set_spring(*axis, *k, 0.0);
+                    if *axis == 2 {
+                        damping[link.assembly_id()] = axial_c;
+                    }
+                }
+            }
+            mb.damping_mut().copy_from_slice(&damping);
+        }
+
+        let r = f.tendons.radius_m;
+        let az: Vec<f64> = f.tendons.azimuths_deg.iter().map(|a| a.to_radians()).collect();
+        let eyelets = [0, 1, 2].map(|i| v(r * az[i].cos(), r * az[i].sin(), 0.0));
+        let inputs = match f.motor.input {
+            TendonInput::Length => (1..=3).map(|i| Channel::new(format!("l{i}"), Unit::M)).collect(),
+            TendonInput::Torque => (1..=3).map(|i| Channel::new(format!("tau{i}"), Unit::Nm)).collect(),
+        };
+        let outputs = f.outputs.iter().map(|o| Channel::new(o.clone(), output_unit(o))).collect();
+        let substeps = ((options.sample_time_secs / options.physics_dt_secs).round() as usize).max(1);
+        let rng = ChaCha8Rng::seed_from_u64(options.seed);
+        let mut plant = Self {
+            phi_springs: vec![PhiHold::default(); n_springs],
+            desc,
+            options,
+            world,
+            multibody,
+            bodies,
+            disks,
+            eyelets,
+            rest_path_m: 0.0,
+            motor_angle_rad: [0.0; 3],
+            motor_speed_rad_s: [0.0; 3],
+            tension_n: [0.0; 3],
+            path_m: [0.0; 3],
+            inputs,
+            outputs,
+            substeps,
+            time_secs: 0.0,
+            rng,
+            phi_measured: PhiHold::default(),
+            phi_true: PhiHold::default(),
+            last_frame: None,
+            shapes,
+        };
+        plant.rest_path_m = plant.eyelet_positions().iter().map(|p| path_length(p)).fold(0.0, f64::max);
+        plant.update_cables();
+        Ok(plant)
+    }
+
+    /// The description this plant simulates.
+    pub fn description(&self) -> &TendonDescription {
+        &self.desc
+    }
+
+    /// Tendon tensions [N].
+    pub fn tensions(&self) -> [f64; 3] {
+        self.tension_n
+    }
+
+    /// Tendon path lengths, eyelet to eyelet [m].
+    pub fn tendon_lengths(&self) -> [f64; 3] {
+        self.path_m
+    }
+
+    /// Cable path of the straight chain [m] (free length at zero winding).
+    pub fn rest_length(&self) -> f64 {
+        self.rest_path_m
+    }
+
+    /// World pose of disk `k` (0 = base, N = tip) [m].
+    pub fn disk_pose(&self, k: usize) -> Isometry3<f64> {
+        let d = &self.disks[k];
+        let Some(body) = self.world.bodies.get(d.body) else { return Isometry3::identity() };
+        let p = body.position();
+        let c = p.transform_point(d.center_local);
+        let q = p.rotation;
+        Isometry3::from_parts(
+            Vector3::new(c.x as f64, c.y as f64, c.z as f64).into(),
+            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w as f64, q.x as f64, q.y as f64, q.z as f64)),
+        )
+    }
+
+    /// Noise-free PCC parameters of the whole section (phi NaN when straight).
+    pub fn true_pcc(&self) -> Pcc {
+        let rel = self.disk_pose(0).inverse() * self.disk_pose(self.disks.len() - 1);
+        Pcc::from_tip(&rel.rotation.to_rotation_matrix(), &rel.translation.vector)
+    }
+
+    /// Eyelet world positions per tendon, base to tip.
+    fn eyelet_positions(&self) -> [Vec<Vector3<f64>>; 3] {
+        let poses: Vec<Pose> = self
+            .disks
+            .iter()
+            .map(|d| self.world.bodies.get(d.body).map_or(Pose::IDENTITY, |b| *b.position()))
+            .collect();
+        [0, 1, 2].map(|i| {
+            self.disks
+                .iter()
+                .zip(&poses)
+                .map(|(d, p)| {
+                    let w = p.transform_point(d.center_local + self.eyelets[i]);
+                    Vector3::new(w.x as f64, w.y as f64, w.z as f64)
+                })
+                .collect()
+        })
+    }
+
+    /// Recompute path lengths and one-sided tensions from the current pose and motor angles.
+    fn update_cables(&mut self) -> [Vec<Vector3<f64>>; 3] {
+        let eyelets = self.eyelet_positions();
+        let k = self.desc.file.tendons.stiffness_n_per_m;
+        let r = self.desc.file.motor.pulley_radius_m;
+        for i in 0..3 {
+            self.path_m[i] = path_length(&eyelets[i]);
+            let free = self.rest_path_m - r * self.motor_angle_rad[i];
+            self.tension_n[i] = (k * (self.path_m[i] - free)).max(0.0);
+        }
+        eyelets
+    }
+
+    fn physics_step(&mut self, u: &[f64]) {
+        let dt = self.options.physics_dt_secs;
+        for b in &self.bodies {
+            if let Some(body) = self.world.bodies.get_mut(b.handle) {
+                body.reset_forces(false);
+                // add_force_at_point also adds a torque, which reset_forces keeps.
+                body.reset_torques(false);
+            }
+        }
+        let eyelets = self.update_cables();
+        for (i, points) in eyelets.iter().enumerate() {
+            let t = self.tension_n[i];
+            if t <= 0.0 {
+                continue;
+            }
+            for k in 1..points.len() {
+                let mut force = (points[k - 1] - points[k]).normalize() * t;
+                if k + 1 < points.len() {
+                    force += (points[k + 1] - points[k]).normalize() * t;
+                }
+                if let Some(body) = self.world.bodies.get_mut(self.disks[k].body) {
+                    let p = points[k];
+                    body.add_force_at_point(v(force.x, force.y, force.z), v(p.x, p.y, p.z), false);
+                }
+            }
+        }
+        let m = &self.desc.file.motor;
+        for i in 0..3 {
+            let holding = self.tension_n[i] * m.pulley_radius_m;
+            match m.input {
+                TendonInput::Length => {
+                    let target = (self.rest_path_m - u[i]) / m.pulley_radius_m;
+                    let mut w = ((target - self.motor_angle_rad[i]) / m.time_constant_secs).clamp(-m.max_speed_rad_s, m.max_speed_rad_s);
+                    // A motor at its torque limit cannot wind further.
+                    if w > 0.0 && holding >= m.max_torque_nm {
+                        w = 0.0;
+                    }
+                    self.motor_speed_rad_s[i] = w;
+                }
+                TendonInput::Torque => {
+                    let tau = u[i].clamp(-m.max_torque_nm, m.max_torque_nm);
+                    let w = self.motor_speed_rad_s[i];
+                    let acc = (tau - holding - m.viscous_nm_s_per_rad * w) / m.inertia_kg_m2;
+                    self.motor_speed_rad_s[i] = (w + acc * dt).clamp(-m.max_speed_rad_s, m.max_speed_rad_s);
+                }
+            }
+            self.motor_angle_rad[i] += self.motor_speed_rad_s[i] * dt;
+        }
+        self.world.step();
+        self.time_secs += dt;
+    }
+
+    fn check_finite(&self) -> Result<()> {
+        let section = self.desc.section_length_m();
+        let tip = self.disk_pose(self.disks.len() - 1).translation.vector;
+        let speed = self
+            .world
+            .multibody_joints
+            .get(self.multibody)
+            .map_or(0.0, |(mb, _)| mb.generalized_velocity().amax() as f64);
+        if !tip.iter().all(|x| x.is_finite()) || tip.norm() > 10.0 * section || !speed.is_finite() || speed > 1e4 {
+            return Err(Error::Diverged {
+                time_secs: self.time_secs,
+                what: format!(
+                    "the chain ran away (tip at {:.3e} m, fastest joint {speed:.3e}); the time step is likely too large \
+                     for the cable stiffness (tendons.stiffness_n_per_m) or the spring stiffness",
+                    tip.norm()
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Disk tag poses relative to the base, through the camera: noise, dropped frames.
+    fn camera_frame(&mut self) -> Frame {
+        let cam = self.desc.file.camera.clone();
+        if let Some(last) = &self.last_frame {
+            if cam.drop_probability > 0.0 && self.rng.random_bool(cam.drop_probability) {
+                return last.clone();
+            }
+        }
+        let base_inv = self.disk_pose(0).inverse();
+        let mut frame = Vec::with_capacity(self.disks.len() - 1);
+        for k in 1..self.disks.len() {
+            let mut pose = base_inv * self.disk_pose(k);
+            if cam.position_noise_m > 0.0 {
+                let n: [f64; 3] = std::array::from_fn(|_| self.rng.sample::<f64, _>(StandardNormal));
+                pose.translation.vector += Vector3::from(n) * cam.position_noise_m;
+            }
+            if cam.orientation_noise_rad > 0.0 {
+                let n: [f64; 3] = std::array::from_fn(|_| StandardNormal.sample(&mut self.rng));
+                pose.rotation = UnitQuaternion::from_scaled_axis(Vector3::from(n) * cam.orientation_noise_rad) * pose.rotation;
+            }
+            frame.push(pose);
+        }
+        self.last_frame = Some(frame.clone());
+        frame
+    }
+}
+
+fn path_length(points: &[Vector3<f64>]) -> f64 {
+    points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
+
+fn output_unit(name: &str) -> Unit {
+    match name {
+        "curvature" => Unit::PerM,
+        n if n.starts_with("tip_") || n.starts_with("length") || n == "arc_length" => Unit::M,
+        n if n.starts_with("tension") => Unit::N,
+        _ => Unit::Rad,
+    }
+}
+
+fn pcc_of(pose: &Isometry3<f64>) -> Pcc {
+    let r: Rotation3<f64> = pose.rotation.to_rotation_matrix();
+    Pcc::from_tip(&r, &pose.translation.vector)
+}
+
+impl Plant for TendonPlant {
+    fn name(&self) -> &str {
+        &self.desc.file.name
+    }
+
+    fn inputs(&self) -> &[Channel] {
+        &self.inputs
+    }
+
+    fn outputs(&self) -> &[Channel] {
+        &self.outputs
+    }
+
+    fn sample_time_secs(&self) -> f64 {
+        self.options.physics_dt_secs * self.substeps as f64
+    }
+
+    fn observe(&mut self) -> Vec<f64> {
+        let frame = self.camera_frame();
+        let tip = frame[frame.len() - 1];
+        let measured = pcc_of(&tip);
+        let phi = self.phi_measured.update(measured.phi);
+        let truth = self.true_pcc();
+        let phi_true = self.phi_true.update(truth.phi);
+        let mut per_spring = Vec::with_capacity(frame.len());
+        let mut prev = Isometry3::identity();
+        for (i, pose) in frame.iter().enumerate() {
+            let p = pcc_of(&(prev.inverse() * pose));
+            per_spring.push((p.theta, self.phi_springs[i].update(p.phi)));
+            prev = *pose;
+        }
+        let spring_value = |name: &str, prefix: &str, pick: fn(&(f64, f64)) -> f64| {
+            name.strip_prefix(prefix)
+                .and_then(|i| i.parse::<usize>().ok())
+                .and_then(|i| per_spring.get(i.wrapping_sub(1)))
+                .map_or(f64::NAN, pick)
+        };
+        self.outputs
+            .iter()
+            .map(|c| match c.name.as_str() {
+                "theta" => measured.theta,
+                "phi" => phi,
+                "curvature" => measured.curvature(),
+                "arc_length" => measured.length,
+                "theta_true" => truth.theta,
+                "phi_true" => phi_true,
+                "tip_x" => tip.translation.x,
+                "tip_y" => tip.translation.y,
+                "tip_z" => tip.translation.z,
+                "length1" => self.path_m[0],
+                "length2" => self.path_m[1],
+                "length3" => self.path_m[2],
+                "tension1" => self.tension_n[0],
+                "tension2" => self.tension_n[1],
+                "tension3" => self.tension_n[2],
+                n if n.starts_with("theta_s") => spring_value(n, "theta_s", |s| s.0),
+                n => spring_value(n, "phi_s", |s| s.1),
+            })
+            .collect()
+    }
+
+    fn step(&mut self, u: &[f64]) -> Result<Vec<f64>> {
+        if u.len() != 3 {
+            return Err(Error::InputCount { plant: self.desc.file.name.clone(), expected: 3, got: u.len() });
+        }
+        if let Some(i) = u.iter().position(|x| !x.is_finite()) {
+            return Err(Error::Diverged { time_secs: self.time_secs, what: format!("input `{}` is {}", self.inputs[i].name, u[i]) });
+        }
+        for _ in 0..self.substeps {
+            self.physics_step(u);
+        }
+        self.update_cables();
+        self.check_finite()?;
+        Ok(self.observe())
+    }
+
+    fn scene(&self) -> Option<&dyn Scene> {
+        Some(self)
+    }
+}
+
+impl Scene for TendonPlant {
+    fn shapes(&self) -> Vec<VisualShape> {
+        self.shapes.clone()
+    }
+
+    fn link_poses(&self) -> Vec<LinkPose> {
+        self.bodies
+            .iter()
+            .filter_map(|b| {
+                let p = self.world.bodies.get(b.handle)?.position();
+                let (t, r) = (p.translation, p.rotation);
+                Some(LinkPose { link: b.name.clone(), translation: [t.x, t.y, t.z], rotation_xyzw: [r.x, r.y, r.z, r.w] })
+            })
+            .collect()
+    }
+
+    fn overlays(&self) -> Vec<Overlay> {
+        let f32s = |p: &Vector3<f64>| [p.x as f32, p.y as f32, p.z as f32];
+        let mut out = Vec::new();
+        // The backbone through the link origins and the tip: the springs.
+        let mut backbone: Vec<[f32; 3]> = self
+            .bodies
+            .iter()
+            .filter_map(|b| self.world.bodies.get(b.handle))
+            .map(|b| {
+                let t = b.position().translation;
+                [t.x, t.y, t.z]
+            })
+            .collect();
+        backbone.push(f32s(&self.disk_pose(self.disks.len() - 1).translation.vector));
+        out.push(Overlay { name: "springs".into(), points: backbone, color_rgb: [170, 170, 180], radius_m: 0.002 });
+        // Tendons coloured from grey (slack) to red (at the motor's torque limit).
+        let full = self.desc.file.motor.max_torque_nm / self.desc.file.motor.pulley_radius_m;
+        for (i, points) in self.eyelet_positions().iter().enumerate() {
+            let s = (self.tension_n[i] / full).clamp(0.0, 1.0);
+            let color = [(120.0 + 135.0 * s) as u8, (120.0 * (1.0 - s)) as u8, (120.0 * (1.0 - s)) as u8];
+            out.push(Overlay { name: format!("tendon{}", i + 1), points: points.iter().map(f32s).collect(), color_rgb: color, radius_m: 0.001 });
+        }
+        // The PCC arc fitted to the true tip pose.
+        let mut pcc = self.true_pcc();
+        if pcc.phi.is_nan() {
+            pcc.phi = 0.0;
+        }
+        let base = self.disk_pose(0);
+        let arc = (0..=24).map(|k| f32s(&(base * nalgebra::Point3::from(pcc.point_at(k as f64 / 24.0))).coords)).collect();
+        out.push(Overlay { name: "pcc_arc".into(), points: arc, color_rgb: [80, 200, 120], radius_m: 0.0015 });
+        out
+    }
+}
+

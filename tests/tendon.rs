@@ -1,0 +1,186 @@
+//! The tendon chain against beam theory, PCC geometry and cable physics.
+
+mod common;
+
+use plantbench::plant::Plant;
+use plantbench::robot::tendon::TendonDescription;
+use plantbench::sim::pcc::Pcc;
+use plantbench::sim::{TendonOptions, TendonPlant};
+
+fn chain(springs: usize) -> TendonDescription {
+    let mut d = TendonDescription::load(&common::root().join(format!("robots/tendon/tendon{springs}.toml"))).expect("loads");
+    d.file.camera = Default::default();
+    d.file.outputs = ["theta", "phi", "arc_length", "tension1", "tension2", "tension3", "length1", "length2", "length3"]
+        .map(String::from)
+        .to_vec();
+    d
+}
+
+fn plant(d: TendonDescription, gravity: [f64; 3]) -> TendonPlant {
+    TendonPlant::new(d, TendonOptions { gravity_m_s2: gravity, ..TendonOptions::default() }).expect("builds")
+}
+
+/// Hold length commands for `secs`; returns the last output.
+fn hold(p: &mut TendonPlant, l: [f64; 3], secs: f64) -> Vec<f64> {
+    let n = (secs / p.sample_time_secs()).round() as usize;
+    let mut y = p.observe();
+    for _ in 0..n {
+        y = p.step(&l).expect("step");
+    }
+    y
+}
+
+const ZERO_G: [f64; 3] = [0.0; 3];
+
+#[test]
+fn unpulled_chain_stays_straight_under_axial_gravity() {
+    for (springs, g) in [(1, -9.81), (5, 9.81), (3, 9.81)] {
+        let mut p = plant(chain(springs), [0.0, 0.0, g]);
+        let rest = p.rest_length();
+        hold(&mut p, [rest; 3], 2.0);
+        let theta = p.true_pcc().theta.to_degrees();
+        println!("{springs} springs, gravity {g} along z: theta {theta:.2e} deg");
+        assert!(theta < 0.5);
+    }
+}
+
+/// Cantilever tip deflection: distributed spring weight w over L plus the disks as point
+/// loads P_k at a_k: w L^4 / (8 EI) + sum P_k a_k^2 (3 L - a_k) / (6 EI), with EI = k_b L_s.
+fn cantilever_tip(d: &TendonDescription, g: f64) -> f64 {
+    let f = &d.file;
+    let ls = f.spring.free_length_m;
+    let l = ls * f.springs as f64;
+    let ei = f.spring.bending_stiffness() * ls;
+    let w = f.spring.mass_kg() / ls * g;
+    let mut delta = w * l.powi(4) / (8.0 * ei);
+    for k in 1..=f.springs {
+        let a = ls * k as f64;
+        delta += f.disk.mass_kg * g * a * a * (3.0 * l - a) / (6.0 * ei);
+    }
+    delta
+}
+
+#[test]
+fn lateral_gravity_sag_matches_cantilever_formula() {
+    for springs in [1, 3] {
+        let d = chain(springs);
+        let expected = cantilever_tip(&d, 1.0);
+        let mut p = plant(d, [1.0, 0.0, 0.0]);
+        let slack = p.rest_length() + 0.01;
+        hold(&mut p, [slack; 3], 3.0);
+        let tip = p.disk_pose(springs).translation.vector;
+        let section = p.description().section_length_m();
+        println!("{springs} springs: tip sag {:.4e} m, cantilever {expected:.4e} m ({:.1} % of L)", tip.x, 100.0 * expected / section);
+        assert!(expected / section < 0.05, "small-deflection regime");
+        assert!((tip.x / expected - 1.0).abs() < 0.15, "sag {} vs {expected}", tip.x);
+        assert!(p.tensions().iter().all(|&t| t == 0.0), "slack tendons pull nothing");
+    }
+}
+
+fn wrap_deg(a: f64) -> f64 {
+    (a + 180.0).rem_euclid(360.0) - 180.0
+}
+
+#[test]
+fn pulling_one_tendon_bends_toward_it_monotonically() {
+    for tendon in 0..3 {
+        let mut p = plant(chain(3), ZERO_G);
+        let rest = p.rest_length();
+        let azimuth = [0.0, 120.0, 240.0][tendon];
+        let mut last_theta = 0.0;
+        for pull_mm in [2.0, 4.0, 6.0, 8.0] {
+            let mut l = [rest; 3];
+            l[tendon] = rest - pull_mm / 1000.0;
+            hold(&mut p, l, 1.5);
+            let pcc = p.true_pcc();
+            let phi_err = wrap_deg(pcc.phi.to_degrees() - azimuth);
+            println!("tendon {} pulled {pull_mm} mm: theta {:.2} deg, phi {:.2} deg (azimuth {azimuth})", tendon + 1, pcc.theta.to_degrees(), pcc.phi.to_degrees());
+            assert!(pcc.theta > last_theta, "theta grows with the pull");
+            assert!(phi_err.abs() < 5.0, "bends toward the pulled tendon");
+            last_theta = pcc.theta;
+        }
+    }
+}
+
+#[test]
+fn equal_pulls_compress_without_bending() {
+    let mut p = plant(chain(3), ZERO_G);
+    let rest = p.rest_length();
+    let y = hold(&mut p, [rest - 0.004; 3], 1.5);
+    let pcc = p.true_pcc();
+    println!("equal 4 mm pulls: theta {:.3e} deg, length {:.5} m of {:.5}, tensions {:?}", pcc.theta.to_degrees(), pcc.length, rest, &y[3..6]);
+    assert!(pcc.theta.to_degrees() < 0.5);
+    assert!(pcc.length < rest - 0.001, "the section shortens");
+    assert!(y[3] > 0.5 && (y[3] - y[4]).abs() < 1e-3 * y[3] && (y[3] - y[5]).abs() < 1e-3 * y[3]);
+}
+
+#[test]
+fn steady_bend_follows_pcc_tendon_lengths_and_arc() {
+    for springs in [3, 5] {
+        let mut p = plant(chain(springs), ZERO_G);
+        let rest = p.rest_length();
+        hold(&mut p, [rest - 0.008, rest - 0.002, rest], 2.0);
+        let pcc = p.true_pcc();
+        let d = 0.012;
+        let lengths = p.tendon_lengths();
+        let section = p.description().section_length_m();
+        let mut worst_plain: f64 = 0.0;
+        let mut worst_chord: f64 = 0.0;
+        for (i, sigma) in [0.0f64, 120.0, 240.0].iter().enumerate() {
+            let c = (pcc.phi - sigma.to_radians()).cos();
+            let plain = pcc.length - pcc.theta * d * c;
+            let n = springs as f64;
+            let chord = 2.0 * n * (pcc.length / pcc.theta - d * c) * (pcc.theta / (2.0 * n)).sin();
+            worst_plain = worst_plain.max((lengths[i] - plain).abs());
+            worst_chord = worst_chord.max((lengths[i] - chord).abs());
+        }
+        let change = pcc.theta * d;
+        println!(
+            "{springs} springs, theta {:.1} deg: tendon length error {:.1} % (plain arc formula), {:.2} % (straight chords) of the length change",
+            pcc.theta.to_degrees(),
+            100.0 * worst_plain / change,
+            100.0 * worst_chord / change
+        );
+        assert!(pcc.theta.to_degrees() > 20.0, "a real bend");
+        assert!(worst_plain < 0.05 * change);
+        assert!(worst_chord < 0.02 * change);
+        // Every disk lies on the arc fitted to the tip, within 2 % of the section length.
+        let fit = Pcc { length: pcc.length, ..pcc };
+        let mut worst_disk: f64 = 0.0;
+        for k in 1..=springs {
+            let disk = p.disk_pose(k).translation.vector;
+            let nearest = (0..=2000).map(|s| (fit.point_at(s as f64 / 2000.0) - disk).norm()).fold(f64::INFINITY, f64::min);
+            worst_disk = worst_disk.max(nearest);
+        }
+        let tip_err = (fit.point_at(1.0) - p.disk_pose(springs).translation.vector).norm();
+        println!("  disks off the arc by at most {:.3} % of L, tip {:.3} % of L", 100.0 * worst_disk / section, 100.0 * tip_err / section);
+        assert!(worst_disk < 0.02 * section && tip_err < 0.02 * section);
+    }
+}
+
+#[test]
+fn slack_tendons_pull_nothing_and_tension_is_never_negative() {
+    let mut p = plant(chain(3), [0.0, 0.0, 9.81]);
+    let rest = p.rest_length();
+    let mut min_t = f64::INFINITY;
+    for k in 0..150 {
+        let pull = 0.006 * ((k as f64) * 0.2).sin().abs();
+        p.step(&[rest - pull, rest + 0.01, rest - 0.5 * pull]).expect("step");
+        let t = p.tensions();
+        assert_eq!(t[1], 0.0, "the slack tendon carries no tension");
+        min_t = min_t.min(t[0]).min(t[2]);
+    }
+    assert!(min_t >= 0.0);
+}
+
+#[test]
+fn too_large_a_time_step_for_the_stiffness_is_reported() {
+    let mut d = chain(3);
+    d.file.tendons.stiffness_n_per_m = 5e6;
+    let mut p = TendonPlant::new(d, TendonOptions { physics_dt_secs: 0.004, sample_time_secs: 0.04, gravity_m_s2: ZERO_G, ..TendonOptions::default() }).expect("builds");
+    let rest = p.rest_length();
+    let err = (0..500).find_map(|_| p.step(&[rest - 0.01, rest, rest]).err()).expect("diverges");
+    let msg = err.to_string();
+    println!("{msg}");
+    assert!(msg.contains("diverged at t =") && msg.contains("time step") && msg.contains("stiffness"));
+}
