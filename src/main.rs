@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use plantbench::record::Sink;
-use plantbench::robot::RobotFile;
+use plantbench::robot::Robot;
 use plantbench::run::{run_scenario, RunOptions};
 use plantbench::scenario::{Scenario, ScenarioFile};
 
@@ -126,16 +126,18 @@ fn execute(command: Command) -> anyhow::Result<()> {
             let s = Scenario::load(&scenario)?;
             let sim = &s.file.simulation;
             println!("{}: {}", s.file.name, s.file.description);
+            let channels = |chs: &[plantbench::channel::Channel]| {
+                chs.iter().map(|c| format!("{} [{}]", c.name, c.unit.symbol())).collect::<Vec<_>>().join(", ")
+            };
             println!(
-                "robot {} ({} actuated joints), seed {}, physics dt {} s x {} iterations, sample time {} s, drive {:?}",
-                s.robot.file.name,
-                s.robot.file.joints.len(),
+                "robot {}, seed {}, physics dt {} s x {} iterations, sample time {} s",
+                s.robot.name(),
                 s.file.seed,
                 sim.physics_dt_secs,
                 sim.solver_iterations,
                 sim.sample_time_secs,
-                sim.drive
             );
+            println!("  inputs:  {}\n  outputs: {}", channels(&s.inputs), channels(&s.outputs));
             for (e, spec) in s.experiments.iter().zip(&s.file.experiments) {
                 println!("  experiment {} ({} samples, {} s)", e.name, e.samples, spec.duration_secs);
                 for c in &spec.channels {
@@ -193,8 +195,8 @@ fn list(root: &Path) -> anyhow::Result<()> {
             .collect();
         sidecars.sort();
         for f in sidecars {
-            match plantbench::config::read_toml::<RobotFile>(&f) {
-                Ok((r, _)) => println!("robot     {:<40} {}", f.display(), r.description),
+            match Robot::load(&f) {
+                Ok(r) => println!("robot     {:<40} {}", f.display(), r.description()),
                 Err(e) => println!("robot     {:<40} (invalid: {e})", f.display()),
             }
         }

@@ -13,7 +13,6 @@ use crate::plant::Plant;
 use crate::record::summary::{RAPIER_VERSION, RERUN_VERSION};
 use crate::record::{ExperimentSummary, Recorder, ResultsDir, Sink, Summary};
 use crate::scenario::{Experiment, Scenario};
-use crate::sim::ArmPlant;
 
 /// How a run reports and where it writes.
 #[derive(Clone, Debug)]
@@ -146,14 +145,14 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
 
 fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut recorder: Recorder) -> Result<Summary> {
     let file = &scenario.file;
-    let robot_name = scenario.robot.file.name.clone();
+    let robot_name = scenario.robot.name().to_string();
     let total: u64 = scenario.experiments.iter().map(|e| e.samples as u64).sum();
     let bar = progress_bar(total, options.progress);
     let mut experiments = Vec::new();
     let mut scene_logged = false;
     for (ei, experiment) in scenario.experiments.iter().enumerate() {
         bar.set_message(experiment.name.clone());
-        let mut plant = ArmPlant::new(scenario.robot.clone(), scenario.arm_options(experiment))?;
+        let mut plant = scenario.build_plant(experiment)?;
         if !scene_logged {
             if let Some(scene) = plant.scene() {
                 recorder.log_scene(&robot_name, scene)?;
@@ -161,7 +160,7 @@ fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut
             scene_logged = true;
         }
         let ts = plant.sample_time_secs();
-        let dataset = run_experiment(&mut plant, experiment, file.seed, ei, |k, p| {
+        let dataset = run_experiment(plant.as_mut(), experiment, file.seed, ei, |k, p| {
             bar.inc(1);
             match p.scene() {
                 Some(scene) if recorder.is_enabled() => recorder.log_scene_state(&robot_name, k as f64 * ts, scene),

@@ -9,7 +9,6 @@ use plantbench::data::Role;
 use plantbench::record::Sink;
 use plantbench::run::{run_experiment, run_scenario, RunOptions};
 use plantbench::scenario::Scenario;
-use plantbench::sim::ArmPlant;
 
 fn quickstart() -> Scenario {
     Scenario::load(&common::root().join("scenarios/scara_quickstart.toml")).expect("quickstart loads")
@@ -19,8 +18,8 @@ fn quickstart() -> Scenario {
 fn closed_loop_step_settles_within_two_degrees() {
     let s = quickstart();
     let (ei, e) = s.experiments.iter().enumerate().find(|(_, e)| e.name == "step_50deg").expect("step experiment");
-    let mut plant = ArmPlant::new(s.robot.clone(), s.arm_options(e)).expect("plant");
-    let ds = run_experiment(&mut plant, e, s.file.seed, ei, |_, _| Ok(())).expect("runs");
+    let mut plant = s.build_plant(e).expect("plant");
+    let ds = run_experiment(plant.as_mut(), e, s.file.seed, ei, |_, _| Ok(())).expect("runs");
     for (out, target) in [("q1", 50.0f64), ("q2", -50.0)] {
         let y = &ds.get(out, Role::Output).expect("output").values;
         let r = &ds.get(out, Role::Reference).expect("reference").values;

@@ -17,6 +17,9 @@ use crate::error::Result;
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct RobotFile {
+    /// `"arm"` (may be left out).
+    #[serde(default)]
+    pub kind: Option<String>,
     /// Robot name, used in entity paths (`/world/<name>/...`).
     pub name: String,
     /// The URDF, relative to this file.

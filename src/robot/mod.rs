@@ -1,4 +1,4 @@
-//! Robot descriptions: URDF mechanisms, actuators, friction and sensors.
+//! Robot descriptions: URDF arms (actuators, friction, sensors) and tendon chains.
 
 pub mod actuator;
 pub mod description;
@@ -6,5 +6,58 @@ pub mod sensor;
 pub mod tendon;
 pub mod urdf;
 
+use std::path::Path;
+
 pub use description::{JointSpec, RobotDescription, RobotFile};
+pub use tendon::TendonDescription;
 pub use urdf::RobotModel;
+
+use crate::config::parse_toml;
+use crate::error::{Error, Result};
+
+/// Any robot a scenario can name.
+#[derive(Clone, Debug)]
+pub enum Robot {
+    /// A URDF arm with its actuator sidecar (`kind = "arm"`, the default).
+    Arm(RobotDescription),
+    /// A tendon-driven chain of springs (`kind = "tendon"`).
+    Tendon(TendonDescription),
+}
+
+/// Just the `kind` key of a robot file.
+#[derive(serde::Deserialize)]
+struct KindOnly {
+    #[serde(default)]
+    kind: Option<String>,
+}
+
+impl Robot {
+    /// Load a robot file, dispatching on its `kind` key.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
+        let table: toml::Table = parse_toml(&text, path)?;
+        let kind: KindOnly = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| Error::Toml {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        match kind.kind.as_deref() {
+            None | Some("arm") => Ok(Self::Arm(RobotDescription::load(path)?)),
+            Some("tendon") => Ok(Self::Tendon(TendonDescription::load(path)?)),
+            Some(other) => Err(Error::invalid(path, "kind", format!("unknown robot kind `{other}`; use \"arm\" or \"tendon\""))),
+        }
+    }
+
+    pub fn name(&self) -> &str {
+        match self {
+            Self::Arm(r) => &r.file.name,
+            Self::Tendon(t) => &t.file.name,
+        }
+    }
+
+    pub fn description(&self) -> &str {
+        match self {
+            Self::Arm(r) => &r.file.description,
+            Self::Tendon(t) => &t.file.description,
+        }
+    }
+}

@@ -4,14 +4,15 @@
 use std::path::{Path, PathBuf};
 
 use super::schema::{DriveSpec, ScenarioFile, ValueUnit};
+use crate::channel::{Channel, Unit};
 use crate::config::{read_toml, Check};
 use crate::control::PidSpec;
 use crate::error::Result;
 use crate::excite::SignalSpec;
-use crate::robot::actuator::ActuatorSpec;
+use crate::plant::Plant;
 use crate::robot::urdf::JointKind;
-use crate::robot::RobotDescription;
-use crate::sim::{ArmOptions, Drive};
+use crate::robot::Robot;
+use crate::sim::{ArmOptions, ArmPlant, Drive, TendonOptions, TendonPlant};
 
 /// A validated scenario, ready to run.
 #[derive(Clone, Debug)]
@@ -20,8 +21,11 @@ pub struct Scenario {
     /// The file's text, recorded as a document.
     pub text: String,
     pub file: ScenarioFile,
-    pub robot: RobotDescription,
+    pub robot: Robot,
     pub experiments: Vec<Experiment>,
+    /// The plant's input and output channels.
+    pub inputs: Vec<Channel>,
+    pub outputs: Vec<Channel>,
 }
 
 /// An experiment in SI units with channels resolved to indices.
@@ -66,7 +70,7 @@ impl Scenario {
                 format!("robot description {} does not exist (paths are relative to the scenario file)", robot_path.display()),
             ));
         }
-        let robot = RobotDescription::load(&robot_path)?;
+        let robot = Robot::load(&robot_path)?;
 
         let sim = &file.simulation;
         check.positive("simulation.physics_dt_secs", sim.physics_dt_secs)?;
@@ -84,17 +88,35 @@ impl Scenario {
         for (i, g) in sim.gravity_m_s2.iter().enumerate() {
             check.finite(&format!("simulation.gravity_m_s2[{i}]"), *g)?;
         }
-        for (i, j) in sim.locked_joints.iter().enumerate() {
-            if robot.model.joint_index(j).is_none() {
-                return Err(check.error(&format!("simulation.locked_joints[{i}]"), format!("`{j}` is not a joint of the robot")));
+        match &robot {
+            Robot::Arm(arm) => {
+                for (i, j) in sim.locked_joints.iter().enumerate() {
+                    if arm.model.joint_index(j).is_none() {
+                        return Err(check.error(&format!("simulation.locked_joints[{i}]"), format!("`{j}` is not a joint of the robot")));
+                    }
+                }
+            }
+            Robot::Tendon(_) => {
+                for (key, set) in [
+                    ("simulation.drive", sim.drive != DriveSpec::Actuators),
+                    ("simulation.locked_joints", !sim.locked_joints.is_empty()),
+                    ("simulation.output_velocities", sim.output_velocities),
+                ] {
+                    if set {
+                        return Err(check.error(key, "applies to arm robots only (a tendon robot sets its inputs and outputs in its own file)"));
+                    }
+                }
             }
         }
         if file.experiments.is_empty() {
             return Err(check.error("experiments", "add at least one [[experiments]] table"));
         }
+        // The channels come from the plant itself, so scenarios and plants cannot disagree.
+        let probe = build(&robot, &file, &[])?;
+        let (inputs, outputs) = (probe.inputs().to_vec(), probe.outputs().to_vec());
         let mut experiments = Vec::with_capacity(file.experiments.len());
         for (ei, e) in file.experiments.iter().enumerate() {
-            experiments.push(resolve_experiment(&check, &file, &robot, ei)?);
+            experiments.push(resolve_experiment(&check, &file, &robot, (&inputs, &outputs), ei)?);
             if file.experiments[..ei].iter().any(|o| o.name == e.name) {
                 return Err(check.error(&format!("experiments[{ei}].name"), format!("`{}` is used twice", e.name)));
             }
@@ -105,12 +127,38 @@ impl Scenario {
             file,
             robot,
             experiments,
+            inputs,
+            outputs,
         })
     }
 
-    /// Plant options for one experiment.
-    pub fn arm_options(&self, experiment: &Experiment) -> ArmOptions {
-        let sim = &self.file.simulation;
+    /// A fresh plant for one experiment.
+    pub fn build_plant(&self, experiment: &Experiment) -> Result<Box<dyn Plant>> {
+        build(&self.robot, &self.file, &experiment.initial_positions)
+    }
+}
+
+fn build(robot: &Robot, file: &ScenarioFile, initial_positions: &[(String, f64)]) -> Result<Box<dyn Plant>> {
+    let sim = &file.simulation;
+    Ok(match robot {
+        Robot::Arm(arm) => Box::new(ArmPlant::new(arm.clone(), arm_options(file, initial_positions))?),
+        Robot::Tendon(t) => Box::new(TendonPlant::new(
+            t.clone(),
+            TendonOptions {
+                physics_dt_secs: sim.physics_dt_secs,
+                solver_iterations: sim.solver_iterations,
+                sample_time_secs: sim.sample_time_secs,
+                gravity_m_s2: sim.gravity_m_s2,
+                seed: file.seed,
+            },
+        )?),
+    })
+}
+
+/// Arm plant options of a scenario.
+fn arm_options(file: &ScenarioFile, initial_positions: &[(String, f64)]) -> ArmOptions {
+    let sim = &file.simulation;
+    {
         ArmOptions {
             physics_dt_secs: sim.physics_dt_secs,
             solver_iterations: sim.solver_iterations,
@@ -121,15 +169,21 @@ impl Scenario {
                 DriveSpec::Torque => Drive::Torque,
             },
             locked_joints: sim.locked_joints.clone(),
-            initial_positions: experiment.initial_positions.clone(),
+            initial_positions: initial_positions.to_vec(),
             output_velocities: sim.output_velocities,
-            seed: self.file.seed,
+            seed: file.seed,
             ..ArmOptions::default()
         }
     }
 }
 
-fn resolve_experiment(check: &Check, file: &ScenarioFile, robot: &RobotDescription, ei: usize) -> Result<super::Experiment> {
+fn resolve_experiment(
+    check: &Check,
+    file: &ScenarioFile,
+    robot: &Robot,
+    (inputs, outputs): (&[Channel], &[Channel]),
+    ei: usize,
+) -> Result<Experiment> {
     let e = &file.experiments[ei];
     let key = |k: &str| format!("experiments[{ei}].{k}");
     if !valid_name(&e.name) {
@@ -140,7 +194,6 @@ fn resolve_experiment(check: &Check, file: &ScenarioFile, robot: &RobotDescripti
     if samples < 2 {
         return Err(check.error(&key("duration_secs"), "shorter than two samples"));
     }
-    let joint_kind = |name: &str| robot.model.joint_index(name).map(|i| robot.model.joints[i].kind);
     let mut initial_positions = Vec::new();
     for (map, scale, field) in [
         (&e.initial_positions, 1.0, "initial_positions"),
@@ -149,7 +202,10 @@ fn resolve_experiment(check: &Check, file: &ScenarioFile, robot: &RobotDescripti
         for (name, v) in map {
             let k = key(&format!("{field}.{name}"));
             check.finite(&k, *v)?;
-            match joint_kind(name) {
+            let Robot::Arm(arm) = robot else {
+                return Err(check.error(&k, "initial positions apply to arm robots only"));
+            };
+            match arm.model.joint_index(name).map(|i| arm.model.joints[i].kind) {
                 None => return Err(check.error(&k, format!("`{name}` is not a joint of the robot"))),
                 Some(JointKind::Prismatic) if scale != 1.0 => {
                     return Err(check.error(&k, "a prismatic joint takes metres: use initial_positions"))
@@ -158,15 +214,12 @@ fn resolve_experiment(check: &Check, file: &ScenarioFile, robot: &RobotDescripti
             }
         }
     }
-    let torque = file.simulation.drive == DriveSpec::Torque;
-    let joints = &robot.file.joints;
-    let is_angle = |spec_i: usize| robot.model.joints[robot.joint_index[spec_i]].kind != JointKind::Prismatic;
-    let mut drives: Vec<super::InputDrive> = Vec::new();
+    let names = |chs: &[Channel]| chs.iter().map(|c| c.name.clone()).collect::<Vec<_>>();
+    let mut drives: Vec<InputDrive> = Vec::new();
     for (ci, c) in e.channels.iter().enumerate() {
         let ck = |k: &str| key(&format!("channels[{ci}].{k}"));
-        let names: Vec<&str> = joints.iter().map(|j| j.input.as_str()).collect();
-        let Some(input) = names.iter().position(|n| *n == c.input) else {
-            return Err(check.error(&ck("input"), format!("`{}` is not an input of the robot; inputs are {names:?}", c.input)));
+        let Some(input) = inputs.iter().position(|ch| ch.name == c.input) else {
+            return Err(check.error(&ck("input"), format!("`{}` is not an input of the robot; inputs are {:?}", c.input, names(inputs))));
         };
         if drives.iter().any(|d| d.input == input) {
             return Err(check.error(&ck("input"), format!("`{}` is driven twice", c.input)));
@@ -174,9 +227,8 @@ fn resolve_experiment(check: &Check, file: &ScenarioFile, robot: &RobotDescripti
         c.signal.validate(check, &ck("signal"))?;
         let track = match (&c.track, &c.pid) {
             (Some(out), Some(pid)) => {
-                let outs: Vec<&str> = joints.iter().map(|j| j.output.as_str()).collect();
-                let Some(o) = outs.iter().position(|n| n == out) else {
-                    return Err(check.error(&ck("track"), format!("`{out}` is not an output of the robot; outputs are {outs:?}")));
+                let Some(o) = outputs.iter().position(|ch| &ch.name == out) else {
+                    return Err(check.error(&ck("track"), format!("`{out}` is not an output of the robot; outputs are {:?}", names(outputs))));
                 };
                 pid.validate(check, &ck("pid"))?;
                 Some((o, pid.clone()))
@@ -185,24 +237,24 @@ fn resolve_experiment(check: &Check, file: &ScenarioFile, robot: &RobotDescripti
             (None, Some(_)) => return Err(check.error(&ck("pid"), "a pid needs `track = \"<output>\"`")),
             (None, None) => None,
         };
-        // Which channel the signal's values are in: the tracked output, or the input itself.
-        let angle_valued = match track {
-            Some((o, _)) => is_angle(o),
-            None => !torque && matches!(joints[input].actuator, ActuatorSpec::Servo(_)) && is_angle(input),
+        // The signal's values are in the unit of the tracked output, or of the input itself.
+        let unit = match &track {
+            Some((o, _)) => outputs[*o].unit,
+            None => inputs[input].unit,
         };
         let scale = match c.unit {
             ValueUnit::Si => 1.0,
-            ValueUnit::Deg if angle_valued => std::f64::consts::PI / 180.0,
+            ValueUnit::Deg if unit == Unit::Rad => std::f64::consts::PI / 180.0,
             ValueUnit::Deg => return Err(check.error(&ck("unit"), "degrees apply only to angle channels (revolute outputs or servo set-points)")),
         };
-        drives.push(super::InputDrive {
+        drives.push(InputDrive {
             input,
             track,
             signal: c.signal.clone(),
             scale,
         });
     }
-    Ok(super::Experiment {
+    Ok(Experiment {
         name: e.name.clone(),
         samples,
         initial_positions,
