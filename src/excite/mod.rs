@@ -1,5 +1,14 @@
 //! Excitation signals and reference trajectories, generated as sampled sequences.
 
+pub mod aprbs;
+pub mod chirp;
+pub mod compose;
+pub mod gcps;
+pub mod multisine;
+pub mod noise;
+pub mod prbs;
 pub mod signal;
+pub mod trajectory;
 
+pub use multisine::crest_factor;
 pub use signal::SignalSpec;

@@ -1,11 +1,19 @@
-//! The signals of the walking skeleton: constants, steps, piecewise-constant levels, a random
-//! binary sequence and cubic point-to-point trajectories. Every random signal takes its own
-//! seeded generator, so a scenario and seed give the same samples.
+//! The signal enum of a scenario entry and its dispatch. The skeleton's simple signals live
+//! here; each further family has its own file. Every random signal takes all randomness from
+//! the generator it is given, so a scenario and seed give bit-identical samples.
 
 use rand::Rng;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::aprbs::Aprbs;
+use super::chirp::Chirp;
+use super::compose::{Concat, Staircase, Steps, Sum};
+use super::gcps::Gcps;
+use super::multisine::Multisine;
+use super::noise::FilteredNoise;
+use super::prbs::Prbs;
+use super::trajectory::{cubic_at, CubicChain, Trapezoid};
 use crate::config::Check;
 use crate::error::Result;
 
@@ -35,6 +43,30 @@ pub enum SignalSpec {
     /// Cubic point-to-point segments through `[time_secs, value]` way-points with zero
     /// velocity at each way-point; holds the last value afterwards.
     Cubic { points: Vec<[f64; 2]> },
+    /// Maximum-length pseudo-random binary sequence from a linear feedback shift register.
+    Prbs(Prbs),
+    /// Amplitude-modulated PRBS: a random level in `[low, high]` at each PRBS switch.
+    Aprbs(Aprbs),
+    /// Growing constant pulses of alternating sign.
+    Gcps(Gcps),
+    /// Periodic sum of cosines at chosen harmonics with Schroeder phases.
+    Multisine(Multisine),
+    /// Linear or logarithmic swept sine.
+    Chirp(Chirp),
+    /// Gaussian white noise through a windowed-sinc low-pass FIR.
+    FilteredNoise(FilteredNoise),
+    /// Random cubic point-to-point chain inside a range.
+    CubicChain(CubicChain),
+    /// Trapezoidal-velocity point-to-point moves through way-points.
+    Trapezoid(Trapezoid),
+    /// Sum of signals.
+    Sum(Sum),
+    /// Signals placed back to back.
+    Concat(Concat),
+    /// Equally spaced levels held for equal times.
+    Staircase(Staircase),
+    /// Given levels held for equal times.
+    Steps(Steps),
 }
 
 impl SignalSpec {
@@ -67,6 +99,18 @@ impl SignalSpec {
                 check.finite(&k("high"), *high)?;
                 check.in_range(&k("switch_probability"), *switch_probability, 0.0, 1.0)
             }
+            Self::Prbs(s) => s.validate(check, key),
+            Self::Aprbs(s) => s.validate(check, key),
+            Self::Gcps(s) => s.validate(check, key),
+            Self::Multisine(s) => s.validate(check, key),
+            Self::Chirp(s) => s.validate(check, key),
+            Self::FilteredNoise(s) => s.validate(check, key),
+            Self::CubicChain(s) => s.validate(check, key),
+            Self::Trapezoid(s) => s.validate(check, key),
+            Self::Sum(s) => s.validate(check, key),
+            Self::Concat(s) => s.validate(check, key),
+            Self::Staircase(s) => s.validate(check, key),
+            Self::Steps(s) => s.validate(check, key),
         }
     }
 
@@ -97,25 +141,21 @@ impl SignalSpec {
                     .collect()
             }
             Self::Cubic { points } => (0..n).map(|k| cubic_at(points, t(k))).collect(),
+            Self::Prbs(s) => s.generate(n),
+            Self::Aprbs(s) => s.generate(n, rng),
+            Self::Gcps(s) => s.generate(n),
+            Self::Multisine(s) => s.generate(n, ts_secs),
+            Self::Chirp(s) => s.generate(n, ts_secs),
+            Self::FilteredNoise(s) => s.generate(n, ts_secs, rng),
+            Self::CubicChain(s) => s.generate(n, ts_secs, rng),
+            Self::Trapezoid(s) => s.generate(n, ts_secs),
+            Self::Sum(s) => s.generate(n, ts_secs, rng),
+            Self::Concat(s) => s.generate(n, ts_secs, rng),
+            Self::Staircase(s) => s.generate(n, ts_secs),
+            Self::Steps(s) => s.generate(n, ts_secs),
         };
         raw.into_iter().map(|v| v * scale).collect()
     }
-}
-
-/// Value of the zero-end-velocity cubic chain at time `t`.
-fn cubic_at(points: &[[f64; 2]], t: f64) -> f64 {
-    let first = points[0];
-    if t <= first[0] {
-        return first[1];
-    }
-    for w in points.windows(2) {
-        let ([t0, q0], [t1, q1]) = (w[0], w[1]);
-        if t <= t1 {
-            let s = (t - t0) / (t1 - t0);
-            return q0 + (q1 - q0) * s * s * (3.0 - 2.0 * s);
-        }
-    }
-    points[points.len() - 1][1]
 }
 
 #[cfg(test)]

@@ -1,0 +1,95 @@
+//! Amplitude-modulated PRBS (APRBS): the PRBS decides *when* the level may change, the
+//! generator decides the new level. It excites a nonlinear plant at many amplitudes while
+//! keeping the PRBS's spread of hold times.
+
+use rand::Rng;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use super::prbs::{bits, one, validate_clocking};
+use crate::config::Check;
+use crate::error::Result;
+
+/// A new level, uniform in `[low, high]`, at the first sample and at every sample where the
+/// PRBS of the same `order`, `clock_samples` and `shift_clocks` switches; held in between.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Aprbs {
+    /// Register order n (2..=24) of the underlying PRBS.
+    pub order: u32,
+    /// Samples per PRBS clock (>= 1).
+    #[serde(default = "one")]
+    pub clock_samples: usize,
+    /// PRBS clocks to skip at the start.
+    #[serde(default)]
+    pub shift_clocks: u64,
+    pub low: f64,
+    pub high: f64,
+}
+
+impl Aprbs {
+    pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
+        validate_clocking(check, key, self.order, self.clock_samples)?;
+        check.finite(&format!("{key}.low"), self.low)?;
+        check.finite(&format!("{key}.high"), self.high)?;
+        if self.high < self.low {
+            return Err(check.error(&format!("{key}.high"), format!("{} must be >= low = {}", self.high, self.low)));
+        }
+        Ok(())
+    }
+
+    pub fn generate(&self, n: usize, rng: &mut impl Rng) -> Vec<f64> {
+        let b = bits(self.order, self.clock_samples, self.shift_clocks, n);
+        let mut level = 0.0;
+        (0..n)
+            .map(|k| {
+                if k == 0 || b[k] != b[k - 1] {
+                    level = self.low + (self.high - self.low) * rng.random::<f64>();
+                }
+                level
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::excite::prbs::Prbs;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn spec() -> Aprbs {
+        Aprbs { order: 7, clock_samples: 3, shift_clocks: 4, low: -2.0, high: 5.0 }
+    }
+
+    #[test]
+    fn aprbs_levels_in_range_and_change_only_at_prbs_switches() {
+        let n = 2000;
+        let x = spec().generate(n, &mut ChaCha8Rng::seed_from_u64(1));
+        let p = Prbs { order: 7, clock_samples: 3, shift_clocks: 4, low: 0.0, high: 1.0 }.generate(n);
+        assert!(x.iter().all(|v| (-2.0..=5.0).contains(v)));
+        let mut changes = 0;
+        for k in 1..n {
+            let prbs_switch = p[k] != p[k - 1];
+            let aprbs_change = x[k] != x[k - 1];
+            assert!(!aprbs_change || prbs_switch, "level changed at {k} without a PRBS switch");
+            // A continuous uniform draw repeats a level with probability zero.
+            assert_eq!(aprbs_change, prbs_switch, "sample {k}");
+            changes += aprbs_change as usize;
+        }
+        assert!(changes > 100, "{changes}");
+        // Levels spread over the range, not just two values.
+        let (lo, hi) = x.iter().fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        assert!(lo < -1.5 && hi > 4.5, "{lo} {hi}");
+    }
+
+    #[test]
+    fn aprbs_same_seed_same_samples_other_seed_differs() {
+        let a = spec().generate(1000, &mut ChaCha8Rng::seed_from_u64(9));
+        let b = spec().generate(1000, &mut ChaCha8Rng::seed_from_u64(9));
+        let c = spec().generate(1000, &mut ChaCha8Rng::seed_from_u64(10));
+        assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+        assert_ne!(a, c);
+    }
+}
