@@ -194,4 +194,120 @@ mod tests {
         let l = SignalSpec::Levels { levels: vec![[0.2, 5.0], [0.4, 7.0]] }.generate(100, 0.01, 1.0, &mut rng);
         assert_eq!((l[0], l[19], l[20], l[39], l[40]), (5.0, 5.0, 5.0, 5.0, 7.0));
     }
+
+    /// One example line per kind, as written in a scenario (also the README's forms).
+    const EXAMPLES: [&str; 19] = [
+        r#"signal = { kind = "constant", value = 1.0 }"#,
+        r#"signal = { kind = "step", at_secs = 0.5, to = 1.0 }"#,
+        r#"signal = { kind = "levels", levels = [[0.0, 1.0], [2.0, -1.0]] }"#,
+        r#"signal = { kind = "rbs", low = -1.0, high = 1.0, switch_probability = 0.1 }"#,
+        r#"signal = { kind = "cubic", points = [[0.0, 0.0], [1.0, 45.0]] }"#,
+        r#"signal = { kind = "prbs", order = 7, clock_samples = 2, shift_clocks = 10, low = -1.0, high = 1.0 }"#,
+        r#"signal = { kind = "aprbs", order = 8, clock_samples = 5, low = -2.0, high = 2.0 }"#,
+        r#"signal = { kind = "gcps", amplitude = 1.0, offset = 0.0, first_width_samples = 5, growth_samples = 5 }"#,
+        r#"signal = { kind = "multisine", amplitude = 1.0, period_samples = 1024, odd_up_to = 61 }"#,
+        r#"signal = { kind = "multisine", amplitude = 0.5, normalize = "rms", base_frequency_hz = 0.1, harmonics = [1, 2, 3, 5, 8] }"#,
+        r#"signal = { kind = "chirp", amplitude = 1.0, f0_hz = 0.1, f1_hz = 10.0, sweep = "log" }"#,
+        r#"signal = { kind = "filtered_noise", std = 1.0, cutoff_hz = 5.0, taps = 101 }"#,
+        r#"signal = { kind = "cubic_chain", min = -135.0, max = 135.0, segments = 12, min_duration_secs = 0.5, max_duration_secs = 2.0, min_step = 20.0 }"#,
+        r#"signal = { kind = "trapezoid", points = [0.0, 90.0, -45.0], max_velocity_per_sec = 60.0, max_accel_per_sec2 = 120.0, dwell_secs = 0.5 }"#,
+        r#"signal = { kind = "sum", signals = [{ kind = "constant", value = 0.5 }, { kind = "filtered_noise", std = 0.1, cutoff_hz = 2.0 }] }"#,
+        r#"signal = { kind = "concat", after = "repeat", parts = [{ duration_secs = 1.0, signal = { kind = "constant", value = 0.0 } }, { duration_secs = 3.0, signal = { kind = "rbs", low = -1.0, high = 1.0, switch_probability = 0.05 } }] }"#,
+        r#"signal = { kind = "staircase", start = 0.0, step = 0.2, step_duration_secs = 1.0, count = 5 }"#,
+        r#"signal = { kind = "steps", values = [0.0, 1.0, -1.0], hold_secs = 1.0, repeat = true }"#,
+        r#"signal = { kind = "sum", signals = [{ kind = "chirp", amplitude = 1.0, f0_hz = 0.5, f1_hz = 5.0, duration_secs = 2.0 }, { kind = "aprbs", order = 5, low = 0.0, high = 0.1 }] }"#,
+    ];
+
+    #[derive(Deserialize)]
+    struct Entry {
+        signal: SignalSpec,
+    }
+
+    fn parse(line: &str) -> std::result::Result<SignalSpec, String> {
+        toml::from_str::<Entry>(line).map(|e| e.signal).map_err(|e| e.to_string())
+    }
+
+    fn check() -> Check<'static> {
+        Check { path: std::path::Path::new("scenario.toml"), text: None }
+    }
+
+    fn gen(s: &SignalSpec, seed: u64) -> Vec<f64> {
+        s.generate(2000, 0.01, 1.0, &mut rand_chacha::ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    #[test]
+    fn every_example_parses_validates_round_trips_and_generates_finite_samples() {
+        for line in EXAMPLES {
+            let s = parse(line).unwrap_or_else(|e| panic!("{line}: {e}"));
+            s.validate(&check(), "signal").unwrap_or_else(|e| panic!("{line}: {e}"));
+            let json = serde_json::to_string(&s).unwrap();
+            assert_eq!(serde_json::from_str::<SignalSpec>(&json).unwrap(), s, "{line}");
+            assert!(gen(&s, 1).iter().all(|v| v.is_finite()), "{line}");
+        }
+    }
+
+    #[test]
+    fn same_seed_bit_identical_and_random_kinds_differ_across_seeds() {
+        let random = ["\"rbs\"", "\"aprbs\"", "\"filtered_noise\"", "\"cubic_chain\""];
+        for line in EXAMPLES {
+            let s = parse(line).unwrap();
+            let (a, b) = (gen(&s, 11), gen(&s, 11));
+            assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()), "{line}");
+            let is_random = random.iter().any(|r| line.contains(r));
+            assert_eq!(gen(&s, 12) != a, is_random, "{line}");
+        }
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected_at_their_key() {
+        let bad = [
+            (r#"signal = { kind = "prbs", order = 1, low = 0.0, high = 1.0 }"#, "signal.order"),
+            (r#"signal = { kind = "prbs", order = 25, low = 0.0, high = 1.0 }"#, "signal.order"),
+            (r#"signal = { kind = "prbs", order = 5, clock_samples = 0, low = 0.0, high = 1.0 }"#, "signal.clock_samples"),
+            (r#"signal = { kind = "aprbs", order = 5, low = 1.0, high = 0.0 }"#, "signal.high"),
+            (r#"signal = { kind = "gcps", amplitude = 1.0, first_width_samples = 0, growth_samples = 1 }"#, "signal.first_width_samples"),
+            (r#"signal = { kind = "multisine", amplitude = 1.0, period_samples = 100, odd_up_to = 51 }"#, "signal.period_samples"),
+            (r#"signal = { kind = "multisine", amplitude = 1.0, period_samples = 100, odd_up_to = 5, up_to = 3 }"#, "signal"),
+            (r#"signal = { kind = "multisine", amplitude = 1.0, period_samples = 100, harmonics = [3, 2] }"#, "signal.harmonics"),
+            (r#"signal = { kind = "multisine", amplitude = 1.0, harmonics = [1] }"#, "signal"),
+            (r#"signal = { kind = "multisine", amplitude = 1.0, period_samples = 100, harmonics = [1, 2], amplitudes = [1.0] }"#, "signal.amplitudes"),
+            (r#"signal = { kind = "chirp", amplitude = 1.0, f0_hz = 0.0, f1_hz = 1.0, sweep = "log" }"#, "signal.f0_hz"),
+            (r#"signal = { kind = "filtered_noise", std = 1.0, cutoff_hz = 5.0, taps = 100 }"#, "signal.taps"),
+            (r#"signal = { kind = "filtered_noise", std = -1.0, cutoff_hz = 5.0 }"#, "signal.std"),
+            (r#"signal = { kind = "cubic_chain", min = 1.0, max = -1.0, segments = 3, min_duration_secs = 1.0, max_duration_secs = 2.0 }"#, "signal.max"),
+            (r#"signal = { kind = "cubic_chain", min = -1.0, max = 1.0, segments = 3, min_duration_secs = 1.0, max_duration_secs = 2.0, min_step = 1.5 }"#, "signal.min_step"),
+            (r#"signal = { kind = "cubic_chain", min = -1.0, max = 1.0, segments = 3, min_duration_secs = 3.0, max_duration_secs = 2.0 }"#, "signal.max_duration_secs"),
+            (r#"signal = { kind = "trapezoid", points = [0.0, 1.0], max_velocity_per_sec = 0.0, max_accel_per_sec2 = 1.0 }"#, "signal.max_velocity_per_sec"),
+            (r#"signal = { kind = "sum", signals = [] }"#, "signal.signals"),
+            (r#"signal = { kind = "sum", signals = [{ kind = "rbs", low = 0.0, high = 1.0, switch_probability = 2.0 }] }"#, "signal.signals[0].switch_probability"),
+            (r#"signal = { kind = "concat", parts = [{ duration_secs = 0.0, signal = { kind = "constant", value = 1.0 } }] }"#, "signal.parts[0].duration_secs"),
+            (r#"signal = { kind = "concat", parts = [{ duration_secs = 1.0, signal = { kind = "gcps", amplitude = 1.0, first_width_samples = 0, growth_samples = 0 } }] }"#, "signal.parts[0].signal.first_width_samples"),
+            (r#"signal = { kind = "staircase", start = 0.0, step = 1.0, step_duration_secs = 1.0, count = 0 }"#, "signal.count"),
+            (r#"signal = { kind = "steps", values = [], hold_secs = 1.0 }"#, "signal.values"),
+        ];
+        for (line, key) in bad {
+            let s = parse(line).unwrap_or_else(|e| panic!("{line}: {e}"));
+            match s.validate(&check(), "signal") {
+                Err(crate::error::Error::Invalid { key: k, .. }) => assert_eq!(k, key, "{line}"),
+                other => panic!("{line}: expected an error at {key}, got {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn unknown_fields_are_rejected_in_every_kind() {
+        for line in EXAMPLES {
+            let typo = line.replacen("kind = ", "bogus_field = 1, kind = ", 1);
+            let err = parse(&typo).err().unwrap_or_else(|| panic!("accepted {typo}"));
+            assert!(err.contains("bogus_field"), "{typo}: {err}");
+        }
+    }
+
+    #[test]
+    fn schema_lists_every_kind() {
+        let schema = serde_json::to_string(&schemars::schema_for!(SignalSpec)).unwrap();
+        for kind in ["prbs", "aprbs", "gcps", "multisine", "chirp", "filtered_noise", "cubic_chain", "trapezoid", "sum", "concat", "staircase", "steps"] {
+            assert!(schema.contains(&format!("\"{kind}\"")), "{kind}");
+        }
+    }
 }
