@@ -259,6 +259,17 @@ mod tests {
     }
 
     #[test]
+    fn readme_signal_lines_parse_and_validate() {
+        let lines: Vec<&str> = include_str!("../../README.md").lines().filter(|l| l.starts_with("signal = {")).collect();
+        assert!(lines.len() >= 12);
+        for line in lines {
+            let line = line.split("  #").next().unwrap_or(line);
+            let s = parse(line).unwrap_or_else(|e| panic!("{line}: {e}"));
+            s.validate(&check(), "signal").unwrap_or_else(|e| panic!("{line}: {e}"));
+        }
+    }
+
+    #[test]
     fn bad_parameters_are_rejected_at_their_key() {
         let bad = [
             (r#"signal = { kind = "prbs", order = 1, low = 0.0, high = 1.0 }"#, "signal.order"),
