@@ -1,11 +1,19 @@
-//! The signals of the walking skeleton: constants, steps, piecewise-constant levels, a random
-//! binary sequence and cubic point-to-point trajectories. Every random signal takes its own
-//! seeded generator, so a scenario and seed give the same samples.
+//! The signal enum of a scenario entry and its dispatch. The skeleton's simple signals live
+//! here; each further family has its own file. Every random signal takes all randomness from
+//! the generator it is given, so a scenario and seed give bit-identical samples.
 
 use rand::Rng;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::aprbs::Aprbs;
+use super::chirp::Chirp;
+use super::compose::{Concat, Staircase, Steps, Sum};
+use super::gcps::Gcps;
+use super::multisine::Multisine;
+use super::noise::FilteredNoise;
+use super::prbs::Prbs;
+use super::trajectory::{cubic_at, CubicChain, Trapezoid};
 use crate::config::Check;
 use crate::error::Result;
 
@@ -35,6 +43,30 @@ pub enum SignalSpec {
     /// Cubic point-to-point segments through `[time_secs, value]` way-points with zero
     /// velocity at each way-point; holds the last value afterwards.
     Cubic { points: Vec<[f64; 2]> },
+    /// Maximum-length pseudo-random binary sequence from a linear feedback shift register.
+    Prbs(Prbs),
+    /// Amplitude-modulated PRBS: a random level in `[low, high]` at each PRBS switch.
+    Aprbs(Aprbs),
+    /// Growing constant pulses of alternating sign.
+    Gcps(Gcps),
+    /// Periodic sum of cosines at chosen harmonics with Schroeder phases.
+    Multisine(Multisine),
+    /// Linear or logarithmic swept sine.
+    Chirp(Chirp),
+    /// Gaussian white noise through a windowed-sinc low-pass FIR.
+    FilteredNoise(FilteredNoise),
+    /// Random cubic point-to-point chain inside a range.
+    CubicChain(CubicChain),
+    /// Trapezoidal-velocity point-to-point moves through way-points.
+    Trapezoid(Trapezoid),
+    /// Sum of signals.
+    Sum(Sum),
+    /// Signals placed back to back.
+    Concat(Concat),
+    /// Equally spaced levels held for equal times.
+    Staircase(Staircase),
+    /// Given levels held for equal times.
+    Steps(Steps),
 }
 
 impl SignalSpec {
@@ -67,6 +99,18 @@ impl SignalSpec {
                 check.finite(&k("high"), *high)?;
                 check.in_range(&k("switch_probability"), *switch_probability, 0.0, 1.0)
             }
+            Self::Prbs(s) => s.validate(check, key),
+            Self::Aprbs(s) => s.validate(check, key),
+            Self::Gcps(s) => s.validate(check, key),
+            Self::Multisine(s) => s.validate(check, key),
+            Self::Chirp(s) => s.validate(check, key),
+            Self::FilteredNoise(s) => s.validate(check, key),
+            Self::CubicChain(s) => s.validate(check, key),
+            Self::Trapezoid(s) => s.validate(check, key),
+            Self::Sum(s) => s.validate(check, key),
+            Self::Concat(s) => s.validate(check, key),
+            Self::Staircase(s) => s.validate(check, key),
+            Self::Steps(s) => s.validate(check, key),
         }
     }
 
@@ -97,25 +141,21 @@ impl SignalSpec {
                     .collect()
             }
             Self::Cubic { points } => (0..n).map(|k| cubic_at(points, t(k))).collect(),
+            Self::Prbs(s) => s.generate(n),
+            Self::Aprbs(s) => s.generate(n, rng),
+            Self::Gcps(s) => s.generate(n),
+            Self::Multisine(s) => s.generate(n, ts_secs),
+            Self::Chirp(s) => s.generate(n, ts_secs),
+            Self::FilteredNoise(s) => s.generate(n, ts_secs, rng),
+            Self::CubicChain(s) => s.generate(n, ts_secs, rng),
+            Self::Trapezoid(s) => s.generate(n, ts_secs),
+            Self::Sum(s) => s.generate(n, ts_secs, rng),
+            Self::Concat(s) => s.generate(n, ts_secs, rng),
+            Self::Staircase(s) => s.generate(n, ts_secs),
+            Self::Steps(s) => s.generate(n, ts_secs),
         };
         raw.into_iter().map(|v| v * scale).collect()
     }
-}
-
-/// Value of the zero-end-velocity cubic chain at time `t`.
-fn cubic_at(points: &[[f64; 2]], t: f64) -> f64 {
-    let first = points[0];
-    if t <= first[0] {
-        return first[1];
-    }
-    for w in points.windows(2) {
-        let ([t0, q0], [t1, q1]) = (w[0], w[1]);
-        if t <= t1 {
-            let s = (t - t0) / (t1 - t0);
-            return q0 + (q1 - q0) * s * s * (3.0 - 2.0 * s);
-        }
-    }
-    points[points.len() - 1][1]
 }
 
 #[cfg(test)]
@@ -153,5 +193,132 @@ mod tests {
         assert_eq!((s[49], s[50]), (2.0, 6.0));
         let l = SignalSpec::Levels { levels: vec![[0.2, 5.0], [0.4, 7.0]] }.generate(100, 0.01, 1.0, &mut rng);
         assert_eq!((l[0], l[19], l[20], l[39], l[40]), (5.0, 5.0, 5.0, 5.0, 7.0));
+    }
+
+    /// One example line per kind, as written in a scenario (also the README's forms).
+    const EXAMPLES: [&str; 19] = [
+        r#"signal = { kind = "constant", value = 1.0 }"#,
+        r#"signal = { kind = "step", at_secs = 0.5, to = 1.0 }"#,
+        r#"signal = { kind = "levels", levels = [[0.0, 1.0], [2.0, -1.0]] }"#,
+        r#"signal = { kind = "rbs", low = -1.0, high = 1.0, switch_probability = 0.1 }"#,
+        r#"signal = { kind = "cubic", points = [[0.0, 0.0], [1.0, 45.0]] }"#,
+        r#"signal = { kind = "prbs", order = 7, clock_samples = 2, shift_clocks = 10, low = -1.0, high = 1.0 }"#,
+        r#"signal = { kind = "aprbs", order = 8, clock_samples = 5, low = -2.0, high = 2.0 }"#,
+        r#"signal = { kind = "gcps", amplitude = 1.0, offset = 0.0, first_width_samples = 5, growth_samples = 5 }"#,
+        r#"signal = { kind = "multisine", amplitude = 1.0, period_samples = 1024, odd_up_to = 61 }"#,
+        r#"signal = { kind = "multisine", amplitude = 0.5, normalize = "rms", base_frequency_hz = 0.1, harmonics = [1, 2, 3, 5, 8] }"#,
+        r#"signal = { kind = "chirp", amplitude = 1.0, f0_hz = 0.1, f1_hz = 10.0, sweep = "log" }"#,
+        r#"signal = { kind = "filtered_noise", std = 1.0, cutoff_hz = 5.0, taps = 101 }"#,
+        r#"signal = { kind = "cubic_chain", min = -135.0, max = 135.0, segments = 12, min_duration_secs = 0.5, max_duration_secs = 2.0, min_step = 20.0 }"#,
+        r#"signal = { kind = "trapezoid", points = [0.0, 90.0, -45.0], max_velocity_per_sec = 60.0, max_accel_per_sec2 = 120.0, dwell_secs = 0.5 }"#,
+        r#"signal = { kind = "sum", signals = [{ kind = "constant", value = 0.5 }, { kind = "filtered_noise", std = 0.1, cutoff_hz = 2.0 }] }"#,
+        r#"signal = { kind = "concat", after = "repeat", parts = [{ duration_secs = 1.0, signal = { kind = "constant", value = 0.0 } }, { duration_secs = 3.0, signal = { kind = "rbs", low = -1.0, high = 1.0, switch_probability = 0.05 } }] }"#,
+        r#"signal = { kind = "staircase", start = 0.0, step = 0.2, step_duration_secs = 1.0, count = 5 }"#,
+        r#"signal = { kind = "steps", values = [0.0, 1.0, -1.0], hold_secs = 1.0, repeat = true }"#,
+        r#"signal = { kind = "sum", signals = [{ kind = "chirp", amplitude = 1.0, f0_hz = 0.5, f1_hz = 5.0, duration_secs = 2.0 }, { kind = "aprbs", order = 5, low = 0.0, high = 0.1 }] }"#,
+    ];
+
+    #[derive(Deserialize)]
+    struct Entry {
+        signal: SignalSpec,
+    }
+
+    fn parse(line: &str) -> std::result::Result<SignalSpec, String> {
+        toml::from_str::<Entry>(line).map(|e| e.signal).map_err(|e| e.to_string())
+    }
+
+    fn check() -> Check<'static> {
+        Check { path: std::path::Path::new("scenario.toml"), text: None }
+    }
+
+    fn gen(s: &SignalSpec, seed: u64) -> Vec<f64> {
+        s.generate(2000, 0.01, 1.0, &mut rand_chacha::ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    #[test]
+    fn every_example_parses_validates_round_trips_and_generates_finite_samples() {
+        for line in EXAMPLES {
+            let s = parse(line).unwrap_or_else(|e| panic!("{line}: {e}"));
+            s.validate(&check(), "signal").unwrap_or_else(|e| panic!("{line}: {e}"));
+            let json = serde_json::to_string(&s).unwrap();
+            assert_eq!(serde_json::from_str::<SignalSpec>(&json).unwrap(), s, "{line}");
+            assert!(gen(&s, 1).iter().all(|v| v.is_finite()), "{line}");
+        }
+    }
+
+    #[test]
+    fn same_seed_bit_identical_and_random_kinds_differ_across_seeds() {
+        let random = ["\"rbs\"", "\"aprbs\"", "\"filtered_noise\"", "\"cubic_chain\""];
+        for line in EXAMPLES {
+            let s = parse(line).unwrap();
+            let (a, b) = (gen(&s, 11), gen(&s, 11));
+            assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()), "{line}");
+            let is_random = random.iter().any(|r| line.contains(r));
+            assert_eq!(gen(&s, 12) != a, is_random, "{line}");
+        }
+    }
+
+    #[test]
+    fn readme_signal_lines_parse_and_validate() {
+        let lines: Vec<&str> = include_str!("../../README.md").lines().filter(|l| l.starts_with("signal = {")).collect();
+        assert!(lines.len() >= 12);
+        for line in lines {
+            let line = line.split("  #").next().unwrap_or(line);
+            let s = parse(line).unwrap_or_else(|e| panic!("{line}: {e}"));
+            s.validate(&check(), "signal").unwrap_or_else(|e| panic!("{line}: {e}"));
+        }
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected_at_their_key() {
+        let bad = [
+            (r#"signal = { kind = "prbs", order = 1, low = 0.0, high = 1.0 }"#, "signal.order"),
+            (r#"signal = { kind = "prbs", order = 25, low = 0.0, high = 1.0 }"#, "signal.order"),
+            (r#"signal = { kind = "prbs", order = 5, clock_samples = 0, low = 0.0, high = 1.0 }"#, "signal.clock_samples"),
+            (r#"signal = { kind = "aprbs", order = 5, low = 1.0, high = 0.0 }"#, "signal.high"),
+            (r#"signal = { kind = "gcps", amplitude = 1.0, first_width_samples = 0, growth_samples = 1 }"#, "signal.first_width_samples"),
+            (r#"signal = { kind = "multisine", amplitude = 1.0, period_samples = 100, odd_up_to = 51 }"#, "signal.period_samples"),
+            (r#"signal = { kind = "multisine", amplitude = 1.0, period_samples = 100, odd_up_to = 5, up_to = 3 }"#, "signal"),
+            (r#"signal = { kind = "multisine", amplitude = 1.0, period_samples = 100, harmonics = [3, 2] }"#, "signal.harmonics"),
+            (r#"signal = { kind = "multisine", amplitude = 1.0, harmonics = [1] }"#, "signal"),
+            (r#"signal = { kind = "multisine", amplitude = 1.0, period_samples = 100, harmonics = [1, 2], amplitudes = [1.0] }"#, "signal.amplitudes"),
+            (r#"signal = { kind = "chirp", amplitude = 1.0, f0_hz = 0.0, f1_hz = 1.0, sweep = "log" }"#, "signal.f0_hz"),
+            (r#"signal = { kind = "filtered_noise", std = 1.0, cutoff_hz = 5.0, taps = 100 }"#, "signal.taps"),
+            (r#"signal = { kind = "filtered_noise", std = -1.0, cutoff_hz = 5.0 }"#, "signal.std"),
+            (r#"signal = { kind = "cubic_chain", min = 1.0, max = -1.0, segments = 3, min_duration_secs = 1.0, max_duration_secs = 2.0 }"#, "signal.max"),
+            (r#"signal = { kind = "cubic_chain", min = -1.0, max = 1.0, segments = 3, min_duration_secs = 1.0, max_duration_secs = 2.0, min_step = 1.5 }"#, "signal.min_step"),
+            (r#"signal = { kind = "cubic_chain", min = -1.0, max = 1.0, segments = 3, min_duration_secs = 3.0, max_duration_secs = 2.0 }"#, "signal.max_duration_secs"),
+            (r#"signal = { kind = "trapezoid", points = [0.0, 1.0], max_velocity_per_sec = 0.0, max_accel_per_sec2 = 1.0 }"#, "signal.max_velocity_per_sec"),
+            (r#"signal = { kind = "sum", signals = [] }"#, "signal.signals"),
+            (r#"signal = { kind = "sum", signals = [{ kind = "rbs", low = 0.0, high = 1.0, switch_probability = 2.0 }] }"#, "signal.signals[0].switch_probability"),
+            (r#"signal = { kind = "concat", parts = [{ duration_secs = 0.0, signal = { kind = "constant", value = 1.0 } }] }"#, "signal.parts[0].duration_secs"),
+            (r#"signal = { kind = "concat", parts = [{ duration_secs = 1.0, signal = { kind = "gcps", amplitude = 1.0, first_width_samples = 0, growth_samples = 0 } }] }"#, "signal.parts[0].signal.first_width_samples"),
+            (r#"signal = { kind = "staircase", start = 0.0, step = 1.0, step_duration_secs = 1.0, count = 0 }"#, "signal.count"),
+            (r#"signal = { kind = "steps", values = [], hold_secs = 1.0 }"#, "signal.values"),
+        ];
+        for (line, key) in bad {
+            let s = parse(line).unwrap_or_else(|e| panic!("{line}: {e}"));
+            match s.validate(&check(), "signal") {
+                Err(crate::error::Error::Invalid { key: k, .. }) => assert_eq!(k, key, "{line}"),
+                other => panic!("{line}: expected an error at {key}, got {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn unknown_fields_are_rejected_in_every_kind() {
+        for line in EXAMPLES {
+            let typo = line.replacen("kind = ", "bogus_field = 1, kind = ", 1);
+            let err = parse(&typo).err().unwrap_or_else(|| panic!("accepted {typo}"));
+            assert!(err.contains("bogus_field"), "{typo}: {err}");
+        }
+    }
+
+    #[test]
+    fn schema_lists_every_kind() {
+        let schema = serde_json::to_string(&schemars::schema_for!(SignalSpec)).unwrap();
+        for kind in ["prbs", "aprbs", "gcps", "multisine", "chirp", "filtered_noise", "cubic_chain", "trapezoid", "sum", "concat", "staircase", "steps"] {
+            assert!(schema.contains(&format!("\"{kind}\"")), "{kind}");
+        }
     }
 }
