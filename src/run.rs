@@ -123,7 +123,9 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
     let results = ResultsDir::create(&options.out_dir, name)?;
     let rrd_name = format!("{name}.rrd");
     let sink = options.sink.clone().unwrap_or_else(|| Sink::File(results.staged(&rrd_name)));
-    let recorder = Recorder::new("plantbench", &format!("{name}-seed{}", scenario.file.seed), &sink, &scenario.text)?;
+    // Show "up" against gravity: a robot hanging along +z is drawn hanging.
+    let z_up = scenario.file.simulation.gravity_m_s2[2] <= 0.0;
+    let recorder = Recorder::new("plantbench", &format!("{name}-seed{}", scenario.file.seed), &sink, &scenario.text, z_up)?;
     match run_into(scenario, options, &results, recorder) {
         Ok(summary) => {
             let dir = results.commit()?;

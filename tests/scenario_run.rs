@@ -46,21 +46,7 @@ fn recording_holds_the_expected_entities_and_samples() {
     let footer = &bytes[bytes.len() - re_log_encoding::StreamFooter::ENCODED_SIZE_BYTES..];
     assert!(re_log_encoding::StreamFooter::from_rrd_bytes(footer).is_ok(), "the file has its footer");
 
-    // Rows per entity path in the recording store (the blueprint store is separate).
-    let mut rows: BTreeMap<String, usize> = BTreeMap::new();
-    let mut timelines = std::collections::BTreeSet::new();
-    let decoder = re_log_encoding::DecoderApp::decode_eager(BufReader::new(&bytes[..])).expect("decodes");
-    for msg in decoder {
-        let msg = msg.expect("message decodes");
-        if let re_log_types::LogMsg::ArrowMsg(store, arrow) = msg {
-            if store.kind() != re_log_types::StoreKind::Recording {
-                continue;
-            }
-            let chunk = re_chunk::Chunk::from_arrow_msg(&arrow).expect("chunk");
-            timelines.extend(chunk.timelines().keys().map(|t| t.to_string()));
-            *rows.entry(chunk.entity_path().to_string()).or_default() += chunk.num_rows();
-        }
-    }
+    let (rows, timelines) = recording_rows(&bytes);
     let total: usize = s.experiments.iter().map(|e| e.samples).sum();
     let n = |p: &str| rows.get(p).copied().unwrap_or(0);
     // One static row for the shapes plus one transform per sample.
@@ -78,6 +64,46 @@ fn recording_holds_the_expected_entities_and_samples() {
     assert!(!timelines.contains("log_time"), "no wall-clock timeline: {timelines:?}");
     assert!(out.path().join("scara_quickstart/summary.json").is_file());
     assert!(out.path().join("scara_quickstart/report.md").is_file());
+}
+
+/// Rows per entity path of the recording store (the blueprint store is separate), and the
+/// timelines used.
+fn recording_rows(bytes: &[u8]) -> (BTreeMap<String, usize>, std::collections::BTreeSet<String>) {
+    let mut rows: BTreeMap<String, usize> = BTreeMap::new();
+    let mut timelines = std::collections::BTreeSet::new();
+    let decoder = re_log_encoding::DecoderApp::decode_eager(BufReader::new(bytes)).expect("decodes");
+    for msg in decoder {
+        let msg = msg.expect("message decodes");
+        if let re_log_types::LogMsg::ArrowMsg(store, arrow) = msg {
+            if store.kind() != re_log_types::StoreKind::Recording {
+                continue;
+            }
+            let chunk = re_chunk::Chunk::from_arrow_msg(&arrow).expect("chunk");
+            timelines.extend(chunk.timelines().keys().map(|t| t.to_string()));
+            *rows.entry(chunk.entity_path().to_string()).or_default() += chunk.num_rows();
+        }
+    }
+    (rows, timelines)
+}
+
+#[test]
+fn tendon_recording_draws_disks_tendons_and_the_pcc_arc() {
+    let s = Scenario::load(&common::root().join("scenarios/tendon1_aprbs.toml")).expect("loads");
+    let out = common::tempdir();
+    let outcome = run_scenario(&s, &RunOptions { out_dir: out.path().to_path_buf(), sink: None, progress: false }).expect("runs");
+    let bytes = std::fs::read(outcome.recording.expect("recording")).expect("rrd");
+    let (rows, _) = recording_rows(&bytes);
+    let n = s.experiments[0].samples;
+    let get = |p: &str| rows.get(p).copied().unwrap_or(0);
+    for p in ["/world/tendon1/tendon1", "/world/tendon1/tendon2", "/world/tendon1/tendon3", "/world/tendon1/pcc_arc", "/world/tendon1/springs"] {
+        assert_eq!(get(p), n, "{p}: {rows:#?}");
+    }
+    // The tip link carries its disk (static) and a pose per sample.
+    assert_eq!(get("/world/tendon1/link4"), n + 1);
+    for c in ["theta", "phi", "tension1"] {
+        assert_eq!(get(&format!("/outputs/aprbs/{c}")), n + 1);
+    }
+    assert_eq!(get("/inputs/aprbs/l1"), n + 1);
 }
 
 #[test]

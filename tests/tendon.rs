@@ -184,3 +184,55 @@ fn too_large_a_time_step_for_the_stiffness_is_reported() {
     println!("{msg}");
     assert!(msg.contains("diverged at t =") && msg.contains("time step") && msg.contains("stiffness"));
 }
+
+#[test]
+fn sixty_seconds_of_the_shipped_5_spring_aprbs_stay_finite_without_chatter() {
+    use plantbench::scenario::Scenario;
+    let s = Scenario::load(&common::root().join("scenarios/tendon5_aprbs.toml")).expect("loads");
+    let e = &s.experiments[0];
+    assert!(e.samples as f64 * s.file.simulation.sample_time_secs >= 60.0);
+    let plantbench::robot::Robot::Tendon(desc) = &s.robot else { panic!("a tendon robot") };
+    let options = TendonOptions {
+        physics_dt_secs: s.file.simulation.physics_dt_secs,
+        sample_time_secs: s.file.simulation.sample_time_secs,
+        gravity_m_s2: s.file.simulation.gravity_m_s2,
+        seed: s.file.seed,
+        ..TendonOptions::default()
+    };
+    let mut p = TendonPlant::new(desc.clone(), options).expect("builds");
+    let ds = plantbench::run::run_experiment(&mut p, e, s.file.seed, 0, |_, _| Ok(())).expect("60 s run without divergence");
+    for series in &ds.series {
+        assert!(series.values.iter().all(|v| v.is_finite()), "{} has non-finite samples", series.channel.name);
+    }
+    let theta = &ds.get("theta_true", plantbench::data::Role::Output).expect("theta").values;
+    let max_theta = theta.iter().copied().fold(0.0, f64::max);
+    // Real slack/taut changes happen at the APRBS switching instants (every 8 samples at
+    // most); chatter would toggle every physics step.
+    let switches = p.tension_switches();
+    let per_second: Vec<f64> = switches.iter().map(|&n| n as f64 / 60.0).collect();
+    println!("5 springs, 60 s APRBS: max theta {:.1} deg, slack/taut switches per second {per_second:.2?}", max_theta.to_degrees());
+    assert!(max_theta.to_degrees() > 20.0, "the input bends the chain");
+    assert!(per_second.iter().all(|&r| r < 5.0), "tension chatter: {per_second:?}");
+}
+
+#[test]
+fn camera_noise_and_dropped_frames_are_as_configured() {
+    let mut d = chain(1);
+    d.file.camera.position_noise_m = 0.001;
+    d.file.camera.drop_probability = 0.3;
+    d.file.outputs = vec!["tip_x".into(), "theta_true".into()];
+    let mut p = TendonPlant::new(d, TendonOptions { gravity_m_s2: ZERO_G, seed: 5, ..TendonOptions::default() }).expect("builds");
+    let rest = p.rest_length();
+    let n = 4000;
+    let mut xs = Vec::with_capacity(n);
+    for _ in 0..n {
+        xs.push(p.step(&[rest; 3]).expect("step")[0]);
+    }
+    let repeats = xs.windows(2).filter(|w| w[0] == w[1]).count() as f64 / (n - 1) as f64;
+    let fresh: Vec<f64> = xs.windows(2).filter(|w| w[0] != w[1]).map(|w| w[1]).collect();
+    let std = (fresh.iter().map(|x| x * x).sum::<f64>() / fresh.len() as f64).sqrt();
+    println!("dropped-frame rate {repeats:.3} (configured 0.3), position noise std {std:.5} m (configured 0.001)");
+    let sigma = (0.3f64 * 0.7 / n as f64).sqrt();
+    assert!((repeats - 0.3).abs() < 4.0 * sigma);
+    assert!((std / 0.001 - 1.0).abs() < 0.05);
+}

@@ -59,7 +59,8 @@ fn blueprint() -> Blueprint {
 impl Recorder {
     /// Open a stream. `recording_id` should be derived from the scenario (name and seed) so
     /// that re-runs land in the same recording in the viewer.
-    pub fn new(app: &'static str, recording_id: &str, sink: &Sink, scenario_text: &str) -> Result<Self> {
+    /// `z_up` says how to orient the 3D view: false shows +z pointing down (a hanging robot).
+    pub fn new(app: &'static str, recording_id: &str, sink: &Sink, scenario_text: &str, z_up: bool) -> Result<Self> {
         let builder = RecordingStreamBuilder::new(app)
             .recording_id(recording_id)
             .with_blueprint(blueprint());
@@ -78,7 +79,8 @@ impl Recorder {
             &rerun::TextDocument::new(format!("```toml\n{scenario_text}\n```")).with_media_type(rerun::MediaType::markdown()),
         )
         .map_err(rec_err)?;
-        rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP()).map_err(rec_err)?;
+        let view = if z_up { rerun::ViewCoordinates::RIGHT_HAND_Z_UP() } else { rerun::ViewCoordinates::RIGHT_HAND_Z_DOWN() };
+        rec.log_static("world", &view).map_err(rec_err)?;
         Ok(Self { rec: Some(rec), offset_secs: 0.0 })
     }
 

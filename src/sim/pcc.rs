@@ -87,19 +87,25 @@ pub fn arc_length(theta: f64, chord: f64) -> f64 {
     }
 }
 
-/// Holds the last defined phi while the section is straight (phi is undefined there), so
-/// readouts and datasets never carry NaN; starts at 0.
+/// Makes phi a usable signal: holds the last defined value while the section is straight
+/// (phi is undefined there, so readouts never carry NaN; it starts at 0), and unwraps it, so
+/// a bend turning through +-pi reads as continuous (phi may then leave (-pi, pi]).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PhiHold {
-    last: f64,
+    last: Option<f64>,
 }
 
 impl PhiHold {
     pub fn update(&mut self, phi: f64) -> f64 {
+        use std::f64::consts::TAU;
         if phi.is_finite() {
-            self.last = phi;
+            let unwrapped = match self.last {
+                Some(last) => phi + TAU * ((last - phi) / TAU).round(),
+                None => phi,
+            };
+            self.last = Some(unwrapped);
         }
-        self.last
+        self.last.unwrap_or(0.0)
     }
 }
 
@@ -134,7 +140,11 @@ mod tests {
         let back = Pcc::from_tip(&r, &p);
         assert!(back.theta.abs() < 1e-12 && back.phi.is_nan() && (back.length - 0.2).abs() < 1e-12);
         let mut hold = PhiHold::default();
+        assert_eq!(hold.update(f64::NAN), 0.0);
         assert_eq!(hold.update(0.5), 0.5);
         assert_eq!(hold.update(f64::NAN), 0.5);
+        // Through +-pi the readout stays continuous.
+        hold.update(3.1);
+        assert!((hold.update(-3.1) - (2.0 * std::f64::consts::PI - 3.1)).abs() < 1e-12);
     }
 }

@@ -86,6 +86,9 @@ pub struct TendonPlant {
     motor_speed_rad_s: [f64; 3],
     tension_n: [f64; 3],
     path_m: [f64; 3],
+    /// Slack/taut transitions per tendon, counted every physics step: chatter shows here long
+    /// before it shows as NaN.
+    tension_switches: [u64; 3],
     inputs: Vec<Channel>,
     outputs: Vec<Channel>,
     substeps: usize,
@@ -257,6 +260,7 @@ impl TendonPlant {
             motor_speed_rad_s: [0.0; 3],
             tension_n: [0.0; 3],
             path_m: [0.0; 3],
+            tension_switches: [0; 3],
             inputs,
             outputs,
             substeps,
@@ -280,6 +284,11 @@ impl TendonPlant {
     /// Tendon tensions [N].
     pub fn tensions(&self) -> [f64; 3] {
         self.tension_n
+    }
+
+    /// Slack/taut transitions of each tendon since the start (counted per physics step).
+    pub fn tension_switches(&self) -> [u64; 3] {
+        self.tension_switches
     }
 
     /// Tendon path lengths, eyelet to eyelet [m].
@@ -338,7 +347,11 @@ impl TendonPlant {
         for i in 0..3 {
             self.path_m[i] = path_length(&eyelets[i]);
             let free = self.rest_path_m - r * self.motor_angle_rad[i];
-            self.tension_n[i] = (k * (self.path_m[i] - free)).max(0.0);
+            let tension = (k * (self.path_m[i] - free)).max(0.0);
+            if (tension > 0.0) != (self.tension_n[i] > 0.0) {
+                self.tension_switches[i] += 1;
+            }
+            self.tension_n[i] = tension;
         }
         eyelets
     }
