@@ -3,12 +3,14 @@
 pub mod actuator;
 pub mod description;
 pub mod sensor;
+pub mod servomotor;
 pub mod tendon;
 pub mod urdf;
 
 use std::path::Path;
 
 pub use description::{JointSpec, RobotDescription, RobotFile};
+pub use servomotor::ServomotorDescription;
 pub use tendon::TendonDescription;
 pub use urdf::RobotModel;
 
@@ -22,6 +24,8 @@ pub enum Robot {
     Arm(RobotDescription),
     /// A tendon-driven chain of springs (`kind = "tendon"`).
     Tendon(TendonDescription),
+    /// A DC servomotor under a PI position loop (`kind = "servomotor"`).
+    Servomotor(ServomotorDescription),
 }
 
 /// Just the `kind` key of a robot file.
@@ -43,7 +47,8 @@ impl Robot {
         match kind.kind.as_deref() {
             None | Some("arm") => Ok(Self::Arm(RobotDescription::load(path)?)),
             Some("tendon") => Ok(Self::Tendon(TendonDescription::load(path)?)),
-            Some(other) => Err(Error::invalid(path, "kind", format!("unknown robot kind `{other}`; use \"arm\" or \"tendon\""))),
+            Some("servomotor") => Ok(Self::Servomotor(ServomotorDescription::load(path)?)),
+            Some(other) => Err(Error::invalid(path, "kind", format!("unknown robot kind `{other}`; use \"arm\", \"tendon\" or \"servomotor\""))),
         }
     }
 
@@ -51,6 +56,7 @@ impl Robot {
         match self {
             Self::Arm(r) => &r.file.name,
             Self::Tendon(t) => &t.file.name,
+            Self::Servomotor(s) => &s.file.name,
         }
     }
 
@@ -58,6 +64,7 @@ impl Robot {
         match self {
             Self::Arm(r) => &r.file.description,
             Self::Tendon(t) => &t.file.description,
+            Self::Servomotor(s) => &s.file.description,
         }
     }
 }

@@ -12,7 +12,7 @@ use crate::excite::SignalSpec;
 use crate::plant::Plant;
 use crate::robot::urdf::JointKind;
 use crate::robot::Robot;
-use crate::sim::{ArmOptions, ArmPlant, Drive, TendonOptions, TendonPlant};
+use crate::sim::{ArmOptions, ArmPlant, Drive, ServomotorPlant, TendonOptions, TendonPlant};
 
 /// A validated scenario, ready to run.
 #[derive(Clone, Debug)]
@@ -96,14 +96,14 @@ impl Scenario {
                     }
                 }
             }
-            Robot::Tendon(_) => {
+            Robot::Tendon(_) | Robot::Servomotor(_) => {
                 for (key, set) in [
                     ("simulation.drive", sim.drive != DriveSpec::Actuators),
                     ("simulation.locked_joints", !sim.locked_joints.is_empty()),
                     ("simulation.output_velocities", sim.output_velocities),
                 ] {
                     if set {
-                        return Err(check.error(key, "applies to arm robots only (a tendon robot sets its inputs and outputs in its own file)"));
+                        return Err(check.error(key, "applies to arm robots only (other robots set their inputs and outputs in their own file)"));
                     }
                 }
             }
@@ -152,6 +152,7 @@ fn build(robot: &Robot, file: &ScenarioFile, initial_positions: &[(String, f64)]
                 seed: file.seed,
             },
         )?),
+        Robot::Servomotor(s) => Box::new(ServomotorPlant::new(s.clone(), sim.sample_time_secs, file.seed)?),
     })
 }
 

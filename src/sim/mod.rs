@@ -2,7 +2,9 @@
 
 pub mod arm;
 pub mod pcc;
+pub mod servomotor;
 pub mod tendon;
 
 pub use arm::{ArmOptions, ArmPlant, Drive};
+pub use servomotor::ServomotorPlant;
 pub use tendon::{TendonOptions, TendonPlant};
