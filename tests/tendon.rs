@@ -236,3 +236,21 @@ fn camera_noise_and_dropped_frames_are_as_configured() {
     assert!((repeats - 0.3).abs() < 4.0 * sigma);
     assert!((std / 0.001 - 1.0).abs() < 0.05);
 }
+
+#[test]
+fn torque_input_holds_tension_equal_to_torque_over_pulley_radius() {
+    let mut d = chain(1);
+    d.file.motor.input = plantbench::robot::tendon::TendonInput::Torque;
+    let r = d.file.motor.pulley_radius_m;
+    let mut p = plant(d, ZERO_G);
+    assert_eq!(p.inputs()[0].name, "tau1");
+    let tau = 0.03;
+    for _ in 0..100 {
+        p.step(&[tau, 0.0, 0.0]).expect("step");
+    }
+    let t = p.tensions();
+    let pcc = p.true_pcc();
+    println!("motor torque {tau} N m on a {r} m pulley: tension {:.4} N (statics {:.4}), theta {:.2} deg, phi {:.2} deg", t[0], tau / r, pcc.theta.to_degrees(), pcc.phi.to_degrees());
+    assert!((t[0] / (tau / r) - 1.0).abs() < 0.01, "at rest the motor torque balances the cable");
+    assert!(pcc.theta.to_degrees() > 5.0 && wrap_deg(pcc.phi.to_degrees()).abs() < 5.0);
+}
