@@ -2,7 +2,7 @@
 //! The SCARA, the tendon manipulator, a servomotor and identified models all implement it.
 
 use crate::channel::Channel;
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 /// A sampled plant. Sample `k` is taken at `t = k * sample_time_secs()`; `step` holds the
 /// input over one sample interval and returns the measurement at the next sample.
@@ -22,6 +22,19 @@ pub trait Plant {
     /// The plant's 3D scene, if it has one to record.
     fn scene(&self) -> Option<&dyn Scene> {
         None
+    }
+}
+
+/// Check an input vector against a plant's channels before stepping: the right count, all
+/// finite (a NaN command would otherwise surface later as a diverged simulation).
+pub fn check_inputs(plant: &dyn Plant, u: &[f64], time_secs: f64) -> Result<()> {
+    let inputs = plant.inputs();
+    if u.len() != inputs.len() {
+        return Err(Error::InputCount { plant: plant.name().to_string(), expected: inputs.len(), got: u.len() });
+    }
+    match u.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(Error::Diverged { time_secs, what: format!("input `{}` is {}", inputs[i].name, u[i]) }),
+        None => Ok(()),
     }
 }
 

@@ -9,7 +9,7 @@ use rapier3d::prelude::*;
 
 use crate::channel::{Channel, Unit};
 use crate::error::{Error, Result};
-use crate::plant::{LinkPose, Plant, Scene, VisualShape};
+use crate::plant::{check_inputs, LinkPose, Plant, Scene, VisualShape};
 use crate::robot::actuator::{ActuatorSpec, ServoState};
 use crate::robot::urdf::JointKind;
 use crate::robot::RobotDescription;
@@ -436,19 +436,7 @@ impl Plant for ArmPlant {
     }
 
     fn step(&mut self, u: &[f64]) -> Result<Vec<f64>> {
-        if u.len() != self.inputs.len() {
-            return Err(Error::InputCount {
-                plant: self.robot.file.name.clone(),
-                expected: self.inputs.len(),
-                got: u.len(),
-            });
-        }
-        if let Some(i) = u.iter().position(|v| !v.is_finite()) {
-            return Err(Error::Diverged {
-                time_secs: self.time_secs,
-                what: format!("input `{}` is {}", self.inputs[i].name, u[i]),
-            });
-        }
+        check_inputs(self, u, self.time_secs)?;
         for _ in 0..self.substeps {
             self.physics_step(u);
         }

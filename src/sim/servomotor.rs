@@ -9,7 +9,7 @@ use rand_distr::{Distribution, Normal};
 
 use crate::channel::{Channel, Unit};
 use crate::error::{Error, Result};
-use crate::plant::Plant;
+use crate::plant::{check_inputs, Plant};
 use crate::robot::servomotor::{ServoInput, ServomotorDescription};
 
 /// The servomotor plant: exact ZOH discretisation of the state space.
@@ -85,10 +85,8 @@ impl Plant for ServomotorPlant {
     }
 
     fn step(&mut self, u: &[f64]) -> Result<Vec<f64>> {
-        let [r] = u else {
-            return Err(Error::InputCount { plant: self.desc.file.name.clone(), expected: 1, got: u.len() });
-        };
-        self.x = self.phi * self.x + self.gamma * *r;
+        check_inputs(self, u, self.time_secs)?;
+        self.x = self.phi * self.x + self.gamma * u[0];
         self.time_secs += self.sample_time_secs;
         if !self.x.iter().all(|v| v.is_finite()) {
             return Err(Error::Diverged { time_secs: self.time_secs, what: format!("servomotor state {:?}", self.x.as_slice()) });

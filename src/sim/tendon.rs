@@ -24,7 +24,7 @@ use rapier3d::prelude::*;
 use super::pcc::{PhiHold, Pcc};
 use crate::channel::{Channel, Unit};
 use crate::error::{Error, Result};
-use crate::plant::{LinkPose, Overlay, Plant, Scene, Shape, VisualShape};
+use crate::plant::{check_inputs, LinkPose, Overlay, Plant, Scene, Shape, VisualShape};
 use crate::robot::tendon::{TendonDescription, TendonInput};
 
 /// Settings of a tendon-chain simulation.
@@ -536,12 +536,7 @@ impl Plant for TendonPlant {
     }
 
     fn step(&mut self, u: &[f64]) -> Result<Vec<f64>> {
-        if u.len() != 3 {
-            return Err(Error::InputCount { plant: self.desc.file.name.clone(), expected: 3, got: u.len() });
-        }
-        if let Some(i) = u.iter().position(|x| !x.is_finite()) {
-            return Err(Error::Diverged { time_secs: self.time_secs, what: format!("input `{}` is {}", self.inputs[i].name, u[i]) });
-        }
+        check_inputs(self, u, self.time_secs)?;
         for _ in 0..self.substeps {
             self.physics_step(u);
         }
