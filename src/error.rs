@@ -61,6 +61,18 @@ pub enum Error {
     #[error("{source}\n(this run's partial files are in {}; the last good results are untouched)", kept.display())]
     RunFailed { source: Box<Error>, kept: PathBuf },
 
+    /// An external data file (CSV or whitespace-separated columns) could not be used.
+    /// Reads `path:line:column: message`, `path:line: message` or `path: message`; `line` is
+    /// 1-based and counts the header and comment lines, `column` is the 1-based field number.
+    /// `message` names the column and says what to change.
+    #[error("{}{}: {message}", path.display(), data_file_at(*.line, *.column))]
+    DataFile {
+        path: PathBuf,
+        line: Option<usize>,
+        column: Option<usize>,
+        message: String,
+    },
+
     /// CSV or JSON encoding failed.
     #[error("{path}: {message}")]
     Encode { path: PathBuf, message: String },
@@ -86,6 +98,15 @@ impl Error {
             key: key.into(),
             message: message.into(),
         }
+    }
+}
+
+/// The `:line:column` part of a `DataFile` error.
+fn data_file_at(line: Option<usize>, column: Option<usize>) -> String {
+    match (line, column) {
+        (Some(l), Some(c)) => format!(":{l}:{c}"),
+        (Some(l), None) => format!(":{l}"),
+        _ => String::new(),
     }
 }
 
