@@ -18,13 +18,14 @@
 //!
 //! Reading rules. Lines count from 1 and include header, comment and blank lines, so the
 //! line numbers in errors are the ones an editor shows.
-//! - CSV: fields separated by `,`, optionally quoted, surrounding spaces trimmed; blank lines
-//!   and lines starting with `#` are skipped. A row may end with one extra empty field (a
+//! - CSV: fields separated by `,`, optionally quoted (`"a, b"`, `""` inside quotes; a quoted
+//!   field cannot span lines), surrounding spaces trimmed; blank lines and lines starting with
+//!   `#` are skipped. A row may end with one extra empty field (a
 //!   trailing comma, as in the nonlinear-benchmark CSVs).
 //! - Whitespace: fields separated by spaces and/or tabs; blank lines and lines starting with
 //!   `#` or `%` are skipped.
-//! - The first line is a header when any of its fields is not a number; otherwise the file has
-//!   no header and `columns` must name its columns.
+//! - The first line is a header when its fields are all names (not numbers); otherwise the
+//!   file has no header and `columns` must name its columns.
 //! - Every row must have as many fields as the header (or `columns`). Only the chosen input
 //!   and output columns must hold a finite number on every row of the `rows` range; other
 //!   columns may be empty or hold text. `sample_time_column` is read from the first data row
@@ -375,7 +376,23 @@ fn is_number(s: &str) -> bool {
 /// header-less file `c1`, `c2`, ... when `given` is empty instead of failing.
 fn first_layout(path: &Path, line: usize, fields: &[&str], given: &[String], generate: bool) -> Result<(Layout, bool)> {
     let first = strip_trailing_empty(fields);
-    let is_header = first.iter().any(|f| !f.is_empty() && !is_number(f));
+    let names = first.iter().filter(|f| !f.is_empty() && !is_number(f)).count();
+    let numbers = first.iter().filter(|f| is_number(f)).count();
+    // A header holds only names. A first line mixing names and numbers is data when the
+    // columns are named otherwise (its chosen cells are then checked like any row), so a typo
+    // in the first data row is reported rather than taken for a header.
+    let is_header = names > 0 && (numbers == 0 || (given.is_empty() && !generate));
+    if is_header && numbers > 0 {
+        return Err(data_error(
+            path,
+            Some(line),
+            None,
+            format!(
+                "the first line mixes names and numbers ({}); a header line holds only column names and a data row only numbers: fix the line, or name the columns with `columns = [...]` if it is data",
+                first.join(", ")
+            ),
+        ));
+    }
     if is_header {
         if !given.is_empty() && given.len() != first.len() {
             return Err(data_error(
@@ -947,6 +964,16 @@ mod tests {
         assert!(split_csv_line(r#""a"b,1"#, &mut out).unwrap_err().contains("after a closing quote"));
         let msg = load_text("q.csv", "u,y\n1,2\n\"3,4\n", &spec("q.csv", &["u"], &["y"])).unwrap_err();
         assert!(msg.contains("q.csv:3: a quoted field has no closing"), "{msg}");
+    }
+
+    #[test]
+    fn a_typo_in_the_first_row_is_not_taken_for_a_header() {
+        let mut s = spec("d.dat", &["u"], &["y"]);
+        s.columns = names(&["u", "y"]);
+        let msg = load_text("d.dat", "1.2.3 4\n5 6\n", &s).unwrap_err();
+        assert!(msg.contains("d.dat:1:1: column 1 `u` (an input) holds `1.2.3`"), "{msg}");
+        let msg = load_text("d.csv", "t,1\n5,6\n", &spec("d.csv", &["t"], &["1"])).unwrap_err();
+        assert!(msg.contains("d.csv:1: the first line mixes names and numbers (t, 1)"), "{msg}");
     }
 
     #[test]
