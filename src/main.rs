@@ -111,7 +111,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
                 println!("  {:<24} {:>6} samples  {}", e.name, e.samples, tracking.join(", "));
             }
             println!(
-                "{}: {} experiments in {:.2} s -> {}",
+                "{}: {} datasets in {:.2} s -> {}",
                 outcome.summary.scenario,
                 outcome.summary.experiments.len(),
                 started.elapsed().as_secs_f64(),
@@ -131,7 +131,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
             };
             println!(
                 "robot {}, seed {}, physics dt {} s x {} iterations, sample time {} s",
-                s.robot.name(),
+                s.robot.as_ref().map_or("none", |r| r.name()),
                 s.file.seed,
                 sim.physics_dt_secs,
                 sim.solver_iterations,

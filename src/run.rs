@@ -147,7 +147,7 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
 
 fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut recorder: Recorder) -> Result<Summary> {
     let file = &scenario.file;
-    let robot_name = scenario.robot.name().to_string();
+    let robot_name = scenario.robot.as_ref().map_or("none", |r| r.name()).to_string();
     let total: u64 = scenario.experiments.iter().map(|e| e.samples as u64).sum();
     let bar = progress_bar(total, options.progress);
     let mut experiments = Vec::new();
@@ -173,12 +173,10 @@ fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut
             bar.abandon();
             Error::Experiment { name: experiment.name.clone(), source: Box::new(e) }
         })?;
-        recorder.log_dataset(&dataset)?;
-        recorder.end_experiment(dataset.len() as f64 * ts);
-        results.write(&format!("{}.csv", dataset.name), &dataset.to_csv()?)?;
-        let meta = serde_json::to_vec_pretty(&dataset.meta()).map_err(|e| encode_err(&dataset.name, e))?;
-        results.write(&format!("{}.json", dataset.name), &meta)?;
-        experiments.push(ExperimentSummary::from_dataset(&dataset));
+        experiments.push(record_dataset(&dataset, "simulated", results, &mut recorder)?);
+    }
+    for (dataset, spec) in scenario.datasets.iter().zip(&file.datasets) {
+        experiments.push(record_dataset(dataset, &format!("file {}", spec.file.display()), results, &mut recorder)?);
     }
     bar.finish_and_clear();
     recorder.finish()?;
@@ -200,6 +198,16 @@ fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut
     results.write("summary.json", &json)?;
     results.write("report.md", summary.to_markdown().as_bytes())?;
     Ok(summary)
+}
+
+/// Write a dataset (CSV + JSON) and its time series, and summarise it.
+fn record_dataset(dataset: &Dataset, source: &str, results: &ResultsDir, recorder: &mut Recorder) -> Result<ExperimentSummary> {
+    recorder.log_dataset(dataset)?;
+    recorder.end_experiment(dataset.len() as f64 * dataset.sample_time_secs);
+    results.write(&format!("{}.csv", dataset.name), &dataset.to_csv()?)?;
+    let meta = serde_json::to_vec_pretty(&dataset.meta()).map_err(|e| encode_err(&dataset.name, e))?;
+    results.write(&format!("{}.json", dataset.name), &meta)?;
+    Ok(ExperimentSummary::from_dataset(dataset, source))
 }
 
 fn encode_err(name: &str, e: serde_json::Error) -> Error {

@@ -156,3 +156,20 @@ fn schema_list_and_help_work() {
         assert!(plantbench(&[sub, "--help"], &root).status.success());
     }
 }
+
+#[test]
+fn a_broken_data_file_is_named_with_line_and_column() {
+    let dir = common::tempdir();
+    common::write(dir.path(), "data.csv", "u,y\n1.0,2.0\n1.5,abc\n");
+    let p = common::write(
+        dir.path(),
+        "d.toml",
+        "name = \"d\"\n[[datasets]]\nname = \"m\"\nfile = \"data.csv\"\ninputs = [\"u\"]\noutputs = [\"y\"]\nsample_time_secs = 0.1\n",
+    );
+    fails_with(&["check", &p.to_string_lossy()], dir.path(), &["data.csv:3:2", "`y`", "abc", "not a number"]);
+    common::write(dir.path(), "data.csv", "u,y\n1.0,2.0\n1.5,2.5\n");
+    let out = plantbench(&["run", &p.to_string_lossy(), "--no-rrd"], dir.path());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("results/d/m.csv")).expect("dataset written");
+    assert_eq!(csv, "t [s],u [1],y [1]\n0,1,2\n0.1,1.5,2.5\n");
+}

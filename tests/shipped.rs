@@ -20,7 +20,13 @@ fn shipped() -> Vec<std::path::PathBuf> {
 
 #[test]
 fn committed_results_match_a_fresh_run() {
+    let shared = common::root().join("../shared/data");
     for path in shipped() {
+        let text = std::fs::read_to_string(&path).expect("scenario text");
+        if text.contains("shared/data") && !shared.is_dir() {
+            println!("skipping {}: it reads measured data from {}, which is absent", path.display(), shared.display());
+            continue;
+        }
         let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let committed = common::root().join("results").join(&s.file.name);
         let out = common::tempdir();

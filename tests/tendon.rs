@@ -191,7 +191,7 @@ fn sixty_seconds_of_the_shipped_5_spring_aprbs_stay_finite_without_chatter() {
     let s = Scenario::load(&common::root().join("scenarios/tendon5_aprbs.toml")).expect("loads");
     let e = &s.experiments[0];
     assert!(e.samples as f64 * s.file.simulation.sample_time_secs >= 60.0);
-    let plantbench::robot::Robot::Tendon(desc) = &s.robot else { panic!("a tendon robot") };
+    let Some(plantbench::robot::Robot::Tendon(desc)) = &s.robot else { panic!("a tendon robot") };
     let options = TendonOptions {
         physics_dt_secs: s.file.simulation.physics_dt_secs,
         sample_time_secs: s.file.simulation.sample_time_secs,

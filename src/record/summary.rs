@@ -30,10 +30,12 @@ pub struct Summary {
     pub experiments: Vec<ExperimentSummary>,
 }
 
-/// Figures of one experiment.
+/// Figures of one experiment or loaded dataset.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ExperimentSummary {
     pub name: String,
+    /// `simulated`, or `file <path>` for measured data.
+    pub source: String,
     pub samples: usize,
     pub duration_secs: f64,
     pub dataset_csv: String,
@@ -65,7 +67,7 @@ pub struct TrackingFigures {
 }
 
 impl ExperimentSummary {
-    pub fn from_dataset(ds: &Dataset) -> Self {
+    pub fn from_dataset(ds: &Dataset, source: &str) -> Self {
         let channels = ds
             .series
             .iter()
@@ -95,6 +97,7 @@ impl ExperimentSummary {
             .collect();
         Self {
             name: ds.name.clone(),
+            source: source.to_string(),
             samples: ds.len(),
             duration_secs: ds.len() as f64 * ds.sample_time_secs,
             dataset_csv: format!("{}.csv", ds.name),
@@ -124,8 +127,8 @@ impl Summary {
         );
         for e in &self.experiments {
             md.push_str(&format!(
-                "\n## {}\n\n{} samples ({} s), data in `{}`.\n\n| channel | role | unit | min | max | last |\n|---|---|---|---|---|---|\n",
-                e.name, e.samples, e.duration_secs, e.dataset_csv
+                "\n## {}\n\n{} samples ({} s, {}), data in `{}`.\n\n| channel | role | unit | min | max | last |\n|---|---|---|---|---|---|\n",
+                e.name, e.samples, e.duration_secs, e.source, e.dataset_csv
             ));
             for c in &e.channels {
                 md.push_str(&format!(

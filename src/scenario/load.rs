@@ -7,7 +7,8 @@ use super::schema::{DriveSpec, ScenarioFile, ValueUnit};
 use crate::channel::{Channel, Unit};
 use crate::config::{read_toml, Check};
 use crate::control::PidSpec;
-use crate::error::Result;
+use crate::data::{load_dataset, Dataset};
+use crate::error::{Error, Result};
 use crate::excite::SignalSpec;
 use crate::plant::Plant;
 use crate::robot::urdf::JointKind;
@@ -21,8 +22,11 @@ pub struct Scenario {
     /// The file's text, recorded as a document.
     pub text: String,
     pub file: ScenarioFile,
-    pub robot: Robot,
+    /// The robot the experiments run on (none for a scenario of measured data only).
+    pub robot: Option<Robot>,
     pub experiments: Vec<Experiment>,
+    /// Measured datasets, loaded and checked.
+    pub datasets: Vec<Dataset>,
     /// The plant's input and output channels.
     pub inputs: Vec<Channel>,
     pub outputs: Vec<Channel>,
@@ -63,7 +67,25 @@ impl Scenario {
             return Err(check.error("name", "use letters, digits, `-` and `_` only (it names a folder)"));
         }
         let base = path.parent().unwrap_or(Path::new("."));
-        let robot_path = base.join(&file.robot);
+        if file.experiments.is_empty() && file.datasets.is_empty() {
+            return Err(check.error("experiments", "add at least one [[experiments]] or [[datasets]] table"));
+        }
+        let mut datasets: Vec<Dataset> = Vec::with_capacity(file.datasets.len());
+        for (i, spec) in file.datasets.iter().enumerate() {
+            let key = format!("datasets[{i}]");
+            spec.validate(&check, &key)?;
+            if datasets.iter().any(|d| d.name == spec.name) || file.experiments.iter().any(|e| e.name == spec.name) {
+                return Err(check.error(&format!("{key}.name"), format!("`{}` names another dataset or experiment", spec.name)));
+            }
+            datasets.push(load_dataset(spec, base)?);
+        }
+        let Some(robot_file) = &file.robot else {
+            if !file.experiments.is_empty() {
+                return Err(check.error("experiments", "experiments need `robot = \"<robot file>\"` at the top of the scenario"));
+            }
+            return Ok(Self { path: path.to_path_buf(), text, file, robot: None, experiments: Vec::new(), datasets, inputs: Vec::new(), outputs: Vec::new() });
+        };
+        let robot_path = base.join(robot_file);
         if !robot_path.is_file() {
             return Err(check.error(
                 "robot",
@@ -108,9 +130,6 @@ impl Scenario {
                 }
             }
         }
-        if file.experiments.is_empty() {
-            return Err(check.error("experiments", "add at least one [[experiments]] table"));
-        }
         // The channels come from the plant itself, so scenarios and plants cannot disagree.
         let probe = build(&robot, &file, &[])?;
         let (inputs, outputs) = (probe.inputs().to_vec(), probe.outputs().to_vec());
@@ -125,8 +144,9 @@ impl Scenario {
             path: path.to_path_buf(),
             text,
             file,
-            robot,
+            robot: Some(robot),
             experiments,
+            datasets,
             inputs,
             outputs,
         })
@@ -134,7 +154,8 @@ impl Scenario {
 
     /// A fresh plant for one experiment.
     pub fn build_plant(&self, experiment: &Experiment) -> Result<Box<dyn Plant>> {
-        build(&self.robot, &self.file, &experiment.initial_positions)
+        let robot = self.robot.as_ref().ok_or_else(|| Error::invalid(&self.path, "robot", "the scenario names no robot"))?;
+        build(robot, &self.file, &experiment.initial_positions)
     }
 }
 

@@ -8,6 +8,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::control::PidSpec;
+use crate::data::DatasetFileSpec;
 use crate::excite::SignalSpec;
 
 /// A scenario: one robot, its simulation settings and a list of experiments.
@@ -21,22 +22,31 @@ pub struct ScenarioFile {
     /// Seed of every random signal and sensor noise.
     #[serde(default)]
     pub seed: u64,
-    /// Robot description (the TOML sidecar next to its URDF), relative to this file.
-    pub robot: PathBuf,
+    /// Robot file, relative to this file; needed by experiments.
+    #[serde(default)]
+    pub robot: Option<PathBuf>,
+    #[serde(default)]
     pub simulation: SimulationSpec,
+    /// Simulated experiments, each giving a dataset.
+    #[serde(default)]
     pub experiments: Vec<ExperimentSpec>,
+    /// Measured datasets loaded from files (CSV or whitespace columns).
+    #[serde(default)]
+    pub datasets: Vec<DatasetFileSpec>,
 }
 
-/// Physics and sampling settings.
+/// Physics and sampling settings (defaults: 1 ms physics step, 10 ms samples).
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSpec {
     /// Physics step [s].
+    #[serde(default = "physics_dt")]
     pub physics_dt_secs: f64,
     /// Rapier solver iterations; each is also a multibody substep (error ~ dt / iterations).
     #[serde(default = "one")]
     pub solver_iterations: usize,
     /// Sample time of the datasets and controllers [s]; a multiple of `physics_dt_secs`.
+    #[serde(default = "sample_time")]
     pub sample_time_secs: f64,
     /// Gravity in the world frame [m/s^2].
     #[serde(default = "earth")]
@@ -50,6 +60,28 @@ pub struct SimulationSpec {
     /// Also record joint velocities as outputs (`<output>_dot`).
     #[serde(default)]
     pub output_velocities: bool,
+}
+
+impl Default for SimulationSpec {
+    fn default() -> Self {
+        Self {
+            physics_dt_secs: physics_dt(),
+            solver_iterations: one(),
+            sample_time_secs: sample_time(),
+            gravity_m_s2: earth(),
+            drive: DriveSpec::default(),
+            locked_joints: Vec::new(),
+            output_velocities: false,
+        }
+    }
+}
+
+fn physics_dt() -> f64 {
+    1e-3
+}
+
+fn sample_time() -> f64 {
+    1e-2
 }
 
 fn one() -> usize {
