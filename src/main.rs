@@ -129,23 +129,29 @@ fn execute(command: Command) -> anyhow::Result<()> {
             let channels = |chs: &[plantbench::channel::Channel]| {
                 chs.iter().map(|c| format!("{} [{}]", c.name, c.unit.symbol())).collect::<Vec<_>>().join(", ")
             };
-            println!(
-                "robot {}, seed {}, physics dt {} s x {} iterations, sample time {} s",
-                s.robot.as_ref().map_or("none", |r| r.name()),
-                s.file.seed,
-                sim.physics_dt_secs,
-                sim.solver_iterations,
-                sim.sample_time_secs,
-            );
-            println!("  inputs:  {}\n  outputs: {}", channels(&s.inputs), channels(&s.outputs));
+            if let Some(robot) = &s.robot {
+                println!(
+                    "robot {}, seed {}, physics dt {} s x {} iterations, sample time {} s",
+                    robot.name(),
+                    s.file.seed,
+                    sim.physics_dt_secs,
+                    sim.solver_iterations,
+                    sim.sample_time_secs,
+                );
+                println!("  inputs:  {}\n  outputs: {}", channels(&s.inputs), channels(&s.outputs));
+            }
             for (e, spec) in s.experiments.iter().zip(&s.file.experiments) {
                 println!("  experiment {} ({} samples, {} s)", e.name, e.samples, spec.duration_secs);
                 for c in &spec.channels {
                     match &c.track {
-                        Some(out) => println!("    {} <- PID tracking {} ({:?})", c.input, out, kind(&c.signal)),
-                        None => println!("    {} <- {:?}", c.input, kind(&c.signal)),
+                        Some(out) => println!("    {} <- PID tracking {} ({})", c.input, out, kind(&c.signal)),
+                        None => println!("    {} <- {}", c.input, kind(&c.signal)),
                     }
                 }
+            }
+            for d in &s.datasets {
+                let chs: Vec<_> = d.series.iter().map(|x| x.channel.clone()).collect();
+                println!("  dataset {} ({} samples, Ts {} s): {}", d.name, d.len(), d.sample_time_secs, channels(&chs));
             }
             println!("ok");
             Ok(())

@@ -43,7 +43,7 @@ fn valid_scenario_checks_and_runs() {
     let s = scenario(dir.path(), "ok", SIM, V1_STEP);
     let out = plantbench(&["check", &s], dir.path());
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("v1 <- \"step\""));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("v1 <- step"));
     let out = plantbench(&["run", &s, "--no-rrd"], dir.path());
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(dir.path().join("results/ok/e.csv").is_file());
