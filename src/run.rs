@@ -173,10 +173,10 @@ fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut
             bar.abandon();
             Error::Experiment { name: experiment.name.clone(), source: Box::new(e) }
         })?;
-        experiments.push(record_dataset(&dataset, "simulated", results, &mut recorder)?);
+        experiments.push(record_dataset(&dataset, None, results, &mut recorder)?);
     }
     for (dataset, spec) in scenario.datasets.iter().zip(&file.datasets) {
-        experiments.push(record_dataset(dataset, &format!("file {}", spec.file.display()), results, &mut recorder)?);
+        experiments.push(record_dataset(dataset, Some(&spec.file), results, &mut recorder)?);
     }
     bar.finish_and_clear();
     recorder.finish()?;
@@ -200,14 +200,21 @@ fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut
     Ok(summary)
 }
 
-/// Write a dataset (CSV + JSON) and its time series, and summarise it.
-fn record_dataset(dataset: &Dataset, source: &str, results: &ResultsDir, recorder: &mut Recorder) -> Result<ExperimentSummary> {
+/// Record a dataset's time series and summarise it; a simulated one is also written (CSV +
+/// JSON), while measured data stays where it is (`file`, as the scenario names it).
+fn record_dataset(dataset: &Dataset, file: Option<&Path>, results: &ResultsDir, recorder: &mut Recorder) -> Result<ExperimentSummary> {
     recorder.log_dataset(dataset)?;
     recorder.end_experiment(dataset.len() as f64 * dataset.sample_time_secs);
-    results.write(&format!("{}.csv", dataset.name), &dataset.to_csv()?)?;
-    let meta = serde_json::to_vec_pretty(&dataset.meta()).map_err(|e| encode_err(&dataset.name, e))?;
-    results.write(&format!("{}.json", dataset.name), &meta)?;
-    Ok(ExperimentSummary::from_dataset(dataset, source))
+    let Some(file) = file else {
+        results.write(&format!("{}.csv", dataset.name), &dataset.to_csv()?)?;
+        let meta = serde_json::to_vec_pretty(&dataset.meta()).map_err(|e| encode_err(&dataset.name, e))?;
+        results.write(&format!("{}.json", dataset.name), &meta)?;
+        return Ok(ExperimentSummary::from_dataset(dataset, "simulated"));
+    };
+    let mut summary = ExperimentSummary::from_dataset(dataset, &format!("file {}", file.display()));
+    summary.dataset_csv = file.display().to_string();
+    summary.dataset_json = String::new();
+    Ok(summary)
 }
 
 fn encode_err(name: &str, e: serde_json::Error) -> Error {

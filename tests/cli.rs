@@ -170,6 +170,8 @@ fn a_broken_data_file_is_named_with_line_and_column() {
     common::write(dir.path(), "data.csv", "u,y\n1.0,2.0\n1.5,2.5\n");
     let out = plantbench(&["run", &p.to_string_lossy(), "--no-rrd"], dir.path());
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let csv = std::fs::read_to_string(dir.path().join("results/d/m.csv")).expect("dataset written");
-    assert_eq!(csv, "t [s],u [1],y [1]\n0,1,2\n0.1,1.5,2.5\n");
+    // Measured data is summarised, not copied into the results.
+    assert!(!dir.path().join("results/d/m.csv").exists());
+    let summary = std::fs::read_to_string(dir.path().join("results/d/summary.json")).expect("summary");
+    assert!(summary.contains("\"source\": \"file data.csv\"") && summary.contains("\"samples\": 2"), "{summary}");
 }
