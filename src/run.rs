@@ -125,13 +125,20 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
     let sink = options.sink.clone().unwrap_or_else(|| Sink::File(results.staged(&rrd_name)));
     // Show "up" against gravity: a robot hanging along +z is drawn hanging.
     let z_up = scenario.file.simulation.gravity_m_s2[2] <= 0.0;
-    let recorder = Recorder::new("plantbench", &format!("{name}-seed{}", scenario.file.seed), &sink, &scenario.text, z_up)?;
+    let recorder = match Recorder::new("plantbench", &format!("{name}-seed{}", scenario.file.seed), &sink, &scenario.text, z_up) {
+        Ok(r) => r,
+        Err(e) => {
+            results.discard();
+            return Err(e);
+        }
+    };
     match run_into(scenario, options, &results, recorder) {
         Ok(summary) => {
             let dir = results.commit()?;
-            let recording = match sink {
-                Sink::File(p) if p.starts_with(dir.with_file_name(format!(".{name}.staging"))) => Some(dir.join(&rrd_name)),
-                Sink::File(p) => Some(p),
+            let recording = match (sink, options.sink.is_none()) {
+                // The default recording was staged with the results and moved with them.
+                (Sink::File(_), true) => Some(dir.join(&rrd_name)),
+                (Sink::File(p), false) => Some(p),
                 _ => None,
             };
             Ok(RunOutcome { results_dir: dir, recording, summary })

@@ -175,3 +175,13 @@ fn a_broken_data_file_is_named_with_line_and_column() {
     let summary = std::fs::read_to_string(dir.path().join("results/d/summary.json")).expect("summary");
     assert!(summary.contains("\"source\": \"file data.csv\"") && summary.contains("\"samples\": 2"), "{summary}");
 }
+
+#[test]
+fn connecting_to_a_missing_viewer_fails_fast() {
+    let dir = common::tempdir();
+    let s = scenario(dir.path(), "conn", SIM, V1_STEP);
+    // Port 9 (discard) has no Rerun viewer on it.
+    let started = std::time::Instant::now();
+    fails_with(&["run", &s, "--connect", "rerun+http://127.0.0.1:9/proxy"], dir.path(), &["no Rerun viewer", "--rrd"]);
+    assert!(started.elapsed().as_secs() < 30);
+}

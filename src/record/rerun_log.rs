@@ -68,7 +68,12 @@ impl Recorder {
             Sink::None => return Ok(Self { rec: None, offset_secs: 0.0 }),
             Sink::File(path) => builder.save(path).map_err(rec_err)?,
             Sink::Spawn => builder.spawn().map_err(rec_err)?,
-            Sink::Connect(url) => builder.connect_grpc_opts(url.clone()).map_err(rec_err)?,
+            Sink::Connect(url) => {
+                // Rerun's gRPC sink blocks for ever once its buffer fills with no viewer to
+                // drain it, so make sure one answers before streaming to it.
+                check_viewer(url)?;
+                builder.connect_grpc_opts(url.clone()).map_err(rec_err)?
+            }
         };
         rec.set_log_time_enabled(false);
         rec.set_log_tick_enabled(false);
@@ -172,18 +177,50 @@ impl Recorder {
 
     /// Flush and close the stream, reporting errors (dropping does the same silently).
     pub fn finish(mut self) -> Result<()> {
-        if let Some(rec) = self.rec.take() {
-            rec.flush_blocking().map_err(rec_err)?;
+        match self.rec.take() {
+            Some(rec) => close(rec),
+            None => Ok(()),
         }
-        Ok(())
     }
+}
+
+/// Fail fast, with a hint, when nothing listens at a viewer URL such as
+/// `rerun+http://127.0.0.1:9876/proxy`.
+fn check_viewer(url: &str) -> Result<()> {
+    use std::net::{TcpStream, ToSocketAddrs};
+    let host_port = url.split("://").nth(1).unwrap_or(url).split('/').next().unwrap_or_default();
+    let unreachable = |why: String| {
+        Error::Recording(format!(
+            "no Rerun viewer at {url} ({why}); start one with `rerun`, or use --spawn, --rrd FILE or --no-rrd"
+        ))
+    };
+    let addrs: Vec<_> = host_port.to_socket_addrs().map_err(|e| unreachable(e.to_string()))?.collect();
+    let timeout = std::time::Duration::from_secs(2);
+    if addrs.iter().any(|a| TcpStream::connect_timeout(a, timeout).is_ok()) {
+        Ok(())
+    } else {
+        Err(unreachable("nothing accepts connections there".into()))
+    }
+}
+
+/// How long a viewer may take to accept the data before the run gives up on it.
+const FLUSH_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(20);
+
+/// Flush within `FLUSH_TIMEOUT`; a viewer that never answers must not hang the run, so on a
+/// timeout the stream is disconnected (dropping it then returns at once).
+fn close(rec: RecordingStream) -> Result<()> {
+    let flushed = rec.flush_with_timeout(FLUSH_TIMEOUT);
+    if flushed.is_err() {
+        rec.disconnect();
+    }
+    flushed.map_err(|e| Error::Recording(format!("{e} (no viewer took the data within {} s: is it running?)", FLUSH_TIMEOUT.as_secs())))
 }
 
 impl Drop for Recorder {
     fn drop(&mut self) {
         if let Some(rec) = self.rec.take() {
             // Best effort on error paths; `finish` reports failures on the normal path.
-            let _ = rec.flush_blocking();
+            let _ = close(rec);
         }
     }
 }

@@ -67,6 +67,12 @@ impl ResultsDir {
         Ok(self.target)
     }
 
+    /// Drop the staged files of a run that wrote nothing worth keeping.
+    pub fn discard(self) {
+        // Best effort: a stale staging folder is cleared by the next run anyway.
+        let _ = std::fs::remove_dir_all(&self.staging);
+    }
+
     /// Keep a failed run's files for diagnosis in `out/<name>.failed/`, leaving the last good
     /// results untouched. Returns where they went.
     pub fn abandon(self) -> Option<PathBuf> {

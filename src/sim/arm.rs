@@ -215,7 +215,7 @@ impl ArmPlant {
             let (mb, _) = world
                 .multibody_joints
                 .get_mut(multibody_handle)
-                .ok_or_else(|| Error::Recording("multibody vanished".into()))?;
+                .ok_or_else(|| Error::Urdf { path: robot.path.clone(), message: "the joints did not form one multibody".into() })?;
             mb.damping_mut().fill(0.0);
             let mut displacement = vec![0.0f32; mb.ndofs()];
             for (spec_i, spec) in robot.file.joints.iter().enumerate() {
@@ -226,7 +226,10 @@ impl ArmPlant {
                     .links()
                     .find(|l| l.rigid_body_handle() == bodies[joint.child])
                     .map(|l| l.link_id())
-                    .unwrap_or(0);
+                    .ok_or_else(|| Error::Urdf {
+                        path: robot.path.clone(),
+                        message: format!("joint `{}` is not connected to the base", joint.name),
+                    })?;
                 if !locked {
                     let dof = mb.link(link_id).map_or(0, |l| l.assembly_id());
                     displacement[dof] = q0[ji] as f32;
