@@ -61,6 +61,12 @@ pub enum Error {
     #[error("{source}\n(this run's partial files are in {}; the last good results are untouched)", kept.display())]
     RunFailed { source: Box<Error>, kept: PathBuf },
 
+    /// System identification could not fit or use a model. `candidate` names the model
+    /// structure and orders (e.g. `ARX na=2 nb=[2] nk=[3]`); `message` says what is wrong with
+    /// the request or data and what to change.
+    #[error("identification of {candidate}: {message}")]
+    Ident { candidate: String, message: String },
+
     /// CSV or JSON encoding failed.
     #[error("{path}: {message}")]
     Encode { path: PathBuf, message: String },
@@ -72,6 +78,13 @@ impl Error {
             path: path.into(),
             action,
             source,
+        }
+    }
+
+    pub(crate) fn ident(candidate: impl Into<String>, message: impl Into<String>) -> Self {
+        Self::Ident {
+            candidate: candidate.into(),
+            message: message.into(),
         }
     }
 

@@ -11,6 +11,7 @@ pub mod control;
 pub mod data;
 pub mod error;
 pub mod excite;
+pub mod ident;
 pub mod plant;
 pub mod record;
 pub mod robot;

@@ -1,0 +1,23 @@
+//! Linear black-box identification with MATLAB System Identification Toolbox semantics:
+//! the MISO polynomial family `A y = sum_i B_i/F_i u_i(t - nk_i) + C/D e` ([`Structure`],
+//! [`Orders`], [`PolyModel`]), estimators behind one trait ([`Estimator`]; least-squares
+//! [`Arx`]/[`Fir`] so far), an order-recursive ARX search from one QR ([`ArxGrid`]), and
+//! scores that say how they were computed ([`Scores`]).
+
+mod arx;
+mod data;
+mod estimate;
+mod grid;
+mod lsq;
+mod model;
+pub mod poly;
+mod scores;
+mod structure;
+
+pub use arx::{Arx, Fir};
+pub use data::IdData;
+pub use estimate::{Estimate, Estimator, MethodInfo};
+pub use grid::{ArxGrid, GridResult, NbSearch, RowPolicy};
+pub use model::{Initial, PolyModel, PolyParts};
+pub use scores::{error_percent, fit_percent, rmse, score, score_with, Criteria, Criterion, Horizon, InitialHandling, Scores};
+pub use structure::{Orders, Structure};
