@@ -99,3 +99,30 @@ impl IdData {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::channel::{Channel, Unit};
+    use crate::data::Series;
+
+    #[test]
+    fn view_from_dataset_by_channel_names() {
+        let series = |name: &str, role, values: Vec<f64>| Series { channel: Channel::new(name, Unit::V), role, values };
+        let ds = Dataset {
+            name: "run".into(),
+            sample_time_secs: 0.01,
+            series: vec![
+                series("tau", Role::Input, vec![1.0, 2.0, 3.0]),
+                series("q", Role::Output, vec![0.0, 1.0, 5.0]),
+                series("q", Role::Reference, vec![0.0, 0.0, 1.0]),
+            ],
+        };
+        let v = IdData::from_dataset(&ds, "q", &["tau"]).unwrap();
+        assert_eq!((v.output.as_slice(), v.inputs[0].as_slice(), v.sample_time_secs), (&[0.0, 1.0, 5.0][..], &[1.0, 2.0, 3.0][..], 0.01));
+        assert_eq!(v.range(1..3).remove_means().output, vec![-2.0, 2.0]);
+        assert!(v.range(5..9).is_empty());
+        let e = IdData::from_dataset(&ds, "q", &["volts"]).err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(e.contains("no input channel `volts`") && e.contains("tau"), "{e}");
+    }
+}

@@ -355,7 +355,7 @@ impl PolyModel {
                 *acc += v;
             }
         }
-        debug_assert_eq!(out.len(), n);
+        out.truncate(n);
         Ok(out)
     }
 
@@ -466,7 +466,7 @@ impl std::fmt::Display for PolyModel {
             writeln!(f, "A(q) = {}", poly::format_q(&p.a))?;
         }
         for (i, b) in p.b.iter().enumerate() {
-            writeln!(f, "B{}(q) = {}    (input `{}`)", i + 1, poly::format_q(b), p.input_names[i])?;
+            writeln!(f, "B{}(q) = {}", i + 1, poly::format_q(b))?;
         }
         if p.structure.uses_c() {
             writeln!(f, "C(q) = {}", poly::format_q(&p.c))?;
@@ -478,6 +478,9 @@ impl std::fmt::Display for PolyModel {
             for (i, fi) in p.f.iter().enumerate() {
                 writeln!(f, "F{}(q) = {}", i + 1, poly::format_q(fi))?;
             }
+        }
+        if !p.input_names.is_empty() {
+            writeln!(f, "Inputs: {}", p.input_names.join(", "))?;
         }
         write!(f, "Sample time: {} s", p.sample_time_secs)
     }
@@ -546,6 +549,43 @@ mod tests {
         assert!(PolyModel::from_json(&bad).is_err());
         // B must carry its delay zeros.
         assert!(PolyModel::arx(vec![1.0], vec![vec![0.5, 0.5]], vec![1], 1.0).is_err());
+    }
+
+    /// For any structure, `y - yhat(t|t-k) = Hbar_k e` when `y = G u + H e` from rest: the
+    /// one-step errors are the innovations, the k-step errors their first k-term MA.
+    #[test]
+    fn general_predictor_errors_are_the_innovations_for_armax_and_bj() {
+        let n = 200;
+        let u: Vec<f64> = (0..n).map(|t| ((t * 7919) % 11) as f64 - 5.0).collect();
+        let e: Vec<f64> = (0..n).map(|t| ((t * 104729) % 7) as f64 * 0.1 - 0.3).collect();
+        let armax = PolyParts {
+            structure: Structure::Armax,
+            c: vec![1.0, 0.5, 0.2],
+            ..PolyParts::arx(vec![1.0, -1.3, 0.6], vec![vec![0.0, 1.0, 0.5]], vec![1], 1.0)
+        };
+        let bj = PolyParts {
+            structure: Structure::Bj,
+            c: vec![1.0, 0.4],
+            d: vec![1.0, -0.7],
+            f: vec![vec![1.0, -0.9, 0.2]],
+            ..PolyParts::arx(vec![1.0], vec![vec![0.0, 0.0, 1.0]], vec![2], 1.0)
+        };
+        for parts in [armax, bj] {
+            let m = PolyModel::new(parts).unwrap();
+            let ad = poly::mul(m.a(), m.d());
+            let mut y = m.simulate(&[u.clone()], Initial::Zero).unwrap();
+            for (yt, v) in y.iter_mut().zip(poly::filter(m.c(), &ad, &e)) {
+                *yt += v;
+            }
+            for k in [1, 3] {
+                let p = m.predict(&y, &[u.clone()], k).unwrap();
+                let hbar = poly::impulse(m.c(), &ad, k);
+                let expected = poly::filter(&hbar, &[1.0], &e);
+                for t in 0..n {
+                    assert!((y[t] - p[t] - expected[t]).abs() < 1e-9, "{} k={k} t={t}", m.label());
+                }
+            }
+        }
     }
 
     #[test]
