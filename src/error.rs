@@ -72,6 +72,11 @@ pub enum Error {
         column: Option<usize>,
         message: String,
     },
+    /// System identification could not fit or use a model. `candidate` names the model
+    /// structure and orders (e.g. `ARX na=2 nb=[2] nk=[3]`); `message` says what is wrong with
+    /// the request or data and what to change.
+    #[error("identification of {candidate}: {message}")]
+    Ident { candidate: String, message: String },
 
     /// CSV or JSON encoding failed.
     #[error("{path}: {message}")]
@@ -84,6 +89,13 @@ impl Error {
             path: path.into(),
             action,
             source,
+        }
+    }
+
+    pub(crate) fn ident(candidate: impl Into<String>, message: impl Into<String>) -> Self {
+        Self::Ident {
+            candidate: candidate.into(),
+            message: message.into(),
         }
     }
 
