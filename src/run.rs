@@ -11,7 +11,11 @@ use crate::data::{Dataset, Role, Series};
 use crate::error::{Error, Result};
 use crate::plant::Plant;
 use crate::record::summary::{RAPIER_VERSION, RERUN_VERSION};
+use crate::ident::search::search;
+use crate::ident::{score, Horizon, IdData};
+use crate::record::summary::{IdentifySummary, SelectedModel, ValidationScore};
 use crate::record::{ExperimentSummary, Recorder, ResultsDir, Sink, Summary};
+use crate::scenario::identify::IdentifySpec;
 use crate::scenario::{Experiment, Scenario};
 
 /// How a run reports and where it writes.
@@ -158,6 +162,7 @@ fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut
     let total: u64 = scenario.experiments.iter().map(|e| e.samples as u64).sum();
     let bar = progress_bar(total, options.progress);
     let mut experiments = Vec::new();
+    let mut simulated: Vec<Dataset> = Vec::new();
     let mut scene_logged = false;
     for (ei, experiment) in scenario.experiments.iter().enumerate() {
         bar.set_message(experiment.name.clone());
@@ -181,11 +186,17 @@ fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut
             Error::Experiment { name: experiment.name.clone(), source: Box::new(e) }
         })?;
         experiments.push(record_dataset(&dataset, None, results, &mut recorder)?);
+        simulated.push(dataset);
     }
     for (dataset, spec) in scenario.datasets.iter().zip(&file.datasets) {
         experiments.push(record_dataset(dataset, Some(&spec.file), results, &mut recorder)?);
     }
     bar.finish_and_clear();
+    let records: Vec<&Dataset> = simulated.iter().chain(&scenario.datasets).collect();
+    let mut identify = Vec::with_capacity(file.identify.len());
+    for spec in &file.identify {
+        identify.push(run_identify(spec, &records, results, options.progress)?);
+    }
     recorder.finish()?;
     let summary = Summary {
         scenario: file.name.clone(),
@@ -200,11 +211,85 @@ fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut
         solver_iterations: file.simulation.solver_iterations,
         sample_time_secs: file.simulation.sample_time_secs,
         experiments,
+        identify,
     };
     let json = serde_json::to_vec_pretty(&summary).map_err(|e| encode_err("summary", e))?;
     results.write("summary.json", &json)?;
     results.write("report.md", summary.to_markdown().as_bytes())?;
     Ok(summary)
+}
+
+/// Run one `[[identify]]` search: fit every candidate on the estimation record, score it on
+/// the validation records, save the selected model and the table of all candidates.
+fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir, progress: bool) -> Result<IdentifySummary> {
+    let find = |name: &str| {
+        records.iter().find(|d| d.name == name).copied().ok_or_else(|| Error::Ident {
+            candidate: spec.name.clone(),
+            message: format!("no record `{name}`"),
+        })
+    };
+    let inputs: Vec<&str> = spec.inputs.iter().map(String::as_str).collect();
+    let view = |name: &str| IdData::from_dataset(find(name)?, &spec.output, &inputs);
+    let raw = view(&spec.dataset)?;
+    let estimation = if spec.remove_means { raw.remove_means() } else { raw.clone() };
+    let mut validation = Vec::with_capacity(spec.validation.len());
+    for v in &spec.validation {
+        let d = view(v)?;
+        validation.push(if spec.remove_means { d.minus_means_of(&raw) } else { d });
+    }
+    let space = spec.space();
+    let bar = progress_bar(space.candidate_count(inputs.len()) as u64, progress);
+    bar.set_message(spec.name.clone());
+    let result = search(&space, &estimation, &validation, spec.select, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let table = format!("models/{}_search.csv", spec.name);
+    results.write(&table, result.to_csv(&spec.validation).as_bytes())?;
+    let selected = match result.best().and_then(|b| b.estimate.as_ref().ok().map(|e| (b, e))) {
+        None => None,
+        Some((best, e)) => {
+            let model_file = format!("models/{}.json", spec.name);
+            results.write(&model_file, e.model.to_json()?.as_bytes())?;
+            let mut scores = Vec::with_capacity(validation.len());
+            for (name, d) in spec.validation.iter().zip(&validation) {
+                let s = score(&e.model, d, Horizon::Simulation)?;
+                scores.push(ValidationScore { record: name.clone(), fit_percent: s.fit_percent, error_percent: s.error_percent });
+            }
+            let roots = |r: Result<Vec<Vec<nalgebra::Complex<f64>>>>| -> Result<Vec<Vec<[f64; 2]>>> {
+                Ok(r?.into_iter().map(|v| v.into_iter().map(|z| [z.re, z.im]).collect()).collect())
+            };
+            let c = e.criteria();
+            Some(SelectedModel {
+                label: e.label(),
+                model_file,
+                estimation_fit_percent: best.estimation_fit,
+                validation: scores,
+                loss_v: c.v,
+                fpe: c.fpe,
+                aic: c.aic,
+                bic: c.bic,
+                method: format!("{}, {} iterations, converged: {}", e.method.name, e.method.iterations, e.method.converged),
+                polynomials: e.model.to_string(),
+                poles: roots(e.model.poles())?,
+                zeros: roots(e.model.zeros())?,
+            })
+        }
+    };
+    Ok(IdentifySummary {
+        name: spec.name.clone(),
+        dataset: spec.dataset.clone(),
+        validation: spec.validation.clone(),
+        output: spec.output.clone(),
+        inputs: spec.inputs.clone(),
+        candidates: result.candidates.len(),
+        failed: result.candidates.iter().filter(|c| c.estimate.is_err()).count(),
+        selection: serde_json::to_value(spec.select).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
+        scoring: format!(
+            "fit % = 100 (1 - |y - yhat| / |y - mean y|) on free-run simulation from zero initial conditions{}",
+            if spec.remove_means { ", estimation means removed from every record" } else { "" }
+        ),
+        search_table: table,
+        selected,
+    })
 }
 
 /// Record a dataset's time series and summarise it; a simulated one is also written (CSV +

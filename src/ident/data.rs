@@ -85,6 +85,20 @@ impl IdData {
     }
 
     /// Each signal minus its mean (MATLAB `detrend(z, 0)`).
+    /// Subtract the means of `reference` (the estimation record), so validation data is
+    /// centred the way the model was fitted.
+    pub fn minus_means_of(&self, reference: &IdData) -> Self {
+        let mean = |v: &Vec<f64>| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let shift = |v: &Vec<f64>, m: f64| v.iter().map(|x| x - m).collect();
+        Self {
+            output_name: self.output_name.clone(),
+            output: shift(&self.output, mean(&reference.output)),
+            input_names: self.input_names.clone(),
+            inputs: self.inputs.iter().zip(&reference.inputs).map(|(v, r)| shift(v, mean(r))).collect(),
+            sample_time_secs: self.sample_time_secs,
+        }
+    }
+
     pub fn remove_means(&self) -> Self {
         let centre = |v: &Vec<f64>| {
             let m = v.iter().sum::<f64>() / v.len().max(1) as f64;

@@ -12,6 +12,7 @@ mod lsq;
 mod model;
 pub mod poly;
 mod scores;
+pub mod search;
 mod structure;
 
 pub use arx::{Arx, Fir};

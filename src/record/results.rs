@@ -43,9 +43,13 @@ impl ResultsDir {
         &self.target
     }
 
-    /// Write one file of the run.
+    /// Write one file of the run (`file` may name a subfolder, e.g. `models/q1.json`).
     pub fn write(&self, file: &str, bytes: &[u8]) -> Result<()> {
-        write_atomic(&self.staged(file), bytes)
+        let path = self.staged(file);
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "creating", e))?;
+        }
+        write_atomic(&path, bytes)
     }
 
     /// Replace the target folder by the staged one.

@@ -28,6 +28,57 @@ pub struct Summary {
     pub solver_iterations: usize,
     pub sample_time_secs: f64,
     pub experiments: Vec<ExperimentSummary>,
+    /// One entry per `[[identify]]` search.
+    pub identify: Vec<IdentifySummary>,
+}
+
+/// What an identification search found.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct IdentifySummary {
+    pub name: String,
+    pub dataset: String,
+    pub validation: Vec<String>,
+    pub output: String,
+    pub inputs: Vec<String>,
+    /// Candidates tried and how many failed (see the search table for why).
+    pub candidates: usize,
+    pub failed: usize,
+    /// Selection rule, e.g. `validation_fit`.
+    pub selection: String,
+    /// How fits were computed.
+    pub scoring: String,
+    pub search_table: String,
+    pub selected: Option<SelectedModel>,
+}
+
+/// The selected model and its figures.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SelectedModel {
+    /// e.g. `ARMAX na=3 nb=[4 2] nc=2 nk=[1 2]`.
+    pub label: String,
+    pub model_file: String,
+    pub estimation_fit_percent: f64,
+    /// Per validation record: simulation fit% and the SCARA study's error%.
+    pub validation: Vec<ValidationScore>,
+    pub loss_v: f64,
+    pub fpe: f64,
+    pub aic: f64,
+    pub bic: f64,
+    /// How the estimate was computed (method, iterations, converged).
+    pub method: String,
+    /// The polynomials in q^-1, as MATLAB prints them.
+    pub polynomials: String,
+    /// Poles and zeros per input, as [re, im].
+    pub poles: Vec<Vec<[f64; 2]>>,
+    pub zeros: Vec<Vec<[f64; 2]>>,
+}
+
+/// Scores of the selected model on one validation record.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ValidationScore {
+    pub record: String,
+    pub fit_percent: f64,
+    pub error_percent: f64,
 }
 
 /// Figures of one experiment or loaded dataset.
@@ -126,26 +177,72 @@ impl Summary {
             self.rerun_version
         );
         for e in &self.experiments {
-            md.push_str(&format!(
-                "\n## {}\n\n{} samples ({} s, {}), data in `{}`.\n\n| channel | role | unit | min | max | last |\n|---|---|---|---|---|---|\n",
-                e.name, e.samples, e.duration_secs, e.source, e.dataset_csv
-            ));
-            for c in &e.channels {
-                md.push_str(&format!(
-                    "| {} | {:?} | {} | {:.5} | {:.5} | {:.5} |\n",
-                    c.name, c.role, c.unit, c.min, c.max, c.last
-                ));
-            }
-            if !e.tracking.is_empty() {
-                md.push_str("\n| tracked output | unit | RMS error | max abs error | final error |\n|---|---|---|---|---|\n");
-                for t in &e.tracking {
-                    md.push_str(&format!(
-                        "| {} | {} | {:.5} | {:.5} | {:.5} |\n",
-                        t.output, t.unit, t.rms_error, t.max_abs_error, t.final_error
-                    ));
-                }
-            }
+            md.push_str(&experiment_markdown(e));
+        }
+        for id in &self.identify {
+            md.push_str(&identify_markdown(id));
         }
         md
     }
+}
+
+fn identify_markdown(id: &IdentifySummary) -> String {
+    let mut md = format!(
+        "\n## Identification `{}`: {} from {}\n\nEstimated on `{}`, validated on {:?}; {} candidates ({} failed), selected by {}; {}. Table: `{}`.\n",
+        id.name,
+        id.output,
+        id.inputs.join(", "),
+        id.dataset,
+        id.validation,
+        id.candidates,
+        id.failed,
+        id.selection,
+        id.scoring,
+        id.search_table
+    );
+    let Some(m) = &id.selected else {
+        md.push_str("\nNo candidate succeeded.\n");
+        return md;
+    };
+    md.push_str(&format!(
+        "\nSelected **{}** ({}), estimation fit {:.2} %, V {:.5e}, FPE {:.5e}, AIC {:.2}, BIC {:.2}. Model: `{}`.\n\n| validation record | fit % | error % |\n|---|---|---|\n",
+        m.label, m.method, m.estimation_fit_percent, m.loss_v, m.fpe, m.aic, m.bic, m.model_file
+    ));
+    for v in &m.validation {
+        md.push_str(&format!("| {} | {:.2} | {:.2} |\n", v.record, v.fit_percent, v.error_percent));
+    }
+    md.push_str(&format!("\n```\n{}\n```\n", m.polynomials.trim_end()));
+    let fmt = |roots: &Vec<Vec<[f64; 2]>>| {
+        roots
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let list: Vec<String> = r.iter().map(|[re, im]| format!("{re:.4}{im:+.4}i")).collect();
+                format!("u{}: {}", i + 1, if list.is_empty() { "none".into() } else { list.join(", ") })
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    md.push_str(&format!("\nPoles per input: {}.\nZeros per input: {}.\n", fmt(&m.poles), fmt(&m.zeros)));
+    md
+}
+
+fn experiment_markdown(e: &ExperimentSummary) -> String {
+    let mut md = format!(
+        "\n## {}\n\n{} samples ({} s, {}), data in `{}`.\n\n| channel | role | unit | min | max | last |\n|---|---|---|---|---|---|\n",
+        e.name, e.samples, e.duration_secs, e.source, e.dataset_csv
+    );
+    for c in &e.channels {
+        md.push_str(&format!("| {} | {:?} | {} | {:.5} | {:.5} | {:.5} |\n", c.name, c.role, c.unit, c.min, c.max, c.last));
+    }
+    if !e.tracking.is_empty() {
+        md.push_str("\n| tracked output | unit | RMS error | max abs error | final error |\n|---|---|---|---|---|\n");
+        for t in &e.tracking {
+            md.push_str(&format!(
+                "| {} | {} | {:.5} | {:.5} | {:.5} |\n",
+                t.output, t.unit, t.rms_error, t.max_abs_error, t.final_error
+            ));
+        }
+    }
+    md
 }

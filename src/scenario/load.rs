@@ -79,6 +79,13 @@ impl Scenario {
             }
             datasets.push(load_dataset(spec, base)?);
         }
+        let records: Vec<&str> = file.experiments.iter().map(|e| e.name.as_str()).chain(file.datasets.iter().map(|d| d.name.as_str())).collect();
+        for (i, spec) in file.identify.iter().enumerate() {
+            spec.validate(&check, &format!("identify[{i}]"), &records)?;
+            if file.identify[..i].iter().any(|o| o.name == spec.name) {
+                return Err(check.error(&format!("identify[{i}].name"), format!("`{}` is used twice", spec.name)));
+            }
+        }
         let Some(robot_file) = &file.robot else {
             if !file.experiments.is_empty() {
                 return Err(check.error("experiments", "experiments need `robot = \"<robot file>\"` at the top of the scenario"));

@@ -1,5 +1,6 @@
 //! Scenario files: schema, loading and validation into typed configuration.
 
+pub mod identify;
 pub mod load;
 pub mod schema;
 

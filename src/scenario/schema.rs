@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::control::PidSpec;
 use crate::data::DatasetFileSpec;
+use super::identify::IdentifySpec;
 use crate::excite::SignalSpec;
 
 /// A scenario: one robot, its simulation settings and a list of experiments.
@@ -33,6 +34,9 @@ pub struct ScenarioFile {
     /// Measured datasets loaded from files (CSV or whitespace columns).
     #[serde(default)]
     pub datasets: Vec<DatasetFileSpec>,
+    /// Identification searches over the experiments' and datasets' records.
+    #[serde(default)]
+    pub identify: Vec<IdentifySpec>,
 }
 
 /// Physics and sampling settings (defaults: 1 ms physics step, 10 ms samples).

@@ -1,0 +1,245 @@
+//! Order search: every structure and order combination in the given ranges is fitted, scored
+//! on the estimation data and on validation records, and one is selected by a stated rule.
+//! All candidates are kept (the search table), including those that failed, with why.
+//! ARX grids come from one QR per delay (`ArxGrid`); the iterative structures run in parallel.
+
+use std::ops::RangeInclusive;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::arx::{Arx, Fir};
+use super::data::IdData;
+use super::estimate::{Estimate, Estimator};
+use super::grid::ArxGrid;
+use super::scores::{score, Criterion, Horizon};
+use super::structure::{Orders, Structure};
+use crate::error::Result;
+
+/// How the best candidate is chosen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Selection {
+    /// Highest mean simulation fit% over the validation records (the studies' rule).
+    #[default]
+    ValidationFit,
+    /// Lowest information criterion on the estimation data.
+    Aic,
+    Aicc,
+    Bic,
+    Fpe,
+}
+
+/// Candidate orders; polynomials a structure does not use are ignored. nb and nk are common
+/// to every input.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SearchSpace {
+    pub structures: Vec<Structure>,
+    pub na: RangeInclusive<usize>,
+    pub nb: RangeInclusive<usize>,
+    pub nc: RangeInclusive<usize>,
+    pub nd: RangeInclusive<usize>,
+    pub nf: RangeInclusive<usize>,
+    pub nk: RangeInclusive<usize>,
+}
+
+impl SearchSpace {
+    /// Number of candidates for `m` inputs.
+    pub fn candidate_count(&self, m: usize) -> usize {
+        self.structures.iter().map(|&s| orders_of(s, self, m).len()).sum()
+    }
+}
+
+/// One row of the search table.
+#[derive(Clone, Debug, Serialize)]
+pub struct Candidate {
+    pub structure: Structure,
+    pub orders: Orders,
+    /// The fit, or why it failed.
+    #[serde(skip)]
+    pub estimate: std::result::Result<Estimate, String>,
+    /// Simulation fit% on the estimation data (zero initial conditions).
+    pub estimation_fit: f64,
+    /// Simulation fit% on each validation record (zero initial conditions).
+    pub validation_fits: Vec<f64>,
+}
+
+impl Candidate {
+    fn failed(structure: Structure, orders: Orders, why: String, n_val: usize) -> Self {
+        Self { structure, orders, estimate: Err(why), estimation_fit: f64::NAN, validation_fits: vec![f64::NAN; n_val] }
+    }
+
+    /// Mean validation fit% (NaN without validation records or on failure).
+    pub fn mean_validation_fit(&self) -> f64 {
+        if self.validation_fits.is_empty() {
+            return f64::NAN;
+        }
+        self.validation_fits.iter().sum::<f64>() / self.validation_fits.len() as f64
+    }
+
+    fn key(&self, selection: Selection) -> f64 {
+        let Ok(e) = &self.estimate else { return f64::INFINITY };
+        let c = e.criteria();
+        let k = match selection {
+            Selection::ValidationFit => -self.mean_validation_fit(),
+            Selection::Aic => c.get(Criterion::Aic),
+            Selection::Aicc => c.get(Criterion::Aicc),
+            Selection::Bic => c.get(Criterion::Bic),
+            Selection::Fpe => c.get(Criterion::Fpe),
+        };
+        if k.is_nan() {
+            f64::INFINITY
+        } else {
+            k
+        }
+    }
+}
+
+/// Every candidate and the selected one.
+#[derive(Clone, Debug)]
+pub struct SearchResult {
+    pub candidates: Vec<Candidate>,
+    pub selection: Selection,
+    /// Index of the selected candidate, if any succeeded.
+    pub best: Option<usize>,
+}
+
+impl SearchResult {
+    pub fn best(&self) -> Option<&Candidate> {
+        self.best.map(|i| &self.candidates[i])
+    }
+
+    /// The search table as CSV: one row per candidate, failures included.
+    pub fn to_csv(&self, validation_names: &[String]) -> String {
+        let mut out = String::from("structure,na,nb,nc,nd,nf,nk,status,estimation_fit_percent");
+        for v in validation_names {
+            out.push_str(&format!(",validation_fit_percent_{v}"));
+        }
+        out.push_str(",loss_v,fpe,aic,aicc,bic,n_params,iterations,converged,selected\n");
+        for (i, c) in self.candidates.iter().enumerate() {
+            let o = &c.orders;
+            let first = |v: &[usize]| v.first().copied().unwrap_or(0);
+            out.push_str(&format!(
+                "{},{},{},{},{},{},{}",
+                c.structure.label(),
+                o.na,
+                first(&o.nb),
+                o.nc,
+                o.nd,
+                first(&o.nf),
+                first(&o.nk)
+            ));
+            match &c.estimate {
+                Ok(e) => {
+                    let k = e.criteria();
+                    out.push_str(&format!(",ok,{}", c.estimation_fit));
+                    for f in &c.validation_fits {
+                        out.push_str(&format!(",{f}"));
+                    }
+                    out.push_str(&format!(
+                        ",{},{},{},{},{},{},{},{}",
+                        k.v, k.fpe, k.aic, k.aicc, k.bic, e.n_params, e.method.iterations, e.method.converged
+                    ));
+                }
+                Err(why) => {
+                    out.push_str(&format!(",\"failed: {}\",", why.replace('"', "'")));
+                    out.push_str(&",".repeat(validation_names.len()));
+                    out.push_str(",,,,,,,");
+                }
+            }
+            out.push_str(if self.best == Some(i) { ",yes\n" } else { ",no\n" });
+        }
+        out
+    }
+}
+
+fn orders_of(structure: Structure, space: &SearchSpace, m: usize) -> Vec<Orders> {
+    let pick = |used: bool, r: &RangeInclusive<usize>| if used { r.clone().collect::<Vec<_>>() } else { vec![0] };
+    let mut out = Vec::new();
+    for &na in &pick(structure.uses_a(), &space.na) {
+        for nb in space.nb.clone() {
+            for &nc in &pick(structure.uses_c(), &space.nc) {
+                for &nd in &pick(structure.uses_d(), &space.nd) {
+                    for &nf in &pick(structure.uses_f(), &space.nf) {
+                        for nk in space.nk.clone() {
+                            out.push(Orders { na, nb: vec![nb; m], nc, nd, nf: vec![nf; m], nk: vec![nk; m] });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The estimator of a structure: least squares for ARX/FIR, the prediction-error method else.
+pub fn estimator_for(structure: Structure) -> Result<Box<dyn Estimator + Sync>> {
+    match structure {
+        Structure::Arx => Ok(Box::new(Arx::default())),
+        Structure::Fir => Ok(Box::new(Fir::default())),
+        other => Err(crate::error::Error::Ident {
+            candidate: other.label().to_string(),
+            message: "only ARX and FIR can be estimated so far (the prediction-error method is not in this build); search structures = [\"arx\", \"fir\"]".into(),
+        }),
+    }
+}
+
+/// Run the search. `progress` is called once per candidate (from worker threads).
+pub fn search(
+    space: &SearchSpace,
+    estimation: &IdData,
+    validation: &[IdData],
+    selection: Selection,
+    progress: &(dyn Fn() + Sync),
+) -> Result<SearchResult> {
+    let m = estimation.n_inputs();
+    let mut fitted: Vec<(Structure, Orders, std::result::Result<Estimate, String>)> = Vec::new();
+    for &structure in &space.structures {
+        if structure == Structure::Arx {
+            // One QR per delay serves every (na, nb).
+            for nk in space.nk.clone() {
+                let grid = ArxGrid::new(space.na.clone(), space.nb.clone(), &vec![nk; m]);
+                let result = grid.run(estimation)?;
+                for e in result.candidates {
+                    progress();
+                    fitted.push((structure, e.orders.clone(), Ok(e)));
+                }
+                for (o, why) in result.failed {
+                    progress();
+                    fitted.push((structure, o, Err(why)));
+                }
+            }
+        } else {
+            let est = estimator_for(structure)?;
+            let runs: Vec<_> = orders_of(structure, space, m)
+                .into_par_iter()
+                .map(|o| {
+                    let r = est.estimate(estimation, &o).map_err(|e| e.to_string());
+                    progress();
+                    (structure, o, r)
+                })
+                .collect();
+            fitted.extend(runs);
+        }
+    }
+    let n_val = validation.len();
+    let candidates: Vec<Candidate> = fitted
+        .into_par_iter()
+        .map(|(structure, orders, estimate)| match estimate {
+            Err(why) => Candidate::failed(structure, orders, why, n_val),
+            Ok(e) => {
+                let fit = |d: &IdData| score(&e.model, d, Horizon::Simulation).map(|s| s.fit_percent);
+                match (fit(estimation), validation.iter().map(fit).collect::<Result<Vec<f64>>>()) {
+                    (Ok(estimation_fit), Ok(validation_fits)) => {
+                        Candidate { structure, orders, estimate: Ok(e), estimation_fit, validation_fits }
+                    }
+                    (Err(err), _) | (_, Err(err)) => Candidate::failed(structure, orders, format!("scoring failed: {err}"), n_val),
+                }
+            }
+        })
+        .collect();
+    let best = (0..candidates.len())
+        .filter(|&i| candidates[i].key(selection).is_finite())
+        .min_by(|&a, &b| candidates[a].key(selection).total_cmp(&candidates[b].key(selection)));
+    Ok(SearchResult { candidates, selection, best })
+}

@@ -1,0 +1,114 @@
+//! The `[[identify]]` stage of a scenario: which dataset to fit, which to validate on, which
+//! channels, and the search over structures and orders.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use crate::config::Check;
+use crate::error::Result;
+use crate::ident::search::{SearchSpace, Selection};
+use crate::ident::Structure;
+
+/// One identification: a search whose best model is saved as `models/<name>.json`.
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct IdentifySpec {
+    /// Names the model file and the search table. Letters, digits, `-` and `_`.
+    pub name: String,
+    /// Estimation record: an experiment or dataset of this scenario.
+    pub dataset: String,
+    /// Validation records scored by simulation fit% (and error% for the report).
+    #[serde(default)]
+    pub validation: Vec<String>,
+    /// The output channel modelled (one MISO model per output).
+    pub output: String,
+    /// The input channels (the actuation recorded in closed loop).
+    pub inputs: Vec<String>,
+    /// Structures to search, e.g. ["arx", "armax"].
+    pub structures: Vec<Structure>,
+    /// Inclusive ranges `[min, max]` of each order; nb and nk are common to all inputs.
+    #[serde(default = "one_range")]
+    pub na: [usize; 2],
+    #[serde(default = "one_range")]
+    pub nb: [usize; 2],
+    #[serde(default = "one_range")]
+    pub nc: [usize; 2],
+    #[serde(default = "one_range")]
+    pub nd: [usize; 2],
+    #[serde(default = "one_range")]
+    pub nf: [usize; 2],
+    #[serde(default = "one_range")]
+    pub nk: [usize; 2],
+    /// Selection rule; `validation_fit` needs validation records.
+    #[serde(default)]
+    pub select: Selection,
+    /// Remove the estimation record's means from both records first (MATLAB `detrend(z, 0)`).
+    #[serde(default = "yes")]
+    pub remove_means: bool,
+}
+
+fn one_range() -> [usize; 2] {
+    [1, 1]
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// Most candidates one identify entry may ask for.
+const MAX_CANDIDATES: usize = 200_000;
+
+impl IdentifySpec {
+    /// Check names and ranges; `records` are the names of the scenario's experiments and
+    /// datasets.
+    pub fn validate(&self, check: &Check, key: &str, records: &[&str]) -> Result<()> {
+        let k = |f: &str| format!("{key}.{f}");
+        if self.name.is_empty() || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
+            return Err(check.error(&k("name"), "use letters, digits, `-` and `_` only (it names a file)"));
+        }
+        for (field, name) in std::iter::once(("dataset", &self.dataset)).chain(self.validation.iter().map(|v| ("validation", v))) {
+            if !records.contains(&name.as_str()) {
+                return Err(check.error(&k(field), format!("`{name}` is no experiment or dataset of this scenario; they are {records:?}")));
+            }
+        }
+        if self.inputs.is_empty() {
+            return Err(check.error(&k("inputs"), "name at least one input channel"));
+        }
+        if self.structures.is_empty() {
+            return Err(check.error(&k("structures"), "name at least one structure, e.g. [\"arx\"]"));
+        }
+        for (field, [lo, hi]) in [("na", self.na), ("nb", self.nb), ("nc", self.nc), ("nd", self.nd), ("nf", self.nf), ("nk", self.nk)] {
+            if lo > hi {
+                return Err(check.error(&k(field), format!("[{lo}, {hi}] is an empty range: write [min, max]")));
+            }
+        }
+        for (i, s) in self.structures.iter().enumerate() {
+            crate::ident::search::estimator_for(*s).map_err(|e| check.error(&k(&format!("structures[{i}]")), e.to_string()))?;
+        }
+        if self.nb[0] == 0 {
+            return Err(check.error(&k("nb"), "nb must be >= 1 (an input without B has no effect)"));
+        }
+        if self.select == Selection::ValidationFit && self.validation.is_empty() {
+            return Err(check.error(&k("select"), "selection by validation fit needs `validation = [\"<record>\"]`, or choose select = \"aic\", \"bic\" or \"fpe\""));
+        }
+        let n = self.space().candidate_count(self.inputs.len());
+        if n > MAX_CANDIDATES {
+            return Err(check.error(&k("structures"), format!("{n} candidates; narrow the ranges (at most {MAX_CANDIDATES})")));
+        }
+        Ok(())
+    }
+
+    /// The orders searched.
+    pub fn space(&self) -> SearchSpace {
+        let r = |[lo, hi]: [usize; 2]| lo..=hi;
+        SearchSpace {
+            structures: self.structures.clone(),
+            na: r(self.na),
+            nb: r(self.nb),
+            nc: r(self.nc),
+            nd: r(self.nd),
+            nf: r(self.nf),
+            nk: r(self.nk),
+        }
+    }
+}
