@@ -93,17 +93,20 @@ fn tendon_recording_draws_disks_tendons_and_the_pcc_arc() {
     let outcome = run_scenario(&s, &RunOptions { out_dir: out.path().to_path_buf(), sink: None, progress: false }).expect("runs");
     let bytes = std::fs::read(outcome.recording.expect("recording")).expect("rrd");
     let (rows, _) = recording_rows(&bytes);
-    let n = s.experiments[0].samples;
+    // The scene is drawn every sample of every experiment; series are per experiment.
+    let n: usize = s.experiments.iter().map(|e| e.samples).sum();
     let get = |p: &str| rows.get(p).copied().unwrap_or(0);
     for p in ["/world/tendon1/tendon1", "/world/tendon1/tendon2", "/world/tendon1/tendon3", "/world/tendon1/pcc_arc", "/world/tendon1/springs"] {
         assert_eq!(get(p), n, "{p}: {rows:#?}");
     }
     // The tip link carries its disk (static) and a pose per sample.
     assert_eq!(get("/world/tendon1/link4"), n + 1);
-    for c in ["theta", "phi", "tension1"] {
-        assert_eq!(get(&format!("/outputs/aprbs/{c}")), n + 1);
+    for e in &s.experiments {
+        for c in ["theta", "phi", "tension1"] {
+            assert_eq!(get(&format!("/outputs/{}/{c}", e.name)), e.samples + 1);
+        }
+        assert_eq!(get(&format!("/inputs/{}/l1", e.name)), e.samples + 1);
     }
-    assert_eq!(get("/inputs/aprbs/l1"), n + 1);
 }
 
 #[test]

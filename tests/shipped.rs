@@ -18,6 +18,18 @@ fn shipped() -> Vec<std::path::PathBuf> {
     v
 }
 
+/// Every file below `dir`, as paths relative to it.
+fn collect_files(dir: &std::path::Path, rel: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    for entry in std::fs::read_dir(dir.join(rel)).expect("readable folder").filter_map(|e| e.ok()) {
+        let path = rel.join(entry.file_name());
+        if entry.path().is_dir() {
+            collect_files(dir, &path, out);
+        } else {
+            out.push(path);
+        }
+    }
+}
+
 #[test]
 fn committed_results_match_a_fresh_run() {
     let shared = common::root().join("../shared/data");
@@ -33,12 +45,14 @@ fn committed_results_match_a_fresh_run() {
         run_scenario(&s, &RunOptions { out_dir: out.path().to_path_buf(), sink: Some(Sink::None), progress: false })
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let fresh = out.path().join(&s.file.name);
-        let mut files: Vec<_> = std::fs::read_dir(&fresh).expect("fresh results").filter_map(|e| e.ok()).map(|e| e.file_name()).collect();
+        let mut files = Vec::new();
+        collect_files(&fresh, std::path::Path::new(""), &mut files);
         files.sort();
+        assert!(!files.is_empty());
         for f in files {
-            let want = std::fs::read(committed.join(&f)).unwrap_or_else(|_| panic!("results/{}/{} is not committed", s.file.name, f.to_string_lossy()));
+            let want = std::fs::read(committed.join(&f)).unwrap_or_else(|_| panic!("results/{}/{} is not committed", s.file.name, f.display()));
             let got = std::fs::read(fresh.join(&f)).expect("fresh file");
-            assert!(want == got, "results/{}/{} differs from a fresh run of {}", s.file.name, f.to_string_lossy(), path.display());
+            assert!(want == got, "results/{}/{} differs from a fresh run of {}", s.file.name, f.display(), path.display());
         }
     }
 }
