@@ -61,6 +61,12 @@ pub enum Error {
     #[error("{source}\n(this run's partial files are in {}; the last good results are untouched)", kept.display())]
     RunFailed { source: Box<Error>, kept: PathBuf },
 
+    /// A signal or dataset is unfit for a preprocessing or analysis step (empty, non-finite,
+    /// too short, constant, a cut-off at or above Nyquist...). `step` names the operation;
+    /// `message` says what is wrong and what to change.
+    #[error("{step}: {message}")]
+    Signal { step: &'static str, message: String },
+
     /// CSV or JSON encoding failed.
     #[error("{path}: {message}")]
     Encode { path: PathBuf, message: String },
@@ -72,6 +78,13 @@ impl Error {
             path: path.into(),
             action,
             source,
+        }
+    }
+
+    pub(crate) fn signal(step: &'static str, message: impl Into<String>) -> Self {
+        Self::Signal {
+            step,
+            message: message.into(),
         }
     }
 
