@@ -2,19 +2,19 @@
 //! preprocessing and analysis steps applied before identification (detrending, low-pass
 //! filtering, decimation, estimation/validation splits, cross-correlation and delay estimates).
 
-//pub mod correlation;
+pub mod correlation;
 pub mod dataset;
 pub mod decimate;
 pub mod detrend;
 pub mod fir;
-//pub mod split;
+pub mod split;
 
-//pub use correlation::{cross_correlation, dataset_delays, estimate_delay, ChannelDelay, CrossCorrelation, Delay};
+pub use correlation::{cross_correlation, dataset_delays, estimate_delay, ChannelDelay, CrossCorrelation, Delay};
 pub use dataset::{Dataset, Role, Series};
 pub use decimate::{decimate, decimate_dataset, decimation_filter};
 pub use detrend::{detrend, Trend, TrendKind};
 pub use fir::{apply_causal, apply_zero_phase, frequency_response, gain_db, LowPass, Window};
-//pub use split::{split_fraction, split_ranges, Split};
+pub use split::{split_fraction, split_ranges, Split};
 
 use crate::error::{Error, Result};
 
