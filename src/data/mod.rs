@@ -7,6 +7,7 @@ pub mod dataset;
 pub mod decimate;
 pub mod detrend;
 pub mod fir;
+pub mod preprocess;
 pub mod split;
 
 pub use correlation::{cross_correlation, dataset_delays, estimate_delay, ChannelDelay, CrossCorrelation, Delay};
@@ -14,6 +15,7 @@ pub use dataset::{Dataset, Role, Series};
 pub use decimate::{decimate, decimate_dataset, decimation_filter};
 pub use detrend::{detrend, Trend, TrendKind};
 pub use fir::{apply_causal, apply_zero_phase, frequency_response, gain_db, LowPass, Window};
+pub use preprocess::{LowpassSpec, PreprocessSpec, SeriesTrend, WindowKind};
 pub use split::{split_fraction, split_ranges, Split};
 
 use crate::error::{Error, Result};
