@@ -5,8 +5,9 @@
 //! `0.4 / r` cycles per (old) sample, and a transition band reaching exactly the new Nyquist
 //! `0.5 / r` (width `0.2 / r`, so `3.3 r / 0.2 = 16.5 r` order: 35 taps for r = 2). It is
 //! applied forward-backward ([`apply_zero_phase`], odd-reflection edges), so nothing is delayed
-//! and everything above the new Nyquist is attenuated by at least 2 x 53 = 106 dB; the pass
-//! band, flat to 0.04 dB, reaches 0.6 of the new Nyquist. Then samples `0, r, 2r, ...` are
+//! and everything above the new Nyquist is attenuated by at least 2 x 46 = 92 dB (typically
+//! 106 dB, see [`super::fir`]); the pass band, flat to about 0.1 dB, reaches 0.6 of the new
+//! Nyquist. Then samples `0, r, 2r, ...` are
 //! kept: new sample `i` is old sample `i r`, at `t = i r ts`.
 
 use super::fir::{apply_zero_phase, LowPass, Window};
@@ -119,7 +120,7 @@ mod tests {
         let f = decimation_filter(2).unwrap();
         assert_eq!(f.taps.len(), 35);
         assert!((f.stop_band_edge_hz() - 0.25).abs() < 0.01 && f.stop_band_edge_hz() <= 0.25 + 1e-12);
-        assert!(crate::data::gain_db(&f.taps, 0.25, 1.0) < -53.0);
+        assert!(crate::data::gain_db(&f.taps, 0.25, 1.0) < -f.attenuation_db());
     }
 
     #[test]

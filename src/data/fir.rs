@@ -412,7 +412,7 @@ mod tests {
                 assert!((h[j] - h[h.len() - 1 - j]).abs() <= 1e-15, "{f:?}");
             }
             assert!((h.iter().sum::<f64>() - 1.0).abs() < 1e-14);
-            // Linear phase: H(f) exp(i pi f M ts... ) is real, i.e. the phase is -2 pi f delay.
+            // Linear phase: H(f) exp(+i 2 pi f ts delay) is real, i.e. the phase is -2 pi f ts delay.
             let r = f.response(0.3 * f.cutoff_hz) * Complex::from_polar(1.0, 2.0 * PI * 0.3 * f.cutoff_hz * f.sample_time_secs * f.delay_samples() as f64);
             assert!(r.im.abs() < 1e-12, "{r}");
         }
