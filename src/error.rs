@@ -78,6 +78,12 @@ pub enum Error {
     #[error("identification of {candidate}: {message}")]
     Ident { candidate: String, message: String },
 
+    /// A signal or dataset is unfit for a preprocessing or analysis step (empty, non-finite,
+    /// too short, constant, a cut-off at or above Nyquist...). `step` names the operation;
+    /// `message` says what is wrong and what to change.
+    #[error("{step}: {message}")]
+    Signal { step: &'static str, message: String },
+
     /// CSV or JSON encoding failed.
     #[error("{path}: {message}")]
     Encode { path: PathBuf, message: String },
@@ -95,6 +101,13 @@ impl Error {
     pub(crate) fn ident(candidate: impl Into<String>, message: impl Into<String>) -> Self {
         Self::Ident {
             candidate: candidate.into(),
+            message: message.into(),
+        }
+    }
+
+    pub(crate) fn signal(step: &'static str, message: impl Into<String>) -> Self {
+        Self::Signal {
+            step,
             message: message.into(),
         }
     }
