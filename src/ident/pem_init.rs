@@ -1,0 +1,243 @@
+//! Starting values for PEM, from linear regressions only:
+//!
+//! - ARMAX, ARMA: Hannan-Rissanen (one pass of pseudo-linear regression / extended least
+//!   squares). A high-order ARX (AR) model gives innovations estimates `ê`; then `y` is
+//!   regressed on `-y(t-1..na)`, `u_i(t-nk_i..)`, `ê(t-1..nc)` for A, B and C together.
+//! - ARARX, ARARMAX: instrumental variables for A, B (instruments: the noise-free output of
+//!   the ARX least-squares model, and the inputs), consistent whatever the noise colour; the
+//!   equation error `v = A y - B u` is then fitted as the ARMA noise `C/D e` below.
+//! - OE, BJ: a high-order ARX model gives each input's contribution `x_i = B_h,i/A_h u_i`,
+//!   nearly noise-free; B_i, F_i are the least-squares fit of `F_i x_i = B_i u_i`; the output
+//!   error `v = y - sum B_i/F_i u_i` is then fitted as the ARMA noise.
+//! - ARMA noise `v = C/D e`: AR least squares when nc = 0, else Hannan-Rissanen on `v`.
+//!
+//! C, D and F_i are reflected into the unit circle; A is left as estimated.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::data::IdData;
+use super::lsq;
+use super::poly;
+use super::stability::reflect_into_unit_circle;
+use super::structure::{Orders, Structure};
+
+/// The polynomials of the general form, B_i with their nk_i leading zeros.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Polys {
+    pub a: Vec<f64>,
+    pub b: Vec<Vec<f64>>,
+    pub c: Vec<f64>,
+    pub d: Vec<f64>,
+    pub f: Vec<Vec<f64>>,
+}
+
+/// Regressor block `sign * s(t - first) .. sign * s(t - first - count + 1)`.
+struct Lags<'a> {
+    s: &'a [f64],
+    sign: f64,
+    first: usize,
+    count: usize,
+}
+
+fn lag(l: &Lags<'_>) -> usize {
+    if l.count == 0 { 0 } else { l.first + l.count - 1 }
+}
+
+fn matrix(regs: &[Lags<'_>], t0: usize, n: usize) -> DMatrix<f64> {
+    let d: usize = regs.iter().map(|l| l.count).sum();
+    let rows = n - t0;
+    let mut m = DMatrix::zeros(rows, d);
+    let mut col = 0;
+    for l in regs {
+        for k in 0..l.count {
+            for r in 0..rows {
+                m[(r, col)] = l.sign * l.s[t0 + r - l.first - k];
+            }
+            col += 1;
+        }
+    }
+    m
+}
+
+/// Least squares of `target` on `regs` over the rows where every regressor exists.
+fn ls(target: &[f64], regs: &[Lags<'_>]) -> Option<Vec<f64>> {
+    let n = target.len();
+    let t0 = regs.iter().map(lag).max().unwrap_or(0);
+    let d: usize = regs.iter().map(|l| l.count).sum();
+    if d == 0 {
+        return Some(Vec::new());
+    }
+    if n <= t0 + d {
+        return None;
+    }
+    let phi = matrix(regs, t0, n);
+    let y = DVector::from_column_slice(&target[t0..]);
+    lsq::solve(phi, y, n - t0).ok().map(|s| s.theta.as_slice().to_vec())
+}
+
+/// Instrumental variables: `(Z^T Phi) theta = Z^T y`.
+fn iv(target: &[f64], regs: &[Lags<'_>], instruments: &[Lags<'_>]) -> Option<Vec<f64>> {
+    let n = target.len();
+    let t0 = regs.iter().chain(instruments).map(lag).max().unwrap_or(0);
+    let d: usize = regs.iter().map(|l| l.count).sum();
+    if n <= t0 + d {
+        return None;
+    }
+    let phi = matrix(regs, t0, n);
+    let z = matrix(instruments, t0, n);
+    let y = DVector::from_column_slice(&target[t0..]);
+    let theta = (z.transpose() * &phi).lu().solve(&(z.transpose() * y))?;
+    theta.iter().all(|x| x.is_finite()).then(|| theta.as_slice().to_vec())
+}
+
+/// `target - regs theta` at every sample, zero before the first.
+fn residual(target: &[f64], regs: &[Lags<'_>], theta: &[f64]) -> Vec<f64> {
+    let mut r = target.to_vec();
+    let mut col = 0;
+    for l in regs {
+        for k in 0..l.count {
+            for t in (l.first + k)..r.len() {
+                r[t] -= theta[col] * l.sign * l.s[t - l.first - k];
+            }
+            col += 1;
+        }
+    }
+    r
+}
+
+/// `[1, theta[..n]]`, the monic polynomial of a block, and the rest of theta.
+fn monic(theta: &[f64], n: usize) -> (Vec<f64>, &[f64]) {
+    let mut p = vec![1.0];
+    p.extend_from_slice(&theta[..n]);
+    (p, &theta[n..])
+}
+
+fn with_delay(theta: &[f64], nk: usize) -> Vec<f64> {
+    let mut b = vec![0.0; nk];
+    b.extend_from_slice(theta);
+    b
+}
+
+fn stable(mut p: Vec<f64>) -> Option<Vec<f64>> {
+    reflect_into_unit_circle(&mut p)?;
+    Some(p)
+}
+
+/// High-order ARX `A_h y = sum B_h,i u_i + e` of order `nh`, and its residuals.
+fn high_order_arx(data: &IdData, nk: &[usize], nh: usize) -> Option<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>)> {
+    let mut regs = vec![Lags { s: &data.output, sign: -1.0, first: 1, count: nh }];
+    for (u, k) in data.inputs.iter().zip(nk) {
+        regs.push(Lags { s: u, sign: 1.0, first: *k, count: nh });
+    }
+    let theta = ls(&data.output, &regs)?;
+    let e = residual(&data.output, &regs, &theta);
+    let (a, mut rest) = monic(&theta, nh);
+    let mut b = Vec::new();
+    for k in nk {
+        b.push(with_delay(&rest[..nh], *k));
+        rest = &rest[nh..];
+    }
+    Some((a, b, e))
+}
+
+/// `(C, D)` of the ARMA noise `v = C/D e`.
+fn arma(v: &[f64], nc: usize, nd: usize, nh: usize) -> Option<(Vec<f64>, Vec<f64>)> {
+    if nc == 0 {
+        let theta = ls(v, &[Lags { s: v, sign: -1.0, first: 1, count: nd }])?;
+        return Some((vec![1.0], stable(monic(&theta, nd).0)?));
+    }
+    let ar = [Lags { s: v, sign: -1.0, first: 1, count: nh }];
+    let e = residual(v, &ar, &ls(v, &ar)?);
+    let theta = ls(v, &[Lags { s: v, sign: -1.0, first: 1, count: nd }, Lags { s: &e, sign: 1.0, first: 1, count: nc }])?;
+    let (d, rest) = monic(&theta, nd);
+    let (c, _) = monic(rest, nc);
+    Some((stable(c)?, stable(d)?))
+}
+
+/// Starting polynomials for `structure` (not ARX/FIR), `nh` the high-order ARX order, with a
+/// note saying which method was used. `None` if a regression was rank deficient.
+pub(crate) fn initial(structure: Structure, data: &IdData, orders: &Orders, nh: usize) -> Option<(Polys, String)> {
+    let m = data.n_inputs();
+    let ones = vec![vec![1.0]; m];
+    match structure {
+        Structure::Armax | Structure::Arma => {
+            let (_, _, e) = high_order_arx(data, &orders.nk, nh)?;
+            let mut regs = vec![Lags { s: &data.output, sign: -1.0, first: 1, count: orders.na }];
+            for (i, u) in data.inputs.iter().enumerate() {
+                regs.push(Lags { s: u, sign: 1.0, first: orders.nk[i], count: orders.nb[i] });
+            }
+            regs.push(Lags { s: &e, sign: 1.0, first: 1, count: orders.nc });
+            let theta = ls(&data.output, &regs)?;
+            let (a, mut rest) = monic(&theta, orders.na);
+            let mut b = Vec::new();
+            for i in 0..m {
+                b.push(with_delay(&rest[..orders.nb[i]], orders.nk[i]));
+                rest = &rest[orders.nb[i]..];
+            }
+            let c = stable(monic(rest, orders.nc).0)?;
+            let p = Polys { a, b, c, d: vec![1.0], f: ones };
+            Some((p, format!("start: Hannan-Rissanen pseudo-linear regression on ARX({nh}) innovations")))
+        }
+        Structure::Ararx | Structure::Ararmax => {
+            let mut regs = vec![Lags { s: &data.output, sign: -1.0, first: 1, count: orders.na }];
+            for (i, u) in data.inputs.iter().enumerate() {
+                regs.push(Lags { s: u, sign: 1.0, first: orders.nk[i], count: orders.nb[i] });
+            }
+            let theta = ls(&data.output, &regs)?;
+            // Noise-free output of the ARX model (denominator kept stable for the simulation).
+            let (a0, mut rest) = monic(&theta, orders.na);
+            let a0 = stable(a0)?;
+            let mut x = vec![0.0; data.len()];
+            for (i, u) in data.inputs.iter().enumerate() {
+                let bi = with_delay(&rest[..orders.nb[i]], orders.nk[i]);
+                rest = &rest[orders.nb[i]..];
+                for (xt, v) in x.iter_mut().zip(poly::filter(&bi, &a0, u)) {
+                    *xt += v;
+                }
+            }
+            let mut inst = vec![Lags { s: &x, sign: -1.0, first: 1, count: orders.na }];
+            for (i, u) in data.inputs.iter().enumerate() {
+                inst.push(Lags { s: u, sign: 1.0, first: orders.nk[i], count: orders.nb[i] });
+            }
+            let theta = iv(&data.output, &regs, &inst)?;
+            let v = residual(&data.output, &regs, &theta);
+            let (a, mut rest) = monic(&theta, orders.na);
+            let mut b = Vec::new();
+            for i in 0..m {
+                b.push(with_delay(&rest[..orders.nb[i]], orders.nk[i]));
+                rest = &rest[orders.nb[i]..];
+            }
+            let (c, d) = arma(&v, orders.nc, orders.nd, nh)?;
+            let p = Polys { a, b, c, d, f: ones };
+            Some((p, "start: instrumental variables (ARX-simulated instruments) for A, B; ARMA fit of A y - B u for C, D".into()))
+        }
+        Structure::Oe | Structure::Bj => {
+            let (ah, bh, _) = high_order_arx(data, &orders.nk, nh)?;
+            let ah = stable(ah)?;
+            let mut b = Vec::new();
+            let mut f = Vec::new();
+            let mut v = data.output.clone();
+            for (i, u) in data.inputs.iter().enumerate() {
+                let x = poly::filter(&bh[i], &ah, u);
+                let nf = orders.nf_of(i);
+                let regs = [
+                    Lags { s: &x, sign: -1.0, first: 1, count: nf },
+                    Lags { s: u, sign: 1.0, first: orders.nk[i], count: orders.nb[i] },
+                ];
+                let theta = ls(&x, &regs)?;
+                let (fi, rest) = monic(&theta, nf);
+                let fi = stable(fi)?;
+                let bi = with_delay(rest, orders.nk[i]);
+                for (vt, w) in v.iter_mut().zip(poly::filter(&bi, &fi, u)) {
+                    *vt -= w;
+                }
+                b.push(bi);
+                f.push(fi);
+            }
+            let (c, d) = arma(&v, orders.nc, orders.nd, nh)?;
+            let p = Polys { a: vec![1.0], b, c, d, f };
+            Some((p, format!("start: per-input least squares F_i x_i = B_i u_i on the ARX({nh}) simulated contributions; ARMA fit of the output error for C, D")))
+        }
+        Structure::Arx | Structure::Fir => None,
+    }
+}
