@@ -410,3 +410,270 @@ pub fn cost_history(e: &Estimate) -> Option<Vec<f64>> {
         .map(|s| s.parse().ok())
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ident::arx::tests::{dryer, white};
+    use crate::ident::model::Initial;
+    use crate::ident::poly;
+    use crate::ident::scores::{score, Horizon};
+    use crate::ident::stability::is_stable;
+
+    /// Data `y = sum B_i/(A F_i) u_i + C/(A D) e` from rest with white inputs and noise.
+    fn simulate(parts: PolyParts, n: usize, noise: f64, seed: u64) -> (IdData, PolyModel) {
+        let m = PolyModel::new(parts).unwrap();
+        let u: Vec<Vec<f64>> = (0..m.n_inputs()).map(|i| white(n, seed + 10 + i as u64)).collect();
+        let e: Vec<f64> = white(n, seed).iter().map(|x| noise * x).collect();
+        let mut y = if u.is_empty() { vec![0.0; n] } else { m.simulate(&u, Initial::Zero).unwrap() };
+        for (yt, v) in y.iter_mut().zip(poly::filter(m.c(), &poly::mul(m.a(), m.d()), &e)) {
+            *yt += v;
+        }
+        let inputs = u.into_iter().enumerate().map(|(i, x)| (format!("u{}", i + 1), x)).collect();
+        (IdData::new("y", y, inputs, 0.01), m)
+    }
+
+    fn parts(structure: Structure, a: Vec<f64>, b: Vec<Vec<f64>>, nk: Vec<usize>) -> PolyParts {
+        PolyParts { structure, ..PolyParts::arx(a, b, nk, 0.01) }
+    }
+
+    fn truth(m: &PolyModel) -> Vec<f64> {
+        let p = Polys { a: m.a().to_vec(), b: m.b().to_vec(), c: m.c().to_vec(), d: m.d().to_vec(), f: m.f().to_vec() };
+        let mut orders = m.orders();
+        if !m.structure().uses_f() {
+            orders.nf.clear();
+        }
+        let mut theta = pack(&orders, &p);
+        if !m.structure().uses_f() {
+            theta.truncate(orders.n_params());
+        }
+        theta
+    }
+
+    /// Every parameter within `k` reported standard deviations of the truth; returns the
+    /// largest |error| / sd.
+    fn within(e: &Estimate, truth: &[f64], k: f64) -> f64 {
+        let sd = e.std_devs.clone().unwrap();
+        let p = e.parameters();
+        assert_eq!((p.len(), sd.len()), (truth.len(), truth.len()));
+        let mut worst: f64 = 0.0;
+        for (j, ((p, t), s)) in p.iter().zip(truth).zip(&sd).enumerate() {
+            let z = (p - t).abs() / s;
+            assert!(*s > 0.0 && z < k, "{}: parameter {j}: {p} vs {t} (sd {s}, {z:.2} sd)", e.label());
+            worst = worst.max(z);
+        }
+        worst
+    }
+
+    fn armax_system() -> (IdData, PolyModel) {
+        let a = poly::mul(&[1.0, -1.2, 0.52], &[1.0, -0.3, 0.2]);
+        let b = vec![vec![0.0, 1.0, 0.5, -0.3, 0.1], vec![0.0, 0.0, 0.5, -0.4, 0.3, 0.2], vec![0.0, -0.8, 0.3, 0.2, -0.1]];
+        let mut p = parts(Structure::Armax, a, b, vec![1, 2, 1]);
+        p.c = poly::mul(&[1.0, 0.5, 0.3], &[1.0, -0.4, 0.2]);
+        simulate(p, 4000, 0.5, 7)
+    }
+
+    fn armax_orders() -> Orders {
+        Orders { nc: 4, ..Orders::arx(4, &[4, 4, 4], &[1, 2, 1]) }
+    }
+
+    #[test]
+    fn armax_444_three_inputs_is_recovered_and_arx_is_biased() {
+        let (data, m) = armax_system();
+        let orders = armax_orders();
+        let t = std::time::Instant::now();
+        let e = Pem::new(Structure::Armax).estimate(&data, &orders).unwrap();
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        println!("ARMAX(4,4,4) 3 inputs N=4000: {ms:.1} ms, {} iterations, {:?}", e.method.iterations, e.method.notes);
+        assert!(e.method.converged, "{:?}", e.method.notes);
+        let worst = within(&e, &truth(&m), 3.5);
+        println!("ARMAX worst |error|/sd = {worst:.2}");
+        assert!(is_stable(e.model.c()));
+        assert!((e.loss_v - 0.25).abs() < 0.03, "V = {}", e.loss_v);
+        // Least squares on the same data is biased by the coloured equation error.
+        let arx = Arx::default().estimate(&data, &Orders::arx(4, &[4, 4, 4], &[1, 2, 1])).unwrap();
+        let tr = truth(&m);
+        let sd = arx.std_devs.clone().unwrap();
+        let z = arx.parameters().iter().zip(&tr).zip(&sd).map(|((p, t), s)| (p - t).abs() / s).fold(0.0, f64::max);
+        println!("ARX worst |error|/sd = {z:.1}");
+        assert!(z > 6.0, "ARX should be biased on ARMAX data: worst {z:.2} sd");
+    }
+
+    #[test]
+    fn cost_never_increases_and_estimates_are_reproducible() {
+        let (data, _) = armax_system();
+        let orders = armax_orders();
+        // A poor start (low-order initialisation) makes the search take several steps.
+        let pem = Pem { structure: Structure::Armax, options: PemOptions { high_order: Some(5), ..PemOptions::default() } };
+        let e = pem.estimate(&data, &orders).unwrap();
+        let h = cost_history(&e).unwrap();
+        assert_eq!(h.len(), e.method.iterations + 1, "{h:?}");
+        assert!(h.len() >= 3, "{h:?}");
+        assert!(h.windows(2).all(|w| w[1] < w[0]), "{h:?}");
+        assert_eq!(h.last().copied(), Some(e.method.final_cost));
+        let again = pem.estimate(&data, &orders).unwrap();
+        assert_eq!(e, again);
+        assert_eq!(e.parameters().iter().map(|x| x.to_bits()).collect::<Vec<_>>(), again.parameters().iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn oe_two_inputs_is_recovered() {
+        let mut p = parts(Structure::Oe, vec![1.0], vec![vec![0.0, 1.0, 0.5], vec![0.0, 0.0, 0.8]], vec![1, 2]);
+        p.f = vec![vec![1.0, -1.2, 0.5], vec![1.0, -0.6]];
+        let (data, m) = simulate(p, 4000, 0.3, 21);
+        let orders = Orders { nf: vec![2, 1], ..Orders::fir(&[2, 1], &[1, 2]) };
+        let e = Pem::new(Structure::Oe).estimate(&data, &orders).unwrap();
+        println!("OE: {} iterations, {:?}", e.method.iterations, e.method.notes);
+        within(&e, &truth(&m), 3.5);
+        assert!(e.model.f().iter().all(|f| is_stable(f)));
+    }
+
+    #[test]
+    fn bj_is_recovered() {
+        let mut p = parts(Structure::Bj, vec![1.0], vec![vec![0.0, 1.0, 0.5]], vec![1]);
+        p.f = vec![vec![1.0, -1.3, 0.6]];
+        p.c = vec![1.0, 0.5];
+        p.d = vec![1.0, -0.8];
+        let (data, m) = simulate(p, 6000, 0.3, 31);
+        let orders = Orders { nc: 1, nd: 1, nf: vec![2], ..Orders::fir(&[2], &[1]) };
+        let e = Pem::new(Structure::Bj).estimate(&data, &orders).unwrap();
+        println!("BJ: {} iterations, {:?}", e.method.iterations, e.method.notes);
+        within(&e, &truth(&m), 3.5);
+    }
+
+    #[test]
+    fn ararx_and_ararmax_are_recovered() {
+        let mut p = parts(Structure::Ararx, vec![1.0, -1.3, 0.6], vec![vec![0.0, 1.0, 0.4]], vec![1]);
+        p.d = vec![1.0, -0.7];
+        let (data, m) = simulate(p.clone(), 5000, 0.3, 41);
+        let orders = Orders { nd: 1, ..Orders::arx(2, &[2], &[1]) };
+        let e = Pem::new(Structure::Ararx).estimate(&data, &orders).unwrap();
+        println!("ARARX: {} iterations, {:?}", e.method.iterations, e.method.notes);
+        within(&e, &truth(&m), 3.5);
+
+        p.structure = Structure::Ararmax;
+        p.c = vec![1.0, 0.5];
+        let (data, m) = simulate(p, 5000, 0.3, 51);
+        let orders = Orders { nc: 1, nd: 1, ..Orders::arx(2, &[2], &[1]) };
+        let e = Pem::new(Structure::Ararmax).estimate(&data, &orders).unwrap();
+        println!("ARARMAX: {} iterations, {:?}", e.method.iterations, e.method.notes);
+        within(&e, &truth(&m), 3.5);
+    }
+
+    #[test]
+    fn arma_time_series_is_recovered() {
+        let mut p = parts(Structure::Arma, vec![1.0, -1.5, 0.7], vec![], vec![]);
+        p.c = vec![1.0, 0.6];
+        let (data, m) = simulate(p, 4000, 1.0, 61);
+        let orders = Orders { na: 2, nc: 1, ..Orders::default() };
+        let e = Pem::new(Structure::Arma).estimate(&data, &orders).unwrap();
+        within(&e, &truth(&m), 3.5);
+    }
+
+    /// The analytic Jacobian against central differences of the prediction errors.
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        let cases = [
+            (Structure::Armax, Orders { nc: 2, ..Orders::arx(2, &[2, 1], &[1, 2]) }),
+            (Structure::Oe, Orders { nf: vec![2, 1], ..Orders::fir(&[2, 1], &[1, 0]) }),
+            (Structure::Bj, Orders { nc: 2, nd: 1, nf: vec![2, 1], ..Orders::fir(&[2, 2], &[1, 3]) }),
+            (Structure::Ararmax, Orders { nc: 1, nd: 2, ..Orders::arx(2, &[2, 1], &[1, 1]) }),
+        ];
+        let n = 300;
+        let data = IdData::new("y", white(n, 90), vec![("u1".into(), white(n, 91)), ("u2".into(), white(n, 92))], 1.0);
+        for (s, orders) in cases {
+            let d = orders.n_params();
+            // A stable point: small alternating coefficients.
+            let theta: Vec<f64> = (0..d).map(|k| 0.3 * (-1.0f64).powi(k as i32) / (1.0 + k as f64 * 0.2)).collect();
+            let mut pr = PemProblem::new(&data, &orders);
+            let rows = pr.n_rows();
+            let mut e = DVector::zeros(rows);
+            let mut j = DMatrix::zeros(rows, d);
+            pr.residuals_and_jacobian(&theta, &mut e, &mut j);
+            for k in 0..d {
+                let h = 1e-6;
+                let mut tp = theta.clone();
+                tp[k] += h;
+                pr.cost(&tp);
+                let ep = pr.e[pr.t0..].to_vec();
+                tp[k] -= 2.0 * h;
+                pr.cost(&tp);
+                let em = pr.e[pr.t0..].to_vec();
+                let fd: Vec<f64> = ep.iter().zip(&em).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+                let col = j.column(k);
+                let diff = fd.iter().zip(col.iter()).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+                let norm = col.norm();
+                assert!(norm > 0.0 && diff <= 1e-5 * norm, "{s} parameter {k}: |J - J_fd| = {diff:.3e}, |J| = {norm:.3e}");
+            }
+        }
+    }
+
+    #[test]
+    fn dryer_armax_is_never_worse_than_arx_in_validation_simulation() {
+        let Some(data) = dryer() else { return };
+        let est = data.range(0..300);
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (my, mu) = (mean(&est.output), mean(&est.inputs[0]));
+        let centre = |d: IdData| IdData {
+            output: d.output.iter().map(|x| x - my).collect(),
+            inputs: vec![d.inputs[0].iter().map(|x| x - mu).collect()],
+            ..d
+        };
+        let ze = centre(est);
+        let zv = centre(data.range(799..900));
+        let arx = Arx::default().estimate(&ze, &Orders::arx(2, &[2], &[3])).unwrap();
+        let arx_fit = score(&arx.model, &zv, Horizon::Simulation).unwrap().fit_percent;
+        println!("dryer ARX(2,2,3) validation simulation fit {arx_fit:.3} %");
+        for nc in [1, 2] {
+            let orders = Orders { nc, ..Orders::arx(2, &[2], &[3]) };
+            let e = Pem::new(Structure::Armax).estimate(&ze, &orders).unwrap();
+            let fit = score(&e.model, &zv, Horizon::Simulation).unwrap().fit_percent;
+            println!("dryer ARMAX(2,2,{nc},3) validation simulation fit {fit:.3} % (V = {:.6e}, {} iterations)\n{}", e.loss_v, e.method.iterations, e.model);
+            assert!(fit >= arx_fit, "ARMAX nc={nc}: {fit} % < ARX {arx_fit} %");
+            assert!(e.loss_v <= arx.loss_v * 1.0001, "V {} vs ARX {}", e.loss_v, arx.loss_v);
+        }
+    }
+
+    fn message(r: Result<Estimate>) -> String {
+        match r {
+            Ok(_) => String::from("no error"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn bad_requests_are_clear_errors_naming_the_candidate() {
+        let (data, _) = armax_system();
+        let orders = Orders { nc: 2, ..Orders::arx(2, &[2, 2, 2], &[1, 2, 1]) };
+        let label = "ARMAX na=2 nb=[2 2 2] nc=2 nk=[1 2 1]";
+        let pem = Pem::new(Structure::Armax);
+        let m = message(pem.estimate(&data.range(0..12), &orders));
+        assert!(m.contains(label) && m.contains("more than 10 rows"), "{m}");
+        let mut c = data.clone();
+        c.inputs[2] = vec![1.0; c.len()];
+        let m = message(pem.estimate(&c, &orders));
+        assert!(m.contains(label) && m.contains("`u3` is constant"), "{m}");
+        let mut n = data.clone();
+        n.output[33] = f64::NAN;
+        let m = message(pem.estimate(&n, &orders));
+        assert!(m.contains(label) && m.contains("sample 33"), "{m}");
+        let m = message(Pem::new(Structure::Oe).estimate(&data, &orders));
+        assert!(m.contains("OE") && m.contains("no na polynomial"), "{m}");
+        let m = message(pem.estimate(&data, &Orders { nc: 1, ..Orders::arx(2, &[2], &[1]) }));
+        assert!(m.contains("ARMAX") && m.contains("one entry per input"), "{m}");
+        // Initialisation that cannot be solved names the candidate too.
+        let big = Pem { options: PemOptions { high_order: Some(30), ..PemOptions::default() }, ..pem };
+        let m = message(big.estimate(&data.range(0..40), &orders));
+        assert!(m.contains(label) && m.contains("rank deficient"), "{m}");
+    }
+
+    #[test]
+    fn arx_and_fir_are_delegated_to_least_squares() {
+        let (data, _) = armax_system();
+        let orders = Orders::arx(2, &[2, 2, 2], &[1, 2, 1]);
+        let p = Pem::new(Structure::Arx).estimate(&data, &orders).unwrap();
+        let l = Arx::default().estimate(&data, &orders).unwrap();
+        assert_eq!(p, l);
+        assert_eq!(Pem::new(Structure::Fir).structure(), Structure::Fir);
+    }
+}
