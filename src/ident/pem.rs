@@ -37,7 +37,7 @@ use crate::error::{Error, Result};
 pub struct PemOptions {
     pub lm: LmOptions,
     /// Order of the high-order ARX/AR models of the initialisation; `None`:
-    /// `max(largest order + 2, min(30, N / (10 (m + 1))))` for m inputs.
+    /// `max(largest order + 2, min(20, N / (10 (m + 1))))` for m inputs.
     pub high_order: Option<usize>,
 }
 
@@ -310,7 +310,7 @@ fn high_order(options: &PemOptions, data: &IdData, orders: &Orders) -> usize {
         .unwrap_or(0);
     options
         .high_order
-        .unwrap_or_else(|| (largest + 2).max(30.min(data.len() / (10 * (data.n_inputs() + 1)))))
+        .unwrap_or_else(|| (largest + 2).max(20.min(data.len() / (10 * (data.n_inputs() + 1)))))
 }
 
 fn fit(structure: Structure, options: &PemOptions, data: &IdData, orders: &Orders) -> Result<Estimate> {
