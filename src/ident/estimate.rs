@@ -40,7 +40,8 @@ pub struct Estimate {
     pub n_rows: usize,
     /// d: estimated parameters.
     pub n_params: usize,
-    /// Parameter covariance `V (R^T R)^-1`, parameters ordered `a1..a_na, b1_1.., b2_1..`.
+    /// Parameter covariance (`V (R^T R)^-1` for least squares, `V (J^T J)^-1` for PEM),
+    /// parameters ordered as [`Estimate::parameters`]: `a1..a_na, b1_1.., b2_1.., c.., d.., f1.., f2..`.
     pub covariance: Option<DMatrix<f64>>,
     /// Square roots of the covariance diagonal, same order.
     pub std_devs: Option<Vec<f64>>,

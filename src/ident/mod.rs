@@ -1,7 +1,8 @@
 //! Linear black-box identification with MATLAB System Identification Toolbox semantics:
 //! the MISO polynomial family `A y = sum_i B_i/F_i u_i(t - nk_i) + C/D e` ([`Structure`],
-//! [`Orders`], [`PolyModel`]), estimators behind one trait ([`Estimator`]; least-squares
-//! [`Arx`]/[`Fir`] so far), an order-recursive ARX search from one QR ([`ArxGrid`]), and
+//! [`Orders`], [`PolyModel`]), estimators behind one trait ([`Estimator`]: least-squares
+//! [`Arx`]/[`Fir`], and the prediction-error method [`Pem`] for ARMAX, ARMA, ARARX, ARARMAX,
+//! OE and BJ), an order-recursive ARX search from one QR ([`ArxGrid`]), and
 //! scores that say how they were computed ([`Scores`]).
 
 mod arx;

@@ -560,6 +560,20 @@ mod tests {
         within(&e, &truth(&m), 3.5);
     }
 
+    /// A non-minimum-phase C (root -2) has the same spectrum as its reflection (root -0.5)
+    /// scaled by 4: PEM keeps C stable and finds the reflected spectral factor.
+    #[test]
+    fn unstable_noise_zeros_are_reflected() {
+        let mut p = parts(Structure::Armax, vec![1.0, -0.7], vec![vec![0.0, 1.0]], vec![1]);
+        p.c = vec![1.0, 2.0];
+        let (data, _) = simulate(p, 4000, 0.2, 71);
+        let orders = Orders { nc: 1, ..Orders::arx(1, &[1], &[1]) };
+        let e = Pem::new(Structure::Armax).estimate(&data, &orders).unwrap();
+        assert!(is_stable(e.model.c()), "{:?}", e.model.c());
+        within(&e, &[-0.7, 1.0, 0.5], 3.5);
+        assert!((e.loss_v / (4.0 * 0.04) - 1.0).abs() < 0.1, "V = {}", e.loss_v);
+    }
+
     #[test]
     fn arma_time_series_is_recovered() {
         let mut p = parts(Structure::Arma, vec![1.0, -1.5, 0.7], vec![], vec![]);
