@@ -12,6 +12,7 @@ use super::arx::{Arx, Fir};
 use super::data::IdData;
 use super::estimate::{Estimate, Estimator};
 use super::grid::ArxGrid;
+use super::pem::Pem;
 use super::scores::{score, Criterion, Horizon};
 use super::structure::{Orders, Structure};
 use crate::error::Result;
@@ -173,14 +174,11 @@ fn orders_of(structure: Structure, space: &SearchSpace, m: usize) -> Vec<Orders>
 }
 
 /// The estimator of a structure: least squares for ARX/FIR, the prediction-error method else.
-pub fn estimator_for(structure: Structure) -> Result<Box<dyn Estimator + Sync>> {
+pub fn estimator_for(structure: Structure) -> Box<dyn Estimator + Sync> {
     match structure {
-        Structure::Arx => Ok(Box::new(Arx::default())),
-        Structure::Fir => Ok(Box::new(Fir::default())),
-        other => Err(crate::error::Error::Ident {
-            candidate: other.label().to_string(),
-            message: "only ARX and FIR can be estimated so far (the prediction-error method is not in this build); search structures = [\"arx\", \"fir\"]".into(),
-        }),
+        Structure::Arx => Box::new(Arx::default()),
+        Structure::Fir => Box::new(Fir::default()),
+        other => Box::new(Pem::new(other)),
     }
 }
 
@@ -210,7 +208,7 @@ pub fn search(
                 }
             }
         } else {
-            let est = estimator_for(structure)?;
+            let est = estimator_for(structure);
             let runs: Vec<_> = orders_of(structure, space, m)
                 .into_par_iter()
                 .map(|o| {

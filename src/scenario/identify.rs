@@ -82,9 +82,6 @@ impl IdentifySpec {
                 return Err(check.error(&k(field), format!("[{lo}, {hi}] is an empty range: write [min, max]")));
             }
         }
-        for (i, s) in self.structures.iter().enumerate() {
-            crate::ident::search::estimator_for(*s).map_err(|e| check.error(&k(&format!("structures[{i}]")), e.to_string()))?;
-        }
         if self.nb[0] == 0 {
             return Err(check.error(&k("nb"), "nb must be >= 1 (an input without B has no effect)"));
         }
