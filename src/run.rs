@@ -229,7 +229,10 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
         })
     };
     let inputs: Vec<&str> = spec.inputs.iter().map(String::as_str).collect();
-    let view = |name: &str| IdData::from_dataset(find(name)?, &spec.output, &inputs);
+    let view = |name: &str| match &spec.preprocess {
+        Some(p) => IdData::from_dataset(&p.apply(find(name)?)?, &spec.output, &inputs),
+        None => IdData::from_dataset(find(name)?, &spec.output, &inputs),
+    };
     let raw = view(&spec.dataset)?;
     let estimation = if spec.remove_means { raw.remove_means() } else { raw.clone() };
     let mut validation = Vec::with_capacity(spec.validation.len());
@@ -284,7 +287,8 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
         failed: result.candidates.iter().filter(|c| c.estimate.is_err()).count(),
         selection: serde_json::to_value(spec.select).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
         scoring: format!(
-            "fit % = 100 (1 - |y - yhat| / |y - mean y|) on free-run simulation from zero initial conditions{}",
+            "fit % = 100 (1 - |y - yhat| / |y - mean y|) on free-run simulation from zero initial conditions{}{}",
+            if spec.preprocess.is_some() { ", on the preprocessed records" } else { "" },
             if spec.remove_means { ", estimation means removed from every record" } else { "" }
         ),
         search_table: table,

@@ -182,6 +182,21 @@ pub fn estimator_for(structure: Structure) -> Box<dyn Estimator + Sync> {
     }
 }
 
+type Fitted = (Structure, Orders, std::result::Result<Estimate, String>);
+
+/// Fit candidates one by one, in parallel; a failure is kept with its reason.
+fn fit_each(structure: Structure, orders: Vec<Orders>, data: &IdData, progress: &(dyn Fn() + Sync)) -> Vec<Fitted> {
+    let est = estimator_for(structure);
+    orders
+        .into_par_iter()
+        .map(|o| {
+            let r = est.estimate(data, &o).map_err(|e| e.to_string());
+            progress();
+            (structure, o, r)
+        })
+        .collect()
+}
+
 /// Run the search. `progress` is called once per candidate (from worker threads).
 pub fn search(
     space: &SearchSpace,
@@ -191,33 +206,30 @@ pub fn search(
     progress: &(dyn Fn() + Sync),
 ) -> Result<SearchResult> {
     let m = estimation.n_inputs();
-    let mut fitted: Vec<(Structure, Orders, std::result::Result<Estimate, String>)> = Vec::new();
+    let mut fitted: Vec<Fitted> = Vec::new();
     for &structure in &space.structures {
         if structure == Structure::Arx {
-            // One QR per delay serves every (na, nb).
+            // One QR per delay serves every (na, nb); a grid the data cannot carry whole (its
+            // largest candidate has too few rows) falls back to one fit per candidate, so
+            // only the candidates that really fail are lost.
             for nk in space.nk.clone() {
                 let grid = ArxGrid::new(space.na.clone(), space.nb.clone(), &vec![nk; m]);
-                let result = grid.run(estimation)?;
-                for e in result.candidates {
-                    progress();
-                    fitted.push((structure, e.orders.clone(), Ok(e)));
-                }
-                for (o, why) in result.failed {
-                    progress();
-                    fitted.push((structure, o, Err(why)));
+                match grid.run(estimation) {
+                    Ok(result) => {
+                        for e in result.candidates {
+                            progress();
+                            fitted.push((structure, e.orders.clone(), Ok(e)));
+                        }
+                        for (o, why) in result.failed {
+                            progress();
+                            fitted.push((structure, o, Err(why)));
+                        }
+                    }
+                    Err(_) => fitted.extend(fit_each(structure, grid.candidates(), estimation, progress)),
                 }
             }
         } else {
-            let est = estimator_for(structure);
-            let runs: Vec<_> = orders_of(structure, space, m)
-                .into_par_iter()
-                .map(|o| {
-                    let r = est.estimate(estimation, &o).map_err(|e| e.to_string());
-                    progress();
-                    (structure, o, r)
-                })
-                .collect();
-            fitted.extend(runs);
+            fitted.extend(fit_each(structure, orders_of(structure, space, m), estimation, progress));
         }
     }
     let n_val = validation.len();

@@ -5,6 +5,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::config::Check;
+use crate::data::PreprocessSpec;
 use crate::error::Result;
 use crate::ident::search::{SearchSpace, Selection};
 use crate::ident::Structure;
@@ -45,6 +46,10 @@ pub struct IdentifySpec {
     /// Remove the estimation record's means from both records first (MATLAB `detrend(z, 0)`).
     #[serde(default = "yes")]
     pub remove_means: bool,
+    /// Filtering applied to every record before fitting, e.g. the tendon study's
+    /// `{ lowpass = { cutoff_hz = 0.2 } }` (detrend, low-pass, decimate, in that order).
+    #[serde(default)]
+    pub preprocess: Option<PreprocessSpec>,
 }
 
 fn one_range() -> [usize; 2] {
@@ -70,6 +75,9 @@ impl IdentifySpec {
             if !records.contains(&name.as_str()) {
                 return Err(check.error(&k(field), format!("`{name}` is no experiment or dataset of this scenario; they are {records:?}")));
             }
+        }
+        if let Some(p) = &self.preprocess {
+            p.validate(check, &k("preprocess"))?;
         }
         if self.inputs.is_empty() {
             return Err(check.error(&k("inputs"), "name at least one input channel"));
