@@ -7,13 +7,13 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::control::{Controller, Pid};
-use crate::data::{Dataset, Role, Series};
+use crate::data::{dataset_delays, split_fraction, Dataset, Role, Series};
 use crate::error::{Error, Result};
 use crate::plant::Plant;
 use crate::record::summary::{RAPIER_VERSION, RERUN_VERSION};
 use crate::ident::search::search;
 use crate::ident::{score, Horizon, IdData};
-use crate::record::summary::{IdentifySummary, SelectedModel, ValidationScore};
+use crate::record::summary::{CorrelationDelay, IdentifySummary, SelectedModel, ValidationScore};
 use crate::record::{ExperimentSummary, Recorder, ResultsDir, Sink, Summary};
 use crate::scenario::identify::IdentifySpec;
 use crate::scenario::{Experiment, Scenario};
@@ -229,15 +229,42 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
         })
     };
     let inputs: Vec<&str> = spec.inputs.iter().map(String::as_str).collect();
-    let view = |name: &str| match &spec.preprocess {
-        Some(p) => IdData::from_dataset(&p.apply(find(name)?)?, &spec.output, &inputs),
-        None => IdData::from_dataset(find(name)?, &spec.output, &inputs),
+    let prepared = |d: &Dataset| -> Result<Dataset> {
+        match &spec.preprocess {
+            Some(p) => p.apply(d),
+            None => Ok(d.clone()),
+        }
     };
-    let raw = view(&spec.dataset)?;
-    let estimation = if spec.remove_means { raw.remove_means() } else { raw.clone() };
-    let mut validation = Vec::with_capacity(spec.validation.len());
+    let view = |d: &Dataset| IdData::from_dataset(d, &spec.output, &inputs);
+    let whole = prepared(find(&spec.dataset)?)?;
+    let mut validation_names = spec.validation.clone();
+    let mut validation_sets = Vec::with_capacity(spec.validation.len() + 1);
     for v in &spec.validation {
-        let d = view(v)?;
+        validation_sets.push(prepared(find(v)?)?);
+    }
+    // A held-out tail of the estimation record validates last.
+    let fitted_on = match spec.estimation_fraction {
+        Some(f) => {
+            let split = split_fraction(&whole, f)?;
+            validation_names.push(format!("{}_val", spec.dataset));
+            validation_sets.push(split.validation);
+            split.estimation
+        }
+        None => whole,
+    };
+    let delays = match spec.correlation_window_secs {
+        Some(w) => dataset_delays(&fitted_on, w)?
+            .into_iter()
+            .filter(|d| d.output == spec.output && spec.inputs.contains(&d.input))
+            .map(|d| CorrelationDelay { input: d.input, delay_secs: d.delay_secs, lag_samples: d.lag_samples, coefficient: d.coefficient })
+            .collect(),
+        None => Vec::new(),
+    };
+    let raw = view(&fitted_on)?;
+    let estimation = if spec.remove_means { raw.remove_means() } else { raw.clone() };
+    let mut validation = Vec::with_capacity(validation_sets.len());
+    for d in &validation_sets {
+        let d = view(d)?;
         validation.push(if spec.remove_means { d.minus_means_of(&raw) } else { d });
     }
     let space = spec.space();
@@ -246,14 +273,14 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
     let result = search(&space, &estimation, &validation, spec.select, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let table = format!("models/{}_search.csv", spec.name);
-    results.write(&table, result.to_csv(&spec.validation).as_bytes())?;
+    results.write(&table, result.to_csv(&validation_names).as_bytes())?;
     let selected = match result.best().and_then(|b| b.estimate.as_ref().ok().map(|e| (b, e))) {
         None => None,
         Some((best, e)) => {
             let model_file = format!("models/{}.json", spec.name);
             results.write(&model_file, e.model.to_json()?.as_bytes())?;
             let mut scores = Vec::with_capacity(validation.len());
-            for (name, d) in spec.validation.iter().zip(&validation) {
+            for (name, d) in validation_names.iter().zip(&validation) {
                 let s = score(&e.model, d, Horizon::Simulation)?;
                 scores.push(ValidationScore { record: name.clone(), fit_percent: s.fit_percent, error_percent: s.error_percent });
             }
@@ -280,7 +307,7 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
     Ok(IdentifySummary {
         name: spec.name.clone(),
         dataset: spec.dataset.clone(),
-        validation: spec.validation.clone(),
+        validation: validation_names,
         output: spec.output.clone(),
         inputs: spec.inputs.clone(),
         candidates: result.candidates.len(),
@@ -292,6 +319,7 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
             if spec.remove_means { ", estimation means removed from every record" } else { "" }
         ),
         search_table: table,
+        correlation_delays: delays,
         selected,
     })
 }

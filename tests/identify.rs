@@ -154,3 +154,50 @@ fn bad_identify_requests_are_errors_naming_the_key() {
         assert!(err.contains(needle), "{needle}: {err}");
     }
 }
+
+#[test]
+fn a_held_out_fraction_validates_and_the_correlation_delay_is_reported() {
+    let dir = common::tempdir();
+    // y follows u by 4 samples through a first-order lag.
+    let mut csv = String::from("u,y\n");
+    let (mut x, mut hist) = (0.0, vec![0.0; 4]);
+    for k in 0..600 {
+        let u = if ((k * 37) % 101) < 50 { 1.0 } else { -1.0 };
+        hist.insert(0, u);
+        let delayed = hist.pop().unwrap_or(0.0);
+        x = 0.5 * x + delayed;
+        let noise = 0.01 * (((k * 7919) % 13) as f64 / 6.0 - 1.0);
+        csv.push_str(&format!("{u},{}\n", x + noise));
+    }
+    common::write(dir.path(), "d.csv", &csv);
+    let text = r#"name = "frac"
+[[datasets]]
+name = "d"
+file = "d.csv"
+inputs = ["u"]
+outputs = ["y"]
+sample_time_secs = 0.5
+[[identify]]
+name = "arx"
+dataset = "d"
+estimation_fraction = 0.7
+correlation_window_secs = 5.0
+output = "y"
+inputs = ["u"]
+structures = ["arx"]
+na = [1, 3]
+nb = [1, 3]
+nk = [1, 6]
+"#;
+    let outcome = run(dir.path(), text);
+    let id = &outcome.summary.identify[0];
+    assert_eq!(id.validation, vec!["d_val".to_string()]);
+    let d = &id.correlation_delays[0];
+    println!("delay {} samples, r = {:.3}; selected {:?}", d.lag_samples, d.coefficient, id.selected.as_ref().map(|s| &s.label));
+    assert_eq!(d.lag_samples, 4);
+    let sel = id.selected.as_ref().expect("selected");
+    assert!(sel.label.contains("nk=[4]"), "{}", sel.label);
+    println!("validation fit {:.2} %", sel.validation[0].fit_percent);
+    // Free run from zero initial conditions: the first samples of the held-out tail are a transient.
+    assert!(sel.validation[0].fit_percent > 80.0);
+}

@@ -48,7 +48,19 @@ pub struct IdentifySummary {
     /// How fits were computed.
     pub scoring: String,
     pub search_table: String,
+    /// Delay of each input to the output from the Pearson cross-correlation, when asked.
+    pub correlation_delays: Vec<CorrelationDelay>,
     pub selected: Option<SelectedModel>,
+}
+
+/// The lag of largest |r| between an input and the output, over lags >= 0.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CorrelationDelay {
+    pub input: String,
+    pub delay_secs: f64,
+    pub lag_samples: usize,
+    /// Pearson coefficient at that lag.
+    pub coefficient: f64,
 }
 
 /// The selected model and its figures.
@@ -200,6 +212,15 @@ fn identify_markdown(id: &IdentifySummary) -> String {
         id.scoring,
         id.search_table
     );
+    for d in &id.correlation_delays {
+        md.push_str(&format!(
+            "\nCross-correlation: `{}` leads `{}` by {} samples ({:.3} s), r = {:.3}.",
+            d.input, id.output, d.lag_samples, d.delay_secs, d.coefficient
+        ));
+    }
+    if !id.correlation_delays.is_empty() {
+        md.push('\n');
+    }
     let Some(m) = &id.selected else {
         md.push_str("\nNo candidate succeeded.\n");
         return md;

@@ -46,6 +46,14 @@ pub struct IdentifySpec {
     /// Remove the estimation record's means from both records first (MATLAB `detrend(z, 0)`).
     #[serde(default = "yes")]
     pub remove_means: bool,
+    /// Fit on the first fraction of `dataset` and add the rest as a validation record named
+    /// `<dataset>_val` (e.g. 0.7).
+    #[serde(default)]
+    pub estimation_fraction: Option<f64>,
+    /// Report the Pearson cross-correlation delay of each input to the output over this lag
+    /// window (the tendon study's analysis), on the estimation record [s].
+    #[serde(default)]
+    pub correlation_window_secs: Option<f64>,
     /// Filtering applied to every record before fitting, e.g. the tendon study's
     /// `{ lowpass = { cutoff_hz = 0.2 } }` (detrend, low-pass, decimate, in that order).
     #[serde(default)]
@@ -76,6 +84,12 @@ impl IdentifySpec {
                 return Err(check.error(&k(field), format!("`{name}` is no experiment or dataset of this scenario; they are {records:?}")));
             }
         }
+        if let Some(f) = self.estimation_fraction {
+            check.in_range(&k("estimation_fraction"), f, 1e-6, 1.0 - 1e-6)?;
+        }
+        if let Some(w) = self.correlation_window_secs {
+            check.non_negative(&k("correlation_window_secs"), w)?;
+        }
         if let Some(p) = &self.preprocess {
             p.validate(check, &k("preprocess"))?;
         }
@@ -93,8 +107,8 @@ impl IdentifySpec {
         if self.nb[0] == 0 {
             return Err(check.error(&k("nb"), "nb must be >= 1 (an input without B has no effect)"));
         }
-        if self.select == Selection::ValidationFit && self.validation.is_empty() {
-            return Err(check.error(&k("select"), "selection by validation fit needs `validation = [\"<record>\"]`, or choose select = \"aic\", \"bic\" or \"fpe\""));
+        if self.select == Selection::ValidationFit && self.validation.is_empty() && self.estimation_fraction.is_none() {
+            return Err(check.error(&k("select"), "selection by validation fit needs `validation = [\"<record>\"]` or `estimation_fraction`, or choose select = \"aic\", \"bic\" or \"fpe\""));
         }
         let n = self.space().candidate_count(self.inputs.len());
         if n > MAX_CANDIDATES {
