@@ -10,7 +10,7 @@
 use std::time::Instant;
 
 use plantbench::ident::search::{search, SearchSpace, Selection};
-use plantbench::ident::{Arx, ArxGrid, Estimator, IdData, Orders, Pem, Structure};
+use plantbench::ident::{Arx, ArxGrid, Estimator, Horizon, IdData, Orders, Pem, Structure};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -108,7 +108,7 @@ fn main() {
     };
     let space = SearchSpace { structures: vec![Structure::Armax], na: 1..=10, nb: 1..=10, nc: 1..=10, nd: 0..=0, nf: 0..=0, nk: 1..=3 };
     let t = Instant::now();
-    let result = match search(&space, &tendon, &[], Selection::Aic, &|| ()) {
+    let result = match search(&space, &tendon, &[], Selection::Aic, Horizon::Simulation, &|| ()) {
         Ok(r) => r,
         Err(e) => panic!("{e}"),
     };

@@ -270,7 +270,8 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
     let space = spec.space();
     let bar = progress_bar(space.candidate_count(inputs.len()) as u64, progress);
     bar.set_message(spec.name.clone());
-    let result = search(&space, &estimation, &validation, spec.select, &|| bar.inc(1))?;
+    let horizon = spec.horizon();
+    let result = search(&space, &estimation, &validation, spec.select, horizon, &|| bar.inc(1))?;
     bar.finish_and_clear();
     let table = format!("models/{}_search.csv", spec.name);
     results.write(&table, result.to_csv(&validation_names).as_bytes())?;
@@ -281,7 +282,7 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
             results.write(&model_file, e.model.to_json()?.as_bytes())?;
             let mut scores = Vec::with_capacity(validation.len());
             for (name, d) in validation_names.iter().zip(&validation) {
-                let s = score(&e.model, d, Horizon::Simulation)?;
+                let s = score(&e.model, d, horizon)?;
                 scores.push(ValidationScore { record: name.clone(), fit_percent: s.fit_percent, error_percent: s.error_percent });
             }
             let roots = |r: Result<Vec<Vec<nalgebra::Complex<f64>>>>| -> Result<Vec<Vec<[f64; 2]>>> {
@@ -314,7 +315,11 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
         failed: result.candidates.iter().filter(|c| c.estimate.is_err()).count(),
         selection: serde_json::to_value(spec.select).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
         scoring: format!(
-            "fit % = 100 (1 - |y - yhat| / |y - mean y|) on free-run simulation from zero initial conditions{}{}",
+            "fit % = 100 (1 - |y - yhat| / |y - mean y|) on {} from zero initial conditions{}{}",
+            match horizon {
+                Horizon::Simulation => "free-run simulation".to_string(),
+                Horizon::Prediction(k) => format!("{k}-step-ahead prediction"),
+            },
             if spec.preprocess.is_some() { ", on the preprocessed records" } else { "" },
             if spec.remove_means { ", estimation means removed from every record" } else { "" }
         ),

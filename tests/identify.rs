@@ -197,7 +197,21 @@ nk = [1, 6]
     assert_eq!(d.lag_samples, 4);
     let sel = id.selected.as_ref().expect("selected");
     assert!(sel.label.contains("nk=[4]"), "{}", sel.label);
+    assert!(id.scoring.contains("free-run simulation"));
     println!("validation fit {:.2} %", sel.validation[0].fit_percent);
     // Free run from zero initial conditions: the first samples of the held-out tail are a transient.
     assert!(sel.validation[0].fit_percent > 80.0);
+}
+
+#[test]
+fn k_step_prediction_scoring_is_available_and_stated() {
+    let Some(file) = dryer() else { return };
+    let dir = common::tempdir();
+    let ident = "[[identify]]\nname = \"arx\"\ndataset = \"est\"\nvalidation = [\"val\"]\noutput = \"y\"\ninputs = [\"u\"]\nstructures = [\"arx\"]\nna = [2, 2]\nnb = [2, 2]\nnk = [3, 3]\nprediction_steps = 1\n";
+    let outcome = run(dir.path(), &scenario(&file, ident));
+    let id = &outcome.summary.identify[0];
+    assert!(id.scoring.contains("1-step-ahead prediction"), "{}", id.scoring);
+    let fit = id.selected.as_ref().expect("selected").validation[0].fit_percent;
+    println!("dryer ARX one-step validation fit {fit:.2} %");
+    assert!(fit > 90.0, "one-step prediction is much easier than simulation: {fit}");
 }

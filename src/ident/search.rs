@@ -21,7 +21,7 @@ use crate::error::Result;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Selection {
-    /// Highest mean simulation fit% over the validation records (the studies' rule).
+    /// Highest mean fit% over the validation records (the studies' rule).
     #[default]
     ValidationFit,
     /// Lowest information criterion on the estimation data.
@@ -59,9 +59,9 @@ pub struct Candidate {
     /// The fit, or why it failed.
     #[serde(skip)]
     pub estimate: std::result::Result<Estimate, String>,
-    /// Simulation fit% on the estimation data (zero initial conditions).
+    /// Fit% on the estimation data (the search's horizon, zero initial conditions).
     pub estimation_fit: f64,
-    /// Simulation fit% on each validation record (zero initial conditions).
+    /// Fit% on each validation record (the search's horizon, zero initial conditions).
     pub validation_fits: Vec<f64>,
 }
 
@@ -203,6 +203,7 @@ pub fn search(
     estimation: &IdData,
     validation: &[IdData],
     selection: Selection,
+    horizon: Horizon,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SearchResult> {
     let m = estimation.n_inputs();
@@ -238,7 +239,7 @@ pub fn search(
         .map(|(structure, orders, estimate)| match estimate {
             Err(why) => Candidate::failed(structure, orders, why, n_val),
             Ok(e) => {
-                let fit = |d: &IdData| score(&e.model, d, Horizon::Simulation).map(|s| s.fit_percent);
+                let fit = |d: &IdData| score(&e.model, d, horizon).map(|s| s.fit_percent);
                 match (fit(estimation), validation.iter().map(fit).collect::<Result<Vec<f64>>>()) {
                     (Ok(estimation_fit), Ok(validation_fits)) => {
                         Candidate { structure, orders, estimate: Ok(e), estimation_fit, validation_fits }

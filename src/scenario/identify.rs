@@ -8,6 +8,7 @@ use crate::config::Check;
 use crate::data::PreprocessSpec;
 use crate::error::Result;
 use crate::ident::search::{SearchSpace, Selection};
+use crate::ident::Horizon;
 use crate::ident::Structure;
 
 /// One identification: a search whose best model is saved as `models/<name>.json`.
@@ -40,6 +41,9 @@ pub struct IdentifySpec {
     pub nf: [usize; 2],
     #[serde(default = "one_range")]
     pub nk: [usize; 2],
+    /// Score fits on k-step-ahead prediction instead of free-run simulation.
+    #[serde(default)]
+    pub prediction_steps: Option<usize>,
     /// Selection rule; `validation_fit` needs validation records.
     #[serde(default)]
     pub select: Selection,
@@ -84,6 +88,9 @@ impl IdentifySpec {
                 return Err(check.error(&k(field), format!("`{name}` is no experiment or dataset of this scenario; they are {records:?}")));
             }
         }
+        if self.prediction_steps == Some(0) {
+            return Err(check.error(&k("prediction_steps"), "must be >= 1 (1 is the one-step predictor); leave it out for simulation"));
+        }
         if let Some(f) = self.estimation_fraction {
             check.in_range(&k("estimation_fraction"), f, 1e-6, 1.0 - 1e-6)?;
         }
@@ -115,6 +122,11 @@ impl IdentifySpec {
             return Err(check.error(&k("structures"), format!("{n} candidates; narrow the ranges (at most {MAX_CANDIDATES})")));
         }
         Ok(())
+    }
+
+    /// How fits are computed.
+    pub fn horizon(&self) -> Horizon {
+        self.prediction_steps.map_or(Horizon::Simulation, Horizon::Prediction)
     }
 
     /// The orders searched.
