@@ -9,6 +9,7 @@ mod arx;
 mod data;
 mod estimate;
 mod grid;
+pub mod hw;
 mod lm;
 mod lsq;
 mod model;
