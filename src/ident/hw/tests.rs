@@ -1,0 +1,121 @@
+//! Checks on a known Hammerstein-Wiener system: saturation on the input, a dead zone (or
+//! tanh) on the output, a second-order linear block.
+
+use nalgebra::{DMatrix, DVector};
+use rand::{Rng, SeedableRng};
+
+use super::estimate::HwProblem;
+use super::*;
+use crate::ident::lm::LsProblem;
+use crate::ident::{IdData, Orders, Pem, Estimator, Structure};
+
+const B: [f64; 3] = [0.0, 0.5, 0.3];
+const F: [f64; 3] = [1.0, -1.2, 0.5];
+
+fn truth(output_nl: Nonlinearity) -> HwModel {
+    HwModel {
+        input_nl: vec![Nonlinearity::Saturation { lower: -0.8, upper: 1.0 }],
+        b: vec![B.to_vec()],
+        f: vec![F.to_vec()],
+        nk: vec![1],
+        output_nl,
+        sample_time_secs: 0.01,
+        input_names: vec!["u1".into()],
+        output_name: "y".into(),
+    }
+}
+
+/// Uniform on [-2, 2], each level held for 1..4 samples.
+fn data(m: &HwModel, n: usize, seed: u64) -> IdData {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut u = Vec::with_capacity(n);
+    while u.len() < n {
+        let level = rng.random_range(-2.0..2.0);
+        for _ in 0..rng.random_range(1..=4) {
+            u.push(level);
+        }
+    }
+    u.truncate(n);
+    let y = m.simulate(&[u.clone()]).unwrap();
+    IdData::new("y", y, vec![("u1".into(), u)], 0.01)
+}
+
+/// The OE(2, 2, 1) estimate of the data, as a linear start.
+fn linear_start(d: &IdData) -> HwModel {
+    let orders = Orders { nf: vec![2], ..Orders::fir(&[2], &[1]) };
+    let e = Pem::new(Structure::Oe).estimate(d, &orders).unwrap();
+    HwModel::from_linear(&e.model).unwrap()
+}
+
+#[test]
+fn jacobian_matches_finite_differences() {
+    let net = |lo, hi| Nonlinearity::Network(OneHiddenLayer::near_identity(3, lo, hi, Activation::Tanh));
+    let cases = [
+        (Nonlinearity::Saturation { lower: -0.7, upper: 0.9 }, Nonlinearity::DeadZone { lower: -0.15, upper: 0.25 }),
+        (net(-2.0, 2.0), net(-3.0, 3.0)),
+        (
+            Nonlinearity::PiecewiseLinear { breakpoints: vec![-2.0, -0.5, 0.5, 2.0], values: vec![-1.8, -0.4, 0.6, 1.7] },
+            Nonlinearity::Polynomial { coefficients: vec![0.05, 1.0, 0.1, -0.05] },
+        ),
+    ];
+    let mut d = data(&truth(Nonlinearity::Identity), 300, 3);
+    // Noise so the residuals are not zero at the truth.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    d.output.iter_mut().for_each(|y| *y += 0.05 * rng.random_range(-1.0..1.0));
+    for (fin, gout) in cases {
+        let mut m = truth(gout.clone());
+        m.input_nl = vec![fin.clone()];
+        m.b = vec![vec![0.0, 0.45, 0.35]];
+        m.f = vec![vec![1.0, -1.1, 0.4]];
+        let mut p = HwProblem::new(&m, &d, 1e-4);
+        let (nr, np) = (p.n_rows(), p.n_params());
+        let theta = p.start_theta();
+        let mut e = DVector::zeros(nr);
+        let mut j = DMatrix::zeros(nr, np);
+        p.residuals_and_jacobian(&theta, &mut e, &mut j);
+        let mut worst: f64 = 0.0;
+        for k in 0..np {
+            let h = 1e-6 * (1.0 + theta[k].abs());
+            let (mut tp, mut tm) = (theta.clone(), theta.clone());
+            tp[k] += h;
+            tm[k] -= h;
+            let (mut ep, mut em) = (DVector::zeros(nr), DVector::zeros(nr));
+            let mut scratch = DMatrix::zeros(nr, np);
+            p.residuals_and_jacobian(&tp, &mut ep, &mut scratch);
+            p.residuals_and_jacobian(&tm, &mut em, &mut scratch);
+            let fd = (ep - em) / (2.0 * h);
+            let rel = (j.column(k) - &fd).norm() / fd.norm().max(1e-12);
+            worst = worst.max(rel);
+        }
+        println!("{}: {np} parameters, worst column relative error {worst:.2e}", m.label());
+        assert!(worst < 1e-5, "{}: {worst}", m.label());
+    }
+}
+
+#[test]
+fn parametric_hw_is_recovered_noise_free() {
+    let sys = truth(Nonlinearity::DeadZone { lower: -0.2, upper: 0.3 });
+    let (est, val) = (data(&sys, 1500, 1), data(&sys, 1000, 2));
+    let start = linear_start(&est)
+        .with_nonlinearities(vec![Nonlinearity::Saturation { lower: -1.5, upper: 1.5 }], Nonlinearity::DeadZone { lower: -0.01, upper: 0.01 })
+        .unwrap();
+    let r = estimate(&start, &est, Some(&val), &HwOptions::default()).unwrap();
+    println!(
+        "parametric: {} iterations ({}), fit {:.2} -> {:.2} %, validation {:.2} -> {:.2} %, cost {:.3e} -> {:.3e}\n{:?}",
+        r.iterations,
+        r.reason,
+        r.fit_before,
+        r.fit_after,
+        r.validation_fit_before.unwrap(),
+        r.validation_fit_after.unwrap(),
+        r.cost_history[0],
+        r.cost_history.last().unwrap(),
+        r.model
+    );
+    assert!(r.validation_fit_after.unwrap() >= 98.0);
+    assert!(r.cost_history.windows(2).all(|w| w[1] < w[0]));
+    // serde_json's default float parsing may differ from the written value in the last ulp.
+    let back = HwModel::from_json(&r.model.to_json().unwrap()).unwrap();
+    let (a, b) = (r.model.simulate(&val.inputs).unwrap(), back.simulate(&val.inputs).unwrap());
+    assert!(back.label() == r.model.label() && a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12));
+}
