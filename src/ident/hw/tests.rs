@@ -119,3 +119,58 @@ fn parametric_hw_is_recovered_noise_free() {
     let (a, b) = (r.model.simulate(&val.inputs).unwrap(), back.simulate(&val.inputs).unwrap());
     assert!(back.label() == r.model.label() && a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12));
 }
+
+/// `1.5 tanh(x / 1.5)` as a one-unit network.
+fn scaled_tanh() -> Nonlinearity {
+    Nonlinearity::Network(OneHiddenLayer { weights_in: vec![1.0 / 1.5], biases: vec![0.0], weights_out: vec![1.5], bias_out: 0.0, activation: Activation::Tanh })
+}
+
+/// A start with network nonlinearities on both sides, near the identity over the ranges the
+/// linear start sees.
+fn network_start(est: &IdData, units: usize) -> HwModel {
+    let lin = linear_start(est);
+    let x = lin.simulate(&est.inputs).unwrap();
+    let range = |v: &[f64]| v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
+    let ((ulo, uhi), (xlo, xhi)) = (range(&est.inputs[0]), range(&x));
+    lin.with_nonlinearities(
+        vec![Nonlinearity::Network(OneHiddenLayer::near_identity(units, ulo, uhi, Activation::Tanh))],
+        Nonlinearity::Network(OneHiddenLayer::near_identity(units, xlo, xhi, Activation::Tanh)),
+    )
+    .unwrap()
+}
+
+#[test]
+fn network_hw_is_recovered_noise_free() {
+    let sys = truth(scaled_tanh());
+    let (est, val) = (data(&sys, 1500, 1), data(&sys, 1000, 2));
+    let start = network_start(&est, 6);
+    let r = estimate(&start, &est, Some(&val), &HwOptions::default()).unwrap();
+    println!(
+        "network: {} iterations ({}), fit {:.2} -> {:.2} %, validation {:.2} -> {:.2} %, fixed {:?}",
+        r.iterations,
+        r.reason,
+        r.fit_before,
+        r.fit_after,
+        r.validation_fit_before.unwrap(),
+        r.validation_fit_after.unwrap(),
+        r.fixed
+    );
+    assert!(r.validation_fit_after.unwrap() >= 98.0);
+    assert!(r.cost_history.windows(2).all(|w| w[1] < w[0]));
+}
+
+#[test]
+fn restarts_are_seeded_and_costs_only_fall() {
+    let sys = truth(Nonlinearity::DeadZone { lower: -0.2, upper: 0.3 });
+    let (est, val) = (data(&sys, 800, 5), data(&sys, 500, 6));
+    let start = network_start(&est, 4);
+    let opt = HwOptions { restarts: 2, seed: 42, lm: crate::ident::LmOptions { max_iterations: 30, ..Default::default() }, ..HwOptions::default() };
+    let a = estimate(&start, &est, Some(&val), &opt).unwrap();
+    let b = estimate(&start, &est, Some(&val), &opt).unwrap();
+    let c = estimate(&start, &est, Some(&val), &HwOptions { seed: 43, ..opt }).unwrap();
+    println!("starts: {:?}\nchosen {}; other seed: {:?}", a.starts, a.chosen_start, c.starts);
+    assert_eq!(a, b);
+    assert_ne!(a.starts[1], c.starts[1]);
+    assert!(a.cost_history.windows(2).all(|w| w[1] < w[0]));
+    assert_eq!(a.starts.len(), 3);
+}
