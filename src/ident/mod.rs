@@ -3,7 +3,8 @@
 //! [`Orders`], [`PolyModel`]), estimators behind one trait ([`Estimator`]: least-squares
 //! [`Arx`]/[`Fir`], and the prediction-error method [`Pem`] for ARMAX, ARMA, ARARX, ARARMAX,
 //! OE and BJ), an order-recursive ARX search from one QR ([`ArxGrid`]), and
-//! scores that say how they were computed ([`Scores`]).
+//! scores that say how they were computed ([`Scores`]). Hammerstein-Wiener models (static
+//! input/output nonlinearities around an OE linear block, MATLAB `nlhw`) are in [`hw`].
 
 mod arx;
 mod data;

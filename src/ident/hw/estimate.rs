@@ -46,6 +46,17 @@ pub struct HwOptions {
     pub restarts: usize,
     pub restart_spread: f64,
     pub seed: u64,
+    /// Early stopping on the validation record (ignored without one).
+    pub early_stopping: Option<EarlyStopping>,
+}
+
+/// Check the validation fit every `check_every` LM iterations; stop after `patience` checks
+/// without improvement and keep the parameters of the best check. (LM restarts its damping
+/// at each check, which costs a few extra trial steps but keeps the minimiser unchanged.)
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EarlyStopping {
+    pub check_every: usize,
+    pub patience: usize,
 }
 
 impl Default for HwOptions {
@@ -56,6 +67,7 @@ impl Default for HwOptions {
             restarts: 0,
             restart_spread: 0.2,
             seed: 1,
+            early_stopping: None,
         }
     }
 }
@@ -302,6 +314,62 @@ fn checked_data(m: &HwModel, d: &IdData, what: &str) -> Result<()> {
     Ok(())
 }
 
+/// One LM run, possibly cut into checked chunks by early stopping.
+struct Run {
+    theta: Vec<f64>,
+    cost: f64,
+    iterations: usize,
+    converged: bool,
+    reason: String,
+    history: Vec<f64>,
+}
+
+fn run(problem: &mut HwProblem<'_>, start: &HwModel, theta: &[f64], options: &HwOptions, validation: Option<&IdData>) -> Result<Run> {
+    let (Some(es), Some(val)) = (options.early_stopping, validation) else {
+        let r = lm::minimise(problem, theta, &options.lm);
+        return Ok(Run { theta: r.theta, cost: r.cost, iterations: r.iterations, converged: r.converged, reason: r.reason, history: r.history });
+    };
+    let score = |p: &HwProblem<'_>, th: &[f64]| -> Result<f64> {
+        let mut m = start.clone();
+        p.layout.unpack(th, &mut m);
+        fit_of(&m, val)
+    };
+    let mut best_fit = score(problem, theta)?;
+    let mut best = Run { theta: theta.to_vec(), cost: problem.cost(theta), iterations: 0, converged: false, reason: String::new(), history: Vec::new() };
+    best.history.push(best.cost);
+    let (mut current, mut history, mut iterations, mut bad) = (theta.to_vec(), best.history.clone(), 0, 0);
+    let reason = loop {
+        let chunk = es.check_every.max(1).min(options.lm.max_iterations.saturating_sub(iterations));
+        if chunk == 0 {
+            break format!("maximum iterations ({}) reached", options.lm.max_iterations);
+        }
+        let r = lm::minimise(problem, &current, &LmOptions { max_iterations: chunk, ..options.lm });
+        iterations += r.iterations;
+        history.extend_from_slice(&r.history[1..]);
+        current = r.theta;
+        let fit = score(problem, &current)?;
+        if fit > best_fit {
+            best_fit = fit;
+            bad = 0;
+            best = Run { theta: current.clone(), cost: r.cost, iterations, converged: false, reason: String::new(), history: history.clone() };
+        } else {
+            bad += 1;
+        }
+        if r.converged {
+            best.converged = true;
+            break r.reason;
+        }
+        if bad >= es.patience.max(1) {
+            break format!("early stop: validation fit not improved in {bad} checks of {} iterations; kept the best check", es.check_every);
+        }
+        if r.iterations < chunk {
+            break r.reason;
+        }
+    };
+    best.reason = reason;
+    Ok(best)
+}
+
 fn fit_of(m: &HwModel, d: &IdData) -> Result<f64> {
     Ok(fit_percent(&d.output, &m.simulate(&d.inputs)?))
 }
@@ -319,7 +387,7 @@ pub fn estimate(start: &HwModel, data: &IdData, validation: Option<&IdData>, opt
     let mut problem = HwProblem::new(start, data, options.regularisation);
     let theta0 = problem.theta0.clone();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(options.seed);
-    let mut best: Option<(f64, usize, lm::LmResult, HwModel)> = None;
+    let mut best: Option<(f64, usize, Run, HwModel)> = None;
     let mut starts = Vec::new();
     for s in 0..=options.restarts {
         let mut th = theta0.clone();
@@ -333,7 +401,7 @@ pub fn estimate(start: &HwModel, data: &IdData, validation: Option<&IdData>, opt
                 continue;
             }
         }
-        let r = lm::minimise(&mut problem, &th, &options.lm);
+        let r = run(&mut problem, start, &th, options, validation)?;
         let mut m = start.clone();
         problem.layout.unpack(&r.theta, &mut m);
         let fit = fit_of(&m, data)?;

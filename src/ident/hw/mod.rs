@@ -8,6 +8,6 @@ mod nonlinearity;
 #[cfg(test)]
 mod tests;
 
-pub use estimate::{estimate, HwOptions, HwReport, StartSummary};
+pub use estimate::{estimate, EarlyStopping, HwOptions, HwReport, StartSummary};
 pub use model::HwModel;
 pub use nonlinearity::{Activation, Nonlinearity, OneHiddenLayer};

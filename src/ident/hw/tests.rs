@@ -174,3 +174,40 @@ fn restarts_are_seeded_and_costs_only_fall() {
     assert!(a.cost_history.windows(2).all(|w| w[1] < w[0]));
     assert_eq!(a.starts.len(), 3);
 }
+
+#[test]
+fn networks_fit_saturation_and_dead_zone() {
+    let sys = truth(Nonlinearity::DeadZone { lower: -0.2, upper: 0.3 });
+    let (est, val) = (data(&sys, 1500, 1), data(&sys, 1000, 2));
+    let r = estimate(&network_start(&est, 8), &est, Some(&val), &HwOptions::default()).unwrap();
+    println!(
+        "networks on saturation/dead zone: {} iterations ({}), validation {:.2} -> {:.2} %",
+        r.iterations,
+        r.reason,
+        r.validation_fit_before.unwrap(),
+        r.validation_fit_after.unwrap()
+    );
+    assert!(r.validation_fit_after.unwrap() >= 98.0);
+}
+
+#[test]
+fn early_stopping_keeps_the_best_validation_check() {
+    let sys = truth(scaled_tanh());
+    let (mut est, mut val) = (data(&sys, 600, 7), data(&sys, 600, 8));
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    for y in est.output.iter_mut().chain(val.output.iter_mut()) {
+        *y += 0.1 * rng.random_range(-1.0..1.0);
+    }
+    let opt = HwOptions { early_stopping: Some(EarlyStopping { check_every: 5, patience: 2 }), ..HwOptions::default() };
+    let r = estimate(&network_start(&est, 10), &est, Some(&val), &opt).unwrap();
+    println!(
+        "early stopping: {} iterations ({}), validation {:.2} -> {:.2} %",
+        r.iterations,
+        r.reason,
+        r.validation_fit_before.unwrap(),
+        r.validation_fit_after.unwrap()
+    );
+    assert!(r.validation_fit_after.unwrap() > r.validation_fit_before.unwrap());
+    assert!(r.cost_history.windows(2).all(|w| w[1] < w[0]));
+    assert_eq!(r.cost_history.len(), r.iterations + 1);
+}
