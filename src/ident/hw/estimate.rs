@@ -162,6 +162,7 @@ impl Layout {
             }
             m.f[i][1..].copy_from_slice(&theta[at..at + self.nf[i]]);
             at += self.nf[i];
+            // Lengths come from this layout, so the set cannot be refused.
             m.input_nl[i].set_params(&theta[at..at + self.n_in[i]]);
             at += self.n_in[i];
         }

@@ -143,9 +143,12 @@ impl Nonlinearity {
         }
     }
 
-    /// Sets the parameters from `p` (length [`Nonlinearity::n_params`], same order as
-    /// [`Nonlinearity::params`]).
-    pub fn set_params(&mut self, p: &[f64]) {
+    /// Sets the parameters from `p` (same order as [`Nonlinearity::params`]); `false`, with
+    /// nothing changed, if `p` does not have [`Nonlinearity::n_params`] entries.
+    pub fn set_params(&mut self, p: &[f64]) -> bool {
+        if p.len() != self.n_params() {
+            return false;
+        }
         match self {
             Nonlinearity::Identity => {}
             Nonlinearity::Saturation { lower, upper } | Nonlinearity::DeadZone { lower, upper } => {
@@ -162,6 +165,7 @@ impl Nonlinearity {
                 n.bias_out = p[3 * h];
             }
         }
+        true
     }
 
     /// Checks the shape (lengths, ordering, finiteness); `Err` says what is wrong.
@@ -204,13 +208,25 @@ impl Nonlinearity {
         }
     }
 
+    /// Lengths consistent enough to evaluate without indexing out of range.
+    fn shape_ok(&self) -> bool {
+        match self {
+            Nonlinearity::PiecewiseLinear { breakpoints, values } => breakpoints.len() >= 2 && values.len() == breakpoints.len(),
+            Nonlinearity::Network(n) => n.biases.len() == n.weights_in.len() && n.weights_out.len() == n.weights_in.len(),
+            _ => true,
+        }
+    }
+
     /// `f(x)`.
     pub fn eval(&self, x: f64) -> f64 {
         self.eval_with_slope(x).0
     }
 
-    /// `(f(x), df/dx)`.
+    /// `(f(x), df/dx)`; NaN for a nonlinearity [`Nonlinearity::check`] refuses by shape.
     pub fn eval_with_slope(&self, x: f64) -> (f64, f64) {
+        if !self.shape_ok() {
+            return (f64::NAN, f64::NAN);
+        }
         match self {
             Nonlinearity::Identity => (x, 1.0),
             Nonlinearity::Saturation { lower, upper } => {
@@ -258,8 +274,13 @@ impl Nonlinearity {
         }
     }
 
-    /// Writes `df/dtheta` at `x` into `grad` (length [`Nonlinearity::n_params`]).
+    /// Writes `df/dtheta` at `x` into `grad` (length [`Nonlinearity::n_params`]); NaN when
+    /// the shape is invalid or `grad` has the wrong length.
     pub fn param_gradient(&self, x: f64, grad: &mut [f64]) {
+        if !self.shape_ok() || grad.len() != self.n_params() {
+            grad.iter_mut().for_each(|g| *g = f64::NAN);
+            return;
+        }
         match self {
             Nonlinearity::Identity => {}
             Nonlinearity::Saturation { lower, upper } => {

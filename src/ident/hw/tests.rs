@@ -211,3 +211,25 @@ fn early_stopping_keeps_the_best_validation_check() {
     assert!(r.cost_history.windows(2).all(|w| w[1] < w[0]));
     assert_eq!(r.cost_history.len(), r.iterations + 1);
 }
+
+#[test]
+fn identity_model_simulates_like_its_linear_block_and_bad_shapes_are_refused() {
+    let sys = truth(Nonlinearity::Identity);
+    let d = data(&sys, 200, 4);
+    let lin = crate::ident::PolyModel::new(crate::ident::PolyParts {
+        structure: Structure::Oe,
+        f: vec![F.to_vec()],
+        ..crate::ident::PolyParts::arx(vec![1.0], vec![B.to_vec()], vec![1], 0.01)
+    })
+    .unwrap();
+    let hw = HwModel::from_linear(&lin).unwrap();
+    let (a, b) = (hw.simulate(&d.inputs).unwrap(), lin.simulate(&d.inputs, crate::ident::Initial::Zero).unwrap());
+    assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12));
+    let bad = hw.clone().with_nonlinearities(vec![Nonlinearity::PiecewiseLinear { breakpoints: vec![1.0, 0.0], values: vec![0.0, 1.0] }], Nonlinearity::Identity);
+    let msg = bad.err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(msg.contains("strictly increasing"), "{msg}");
+    assert!(HwModel::from_json("{}").is_err());
+    assert!(hw.simulate(&[]).is_err());
+    let unchecked = Nonlinearity::Network(OneHiddenLayer { weights_in: vec![1.0], biases: vec![], weights_out: vec![1.0], bias_out: 0.0, activation: Activation::Tanh });
+    assert!(unchecked.eval(0.3).is_nan() && unchecked.check().is_err());
+}
