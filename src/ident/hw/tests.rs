@@ -233,3 +233,51 @@ fn identity_model_simulates_like_its_linear_block_and_bad_shapes_are_refused() {
     let unchecked = Nonlinearity::Network(OneHiddenLayer { weights_in: vec![1.0], biases: vec![], weights_out: vec![1.0], bias_out: 0.0, activation: Activation::Tanh });
     assert!(unchecked.eval(0.3).is_nan() && unchecked.check().is_err());
 }
+
+#[test]
+fn two_input_jacobian_and_recovery() {
+    let mut sys = truth(Nonlinearity::DeadZone { lower: -0.2, upper: 0.3 });
+    sys.input_nl.push(Nonlinearity::DeadZone { lower: -0.4, upper: 0.1 });
+    sys.b.push(vec![0.0, 0.0, 0.7]);
+    sys.f.push(vec![1.0, -0.6]);
+    sys.nk.push(2);
+    sys.input_names.push("u2".into());
+    let two = |n, seed| {
+        let (a, b) = (data(&truth(Nonlinearity::Identity), n, seed), data(&truth(Nonlinearity::Identity), n, seed + 100));
+        let u = vec![a.inputs[0].clone(), b.inputs[0].clone()];
+        let y = sys.simulate(&u).unwrap();
+        IdData::new("y", y, vec![("u1".into(), u[0].clone()), ("u2".into(), u[1].clone())], 0.01)
+    };
+    let (est, val) = (two(1500, 1), two(1000, 2));
+    let mut start = sys.clone();
+    start.input_nl = vec![Nonlinearity::Saturation { lower: -1.5, upper: 1.5 }, Nonlinearity::DeadZone { lower: -0.05, upper: 0.05 }];
+    start.output_nl = Nonlinearity::DeadZone { lower: -0.05, upper: 0.05 };
+    start.b = vec![vec![0.0, 0.4, 0.4], vec![0.0, 0.0, 0.5]];
+    start.f = vec![vec![1.0, -1.0, 0.3], vec![1.0, -0.4]];
+    let mut p = HwProblem::new(&start, &est, 1e-6);
+    let (nr, np) = (p.n_rows(), p.n_params());
+    let theta = p.start_theta();
+    let (mut e, mut j) = (DVector::zeros(nr), DMatrix::zeros(nr, np));
+    p.residuals_and_jacobian(&theta, &mut e, &mut j);
+    let mut worst: f64 = 0.0;
+    for k in 0..np {
+        let h = 1e-6 * (1.0 + theta[k].abs());
+        let (mut tp, mut tm) = (theta.clone(), theta.clone());
+        tp[k] += h;
+        tm[k] -= h;
+        let (mut ep, mut em, mut s) = (DVector::zeros(nr), DVector::zeros(nr), DMatrix::zeros(nr, np));
+        p.residuals_and_jacobian(&tp, &mut ep, &mut s);
+        p.residuals_and_jacobian(&tm, &mut em, &mut s);
+        let fd = (ep - em) / (2.0 * h);
+        worst = worst.max((j.column(k) - &fd).norm() / fd.norm().max(1e-12));
+    }
+    let r = estimate(&start, &est, Some(&val), &HwOptions::default()).unwrap();
+    println!(
+        "two inputs: {np} parameters, Jacobian worst column relative error {worst:.2e}; {} iterations, validation {:.2} -> {:.2} %",
+        r.iterations,
+        r.validation_fit_before.unwrap(),
+        r.validation_fit_after.unwrap()
+    );
+    assert!(worst < 1e-5);
+    assert!(r.validation_fit_after.unwrap() >= 98.0);
+}
