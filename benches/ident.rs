@@ -21,7 +21,11 @@ fn armax_data(n: usize) -> IdData {
     let u: Vec<Vec<f64>> = (0..3).map(|_| (0..n).map(|_| draw()).collect()).collect();
     let e: Vec<f64> = (0..n).map(|_| 0.1 * draw()).collect();
     let a = [1.0, -1.5, 0.7, -0.1, 0.02];
-    let b = [[0.0, 1.0, 0.5, 0.2, 0.1], [0.0, 0.5, -0.3, 0.1, 0.05], [0.0, -0.4, 0.3, 0.2, -0.1]];
+    let b = [
+        [0.0, 1.0, 0.5, 0.2, 0.1],
+        [0.0, 0.5, -0.3, 0.1, 0.05],
+        [0.0, -0.4, 0.3, 0.2, -0.1],
+    ];
     let c = [1.0, 0.5, 0.2, 0.1, 0.05];
     let mut y = vec![0.0; n];
     for t in 0..n {
@@ -40,7 +44,15 @@ fn armax_data(n: usize) -> IdData {
         }
         y[t] = v;
     }
-    IdData::new("y", y, u.into_iter().enumerate().map(|(i, x)| (format!("u{}", i + 1), x)).collect(), 1.0)
+    IdData::new(
+        "y",
+        y,
+        u.into_iter()
+            .enumerate()
+            .map(|(i, x)| (format!("u{}", i + 1), x))
+            .collect(),
+        1.0,
+    )
 }
 
 fn best_of(runs: usize, mut f: impl FnMut()) -> f64 {
@@ -64,7 +76,8 @@ fn main() {
     let fresh_secs = best_of(3, || {
         for na in 1..=10 {
             for nb in 1..=10 {
-                if let Err(e) = Arx::default().estimate(&data, &Orders::arx(na, &[nb; 3], &[1; 3])) {
+                if let Err(e) = Arx::default().estimate(&data, &Orders::arx(na, &[nb; 3], &[1; 3]))
+                {
                     panic!("{e}");
                 }
             }
@@ -76,7 +89,14 @@ fn main() {
         fresh_secs * 1e3,
         fresh_secs / grid_secs
     );
-    let orders = Orders { na: 4, nb: vec![4; 3], nc: 4, nd: 0, nf: vec![0; 3], nk: vec![1; 3] };
+    let orders = Orders {
+        na: 4,
+        nb: vec![4; 3],
+        nc: 4,
+        nd: 0,
+        nf: vec![0; 3],
+        nk: vec![1; 3],
+    };
     let pem = Pem::new(Structure::Armax);
     let mut iterations = 0;
     let pem_secs = best_of(5, || match pem.estimate(&data, &orders) {
@@ -85,7 +105,8 @@ fn main() {
     });
     println!("(b) ARMAX(4,4,4) PEM, N = 4000, 3 inputs: {:.1} ms, {iterations} LM iterations (target <= 20)", pem_secs * 1e3);
 
-    let record = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("results/tendon3_aprbs/aprbs.csv");
+    let record =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("results/tendon3_aprbs/aprbs.csv");
     let spec = plantbench::data::DatasetFileSpec {
         name: "aprbs".into(),
         file: record.clone(),
@@ -106,13 +127,32 @@ fn main() {
         Ok(d) => d.remove_means(),
         Err(e) => panic!("{e}"),
     };
-    let space = SearchSpace { structures: vec![Structure::Armax], na: 1..=10, nb: 1..=10, nc: 1..=10, nd: 0..=0, nf: 0..=0, nk: 1..=3 };
+    let space = SearchSpace {
+        structures: vec![Structure::Armax],
+        na: 1..=10,
+        nb: 1..=10,
+        nc: 1..=10,
+        nd: 0..=0,
+        nf: 0..=0,
+        nk: 1..=3,
+    };
     let t = Instant::now();
-    let result = match search(&space, &tendon, &[], Selection::Aic, Horizon::Simulation, &|| ()) {
+    let result = match search(
+        &space,
+        &tendon,
+        &[],
+        Selection::Aic,
+        Horizon::Simulation,
+        &|| (),
+    ) {
         Ok(r) => r,
         Err(e) => panic!("{e}"),
     };
-    let failed = result.candidates.iter().filter(|c| c.estimate.is_err()).count();
+    let failed = result
+        .candidates
+        .iter()
+        .filter(|c| c.estimate.is_err())
+        .count();
     println!(
         "(c) tendon grid, ARMAX na, nb, nc 1..10, nk 1..3, {} candidates ({failed} failed), N = {}, {} threads: {:.1} s (target <= 60); AIC picks {}",
         result.candidates.len(),

@@ -33,7 +33,9 @@ fn plant(iterations: usize, planar: bool) -> ArmPlant {
     };
     if planar {
         options.drive = Drive::Torque;
-        options.locked_joints = ["joint3", "joint4", "joint5", "joint6"].map(String::from).to_vec();
+        options.locked_joints = ["joint3", "joint4", "joint5", "joint6"]
+            .map(String::from)
+            .to_vec();
     }
     match ArmPlant::new(robot(), options) {
         Ok(p) => p,
@@ -93,7 +95,10 @@ fn main() {
         x = reference.rk4(black_box(x), 0.0, 1e-3, &|_| [0.1, 0.05]);
     });
     println!("baseline: closed-form two-link RK4 step {baseline:.0} steps/s");
-    println!("{:>10} {:>14} {:>14} {:>12} {:>16}", "iterations", "6-DOF steps/s", "vs baseline", "planar st/s", "max err vs RK4");
+    println!(
+        "{:>10} {:>14} {:>14} {:>12} {:>16}",
+        "iterations", "6-DOF steps/s", "vs baseline", "planar st/s", "max err vs RK4"
+    );
     for it in [1, 2, 4] {
         let mut full = plant(it, false);
         let mut k = 0;
@@ -117,7 +122,9 @@ fn main() {
     for it in [1usize, 2, 4] {
         let mut p = plant(it, false);
         let mut k = 0;
-        group.bench_with_input(BenchmarkId::from_parameter(it), &it, |b, _| b.iter(|| actuated_step(&mut p, &mut k)));
+        group.bench_with_input(BenchmarkId::from_parameter(it), &it, |b, _| {
+            b.iter(|| actuated_step(&mut p, &mut k))
+        });
     }
     group.finish();
     c.final_summary();

@@ -14,13 +14,19 @@ use plantbench::robot::tendon::TendonDescription;
 use plantbench::sim::{TendonOptions, TendonPlant};
 
 fn plant(springs: usize, links: usize) -> TendonPlant {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("robots/tendon/tendon{springs}.toml"));
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("robots/tendon/tendon{springs}.toml"));
     let mut d = match TendonDescription::load(&path) {
         Ok(d) => d,
         Err(e) => panic!("{e}"),
     };
     d.file.links_per_spring = links;
-    let options = TendonOptions { physics_dt_secs: 1e-3, sample_time_secs: 1e-3, gravity_m_s2: [0.0, 0.0, 9.81], ..TendonOptions::default() };
+    let options = TendonOptions {
+        physics_dt_secs: 1e-3,
+        sample_time_secs: 1e-3,
+        gravity_m_s2: [0.0, 0.0, 9.81],
+        ..TendonOptions::default()
+    };
     match TendonPlant::new(d, options) {
         Ok(p) => p,
         Err(e) => panic!("{e}"),
@@ -28,7 +34,10 @@ fn plant(springs: usize, links: usize) -> TendonPlant {
 }
 
 fn main() {
-    println!("{:>8} {:>6} {:>6} {:>12} {:>16}", "springs", "links", "DoFs", "steps/s", "real-time (1 ms)");
+    println!(
+        "{:>8} {:>6} {:>6} {:>12} {:>16}",
+        "springs", "links", "DoFs", "steps/s", "real-time (1 ms)"
+    );
     for springs in [1, 3, 5] {
         for links in [2, 4] {
             let mut p = plant(springs, links);
@@ -48,7 +57,10 @@ fn main() {
             }
             // Bending 2 per joint, plus axial and torsion once per spring.
             let dofs = springs * links * 2 + springs * 2;
-            println!("{springs:>8} {links:>6} {dofs:>6} {best:>12.0} {:>16.1}", best * 1e-3);
+            println!(
+                "{springs:>8} {links:>6} {dofs:>6} {best:>12.0} {:>16.1}",
+                best * 1e-3
+            );
         }
     }
 }

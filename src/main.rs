@@ -91,7 +91,11 @@ fn main() -> ExitCode {
 
 fn execute(command: Command) -> anyhow::Result<()> {
     match command {
-        Command::Run { scenario, out, sink } => {
+        Command::Run {
+            scenario,
+            out,
+            sink,
+        } => {
             let loaded = Scenario::load(&scenario)?;
             let started = std::time::Instant::now();
             let outcome = run_scenario(
@@ -108,7 +112,12 @@ fn execute(command: Command) -> anyhow::Result<()> {
                     .iter()
                     .map(|t| format!("{} final error {:.4} {}", t.output, t.final_error, t.unit))
                     .collect();
-                println!("  {:<24} {:>6} samples  {}", e.name, e.samples, tracking.join(", "));
+                println!(
+                    "  {:<24} {:>6} samples  {}",
+                    e.name,
+                    e.samples,
+                    tracking.join(", ")
+                );
             }
             println!(
                 "{}: {} datasets in {:.2} s -> {}",
@@ -118,7 +127,11 @@ fn execute(command: Command) -> anyhow::Result<()> {
                 outcome.results_dir.display()
             );
             if let Some(rrd) = &outcome.recording {
-                println!("recording: {}  (view: rerun {})", rrd.display(), rrd.display());
+                println!(
+                    "recording: {}  (view: rerun {})",
+                    rrd.display(),
+                    rrd.display()
+                );
             }
             Ok(())
         }
@@ -127,7 +140,10 @@ fn execute(command: Command) -> anyhow::Result<()> {
             let sim = &s.file.simulation;
             println!("{}: {}", s.file.name, s.file.description);
             let channels = |chs: &[plantbench::channel::Channel]| {
-                chs.iter().map(|c| format!("{} [{}]", c.name, c.unit.symbol())).collect::<Vec<_>>().join(", ")
+                chs.iter()
+                    .map(|c| format!("{} [{}]", c.name, c.unit.symbol()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             };
             if let Some(robot) = &s.robot {
                 println!(
@@ -138,20 +154,38 @@ fn execute(command: Command) -> anyhow::Result<()> {
                     sim.solver_iterations,
                     sim.sample_time_secs,
                 );
-                println!("  inputs:  {}\n  outputs: {}", channels(&s.inputs), channels(&s.outputs));
+                println!(
+                    "  inputs:  {}\n  outputs: {}",
+                    channels(&s.inputs),
+                    channels(&s.outputs)
+                );
             }
             for (e, spec) in s.experiments.iter().zip(&s.file.experiments) {
-                println!("  experiment {} ({} samples, {} s)", e.name, e.samples, spec.duration_secs);
+                println!(
+                    "  experiment {} ({} samples, {} s)",
+                    e.name, e.samples, spec.duration_secs
+                );
                 for c in &spec.channels {
                     match &c.track {
-                        Some(out) => println!("    {} <- PID tracking {} ({})", c.input, out, kind(&c.signal)),
+                        Some(out) => println!(
+                            "    {} <- PID tracking {} ({})",
+                            c.input,
+                            out,
+                            kind(&c.signal)
+                        ),
                         None => println!("    {} <- {}", c.input, kind(&c.signal)),
                     }
                 }
             }
             for d in &s.datasets {
                 let chs: Vec<_> = d.series.iter().map(|x| x.channel.clone()).collect();
-                println!("  dataset {} ({} samples, Ts {} s): {}", d.name, d.len(), d.sample_time_secs, channels(&chs));
+                println!(
+                    "  dataset {} ({} samples, Ts {} s): {}",
+                    d.name,
+                    d.len(),
+                    d.sample_time_secs,
+                    channels(&chs)
+                );
             }
             println!("ok");
             Ok(())
@@ -177,7 +211,12 @@ fn list(root: &Path) -> anyhow::Result<()> {
     let scenarios = root.join("scenarios");
     let robots = root.join("robots");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&scenarios)
-        .with_context(|| format!("{}: no scenarios folder here (use --root)", scenarios.display()))?
+        .with_context(|| {
+            format!(
+                "{}: no scenarios folder here (use --root)",
+                scenarios.display()
+            )
+        })?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();

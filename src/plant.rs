@@ -30,10 +30,17 @@ pub trait Plant {
 pub fn check_inputs(plant: &dyn Plant, u: &[f64], time_secs: f64) -> Result<()> {
     let inputs = plant.inputs();
     if u.len() != inputs.len() {
-        return Err(Error::InputCount { plant: plant.name().to_string(), expected: inputs.len(), got: u.len() });
+        return Err(Error::InputCount {
+            plant: plant.name().to_string(),
+            expected: inputs.len(),
+            got: u.len(),
+        });
     }
     match u.iter().position(|v| !v.is_finite()) {
-        Some(i) => Err(Error::Diverged { time_secs, what: format!("input `{}` is {}", inputs[i].name, u[i]) }),
+        Some(i) => Err(Error::Diverged {
+            time_secs,
+            what: format!("input `{}` is {}", inputs[i].name, u[i]),
+        }),
         None => Ok(()),
     }
 }
@@ -41,10 +48,17 @@ pub fn check_inputs(plant: &dyn Plant, u: &[f64], time_secs: f64) -> Result<()> 
 /// Shape of one visual element, in its link's frame [m].
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
-    Box { half_extents: [f32; 3] },
+    Box {
+        half_extents: [f32; 3],
+    },
     /// Cylinder along the local z axis.
-    Cylinder { radius: f32, length: f32 },
-    Sphere { radius: f32 },
+    Cylinder {
+        radius: f32,
+        length: f32,
+    },
+    Sphere {
+        radius: f32,
+    },
 }
 
 /// A shape attached to a link, placed by `origin` (translation, rotation quaternion xyzw).

@@ -9,11 +9,11 @@ use rand_chacha::ChaCha8Rng;
 use crate::control::{Controller, Pid};
 use crate::data::{dataset_delays, split_fraction, Dataset, Role, Series};
 use crate::error::{Error, Result};
-use crate::plant::Plant;
-use crate::record::summary::{RAPIER_VERSION, RERUN_VERSION};
 use crate::ident::search::search;
 use crate::ident::{score, Horizon, IdData};
+use crate::plant::Plant;
 use crate::record::summary::{CorrelationDelay, IdentifySummary, SelectedModel, ValidationScore};
+use crate::record::summary::{RAPIER_VERSION, RERUN_VERSION};
 use crate::record::{ExperimentSummary, Recorder, ResultsDir, Sink, Summary};
 use crate::scenario::identify::IdentifySpec;
 use crate::scenario::{Experiment, Scenario};
@@ -65,13 +65,22 @@ pub fn run_experiment(
         .collect();
     let mut u_log = vec![Vec::with_capacity(n); n_in];
     let mut y_log = vec![Vec::with_capacity(n); plant.outputs().len()];
-    let mut r_log: Vec<Vec<f64>> = experiment.drives.iter().filter(|d| d.track.is_some()).map(|_| Vec::with_capacity(n)).collect();
+    let mut r_log: Vec<Vec<f64>> = experiment
+        .drives
+        .iter()
+        .filter(|d| d.track.is_some())
+        .map(|_| Vec::with_capacity(n))
+        .collect();
     let mut y = plant.observe();
     let mut u = vec![0.0; n_in];
     for k in 0..n {
         on_sample(k, plant)?;
         let mut r_i = 0;
-        for (d, (signal, pid)) in experiment.drives.iter().zip(signals.iter().zip(pids.iter_mut())) {
+        for (d, (signal, pid)) in experiment
+            .drives
+            .iter()
+            .zip(signals.iter().zip(pids.iter_mut()))
+        {
             u[d.input] = match (&d.track, pid) {
                 (Some((out, _)), Some(pid)) => {
                     r_log[r_i].push(signal[k]);
@@ -91,14 +100,26 @@ pub fn run_experiment(
     }
     let mut series: Vec<Series> = Vec::new();
     for (c, values) in plant.inputs().iter().zip(u_log) {
-        series.push(Series { channel: c.clone(), role: Role::Input, values });
+        series.push(Series {
+            channel: c.clone(),
+            role: Role::Input,
+            values,
+        });
     }
     for (c, values) in plant.outputs().iter().zip(y_log) {
-        series.push(Series { channel: c.clone(), role: Role::Output, values });
+        series.push(Series {
+            channel: c.clone(),
+            role: Role::Output,
+            values,
+        });
     }
     let tracked = experiment.drives.iter().filter_map(|d| d.track.as_ref());
     for ((out, _), values) in tracked.zip(r_log) {
-        series.push(Series { channel: plant.outputs()[*out].clone(), role: Role::Reference, values });
+        series.push(Series {
+            channel: plant.outputs()[*out].clone(),
+            role: Role::Reference,
+            values,
+        });
     }
     Ok(Dataset {
         name: experiment.name.clone(),
@@ -126,10 +147,19 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
     let name = &scenario.file.name;
     let results = ResultsDir::create(&options.out_dir, name)?;
     let rrd_name = format!("{name}.rrd");
-    let sink = options.sink.clone().unwrap_or_else(|| Sink::File(results.staged(&rrd_name)));
+    let sink = options
+        .sink
+        .clone()
+        .unwrap_or_else(|| Sink::File(results.staged(&rrd_name)));
     // Show "up" against gravity: a robot hanging along +z is drawn hanging.
     let z_up = scenario.file.simulation.gravity_m_s2[2] <= 0.0;
-    let recorder = match Recorder::new("plantbench", &format!("{name}-seed{}", scenario.file.seed), &sink, &scenario.text, z_up) {
+    let recorder = match Recorder::new(
+        "plantbench",
+        &format!("{name}-seed{}", scenario.file.seed),
+        &sink,
+        &scenario.text,
+        z_up,
+    ) {
         Ok(r) => r,
         Err(e) => {
             results.discard();
@@ -145,20 +175,34 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
                 (Sink::File(p), false) => Some(p),
                 _ => None,
             };
-            Ok(RunOutcome { results_dir: dir, recording, summary })
-        }
-        Err(e) => {
-            Err(match results.abandon() {
-                Some(kept) => Error::RunFailed { source: Box::new(e), kept },
-                None => e,
+            Ok(RunOutcome {
+                results_dir: dir,
+                recording,
+                summary,
             })
         }
+        Err(e) => Err(match results.abandon() {
+            Some(kept) => Error::RunFailed {
+                source: Box::new(e),
+                kept,
+            },
+            None => e,
+        }),
     }
 }
 
-fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut recorder: Recorder) -> Result<Summary> {
+fn run_into(
+    scenario: &Scenario,
+    options: &RunOptions,
+    results: &ResultsDir,
+    mut recorder: Recorder,
+) -> Result<Summary> {
     let file = &scenario.file;
-    let robot_name = scenario.robot.as_ref().map_or("none", |r| r.name()).to_string();
+    let robot_name = scenario
+        .robot
+        .as_ref()
+        .map_or("none", |r| r.name())
+        .to_string();
     let total: u64 = scenario.experiments.iter().map(|e| e.samples as u64).sum();
     let bar = progress_bar(total, options.progress);
     let mut experiments = Vec::new();
@@ -177,19 +221,29 @@ fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut
         let dataset = run_experiment(plant.as_mut(), experiment, file.seed, ei, |k, p| {
             bar.inc(1);
             match p.scene() {
-                Some(scene) if recorder.is_enabled() => recorder.log_scene_state(&robot_name, k as f64 * ts, scene),
+                Some(scene) if recorder.is_enabled() => {
+                    recorder.log_scene_state(&robot_name, k as f64 * ts, scene)
+                }
                 _ => Ok(()),
             }
         });
         let dataset = dataset.map_err(|e| {
             bar.abandon();
-            Error::Experiment { name: experiment.name.clone(), source: Box::new(e) }
+            Error::Experiment {
+                name: experiment.name.clone(),
+                source: Box::new(e),
+            }
         })?;
         experiments.push(record_dataset(&dataset, None, results, &mut recorder)?);
         simulated.push(dataset);
     }
     for (dataset, spec) in scenario.datasets.iter().zip(&file.datasets) {
-        experiments.push(record_dataset(dataset, Some(&spec.file), results, &mut recorder)?);
+        experiments.push(record_dataset(
+            dataset,
+            Some(&spec.file),
+            results,
+            &mut recorder,
+        )?);
     }
     bar.finish_and_clear();
     let records: Vec<&Dataset> = simulated.iter().chain(&scenario.datasets).collect();
@@ -201,7 +255,11 @@ fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut
     let summary = Summary {
         scenario: file.name.clone(),
         description: file.description.clone(),
-        scenario_file: scenario.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+        scenario_file: scenario
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
         seed: file.seed,
         robot: robot_name,
         plantbench_version: crate::record::summary::PLANTBENCH_VERSION.to_string(),
@@ -221,12 +279,21 @@ fn run_into(scenario: &Scenario, options: &RunOptions, results: &ResultsDir, mut
 
 /// Run one `[[identify]]` search: fit every candidate on the estimation record, score it on
 /// the validation records, save the selected model and the table of all candidates.
-fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir, progress: bool) -> Result<IdentifySummary> {
+fn run_identify(
+    spec: &IdentifySpec,
+    records: &[&Dataset],
+    results: &ResultsDir,
+    progress: bool,
+) -> Result<IdentifySummary> {
     let find = |name: &str| {
-        records.iter().find(|d| d.name == name).copied().ok_or_else(|| Error::Ident {
-            candidate: spec.name.clone(),
-            message: format!("no record `{name}`"),
-        })
+        records
+            .iter()
+            .find(|d| d.name == name)
+            .copied()
+            .ok_or_else(|| Error::Ident {
+                candidate: spec.name.clone(),
+                message: format!("no record `{name}`"),
+            })
     };
     let inputs: Vec<&str> = spec.inputs.iter().map(String::as_str).collect();
     let prepared = |d: &Dataset| -> Result<Dataset> {
@@ -256,26 +323,49 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
         Some(w) => dataset_delays(&fitted_on, w)?
             .into_iter()
             .filter(|d| d.output == spec.output && spec.inputs.contains(&d.input))
-            .map(|d| CorrelationDelay { input: d.input, delay_secs: d.delay_secs, lag_samples: d.lag_samples, coefficient: d.coefficient })
+            .map(|d| CorrelationDelay {
+                input: d.input,
+                delay_secs: d.delay_secs,
+                lag_samples: d.lag_samples,
+                coefficient: d.coefficient,
+            })
             .collect(),
         None => Vec::new(),
     };
     let raw = view(&fitted_on)?;
-    let estimation = if spec.remove_means { raw.remove_means() } else { raw.clone() };
+    let estimation = if spec.remove_means {
+        raw.remove_means()
+    } else {
+        raw.clone()
+    };
     let mut validation = Vec::with_capacity(validation_sets.len());
     for d in &validation_sets {
         let d = view(d)?;
-        validation.push(if spec.remove_means { d.minus_means_of(&raw) } else { d });
+        validation.push(if spec.remove_means {
+            d.minus_means_of(&raw)
+        } else {
+            d
+        });
     }
     let space = spec.space();
     let bar = progress_bar(space.candidate_count(inputs.len()) as u64, progress);
     bar.set_message(spec.name.clone());
     let horizon = spec.horizon();
-    let result = search(&space, &estimation, &validation, spec.select, horizon, &|| bar.inc(1))?;
+    let result = search(
+        &space,
+        &estimation,
+        &validation,
+        spec.select,
+        horizon,
+        &|| bar.inc(1),
+    )?;
     bar.finish_and_clear();
     let table = format!("models/{}_search.csv", spec.name);
     results.write(&table, result.to_csv(&validation_names).as_bytes())?;
-    let selected = match result.best().and_then(|b| b.estimate.as_ref().ok().map(|e| (b, e))) {
+    let selected = match result
+        .best()
+        .and_then(|b| b.estimate.as_ref().ok().map(|e| (b, e)))
+    {
         None => None,
         Some((best, e)) => {
             let model_file = format!("models/{}.json", spec.name);
@@ -283,11 +373,19 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
             let mut scores = Vec::with_capacity(validation.len());
             for (name, d) in validation_names.iter().zip(&validation) {
                 let s = score(&e.model, d, horizon)?;
-                scores.push(ValidationScore { record: name.clone(), fit_percent: s.fit_percent, error_percent: s.error_percent });
+                scores.push(ValidationScore {
+                    record: name.clone(),
+                    fit_percent: s.fit_percent,
+                    error_percent: s.error_percent,
+                });
             }
-            let roots = |r: Result<Vec<Vec<nalgebra::Complex<f64>>>>| -> Result<Vec<Vec<[f64; 2]>>> {
-                Ok(r?.into_iter().map(|v| v.into_iter().map(|z| [z.re, z.im]).collect()).collect())
-            };
+            let roots =
+                |r: Result<Vec<Vec<nalgebra::Complex<f64>>>>| -> Result<Vec<Vec<[f64; 2]>>> {
+                    Ok(r?
+                        .into_iter()
+                        .map(|v| v.into_iter().map(|z| [z.re, z.im]).collect())
+                        .collect())
+                };
             let c = e.criteria();
             Some(SelectedModel {
                 label: e.label(),
@@ -298,7 +396,10 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
                 fpe: c.fpe,
                 aic: c.aic,
                 bic: c.bic,
-                method: format!("{}, {} iterations, converged: {}", e.method.name, e.method.iterations, e.method.converged),
+                method: format!(
+                    "{}, {} iterations, converged: {}",
+                    e.method.name, e.method.iterations, e.method.converged
+                ),
                 polynomials: e.model.to_string(),
                 poles: roots(e.model.poles())?,
                 zeros: roots(e.model.zeros())?,
@@ -312,16 +413,31 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
         output: spec.output.clone(),
         inputs: spec.inputs.clone(),
         candidates: result.candidates.len(),
-        failed: result.candidates.iter().filter(|c| c.estimate.is_err()).count(),
-        selection: serde_json::to_value(spec.select).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
+        failed: result
+            .candidates
+            .iter()
+            .filter(|c| c.estimate.is_err())
+            .count(),
+        selection: serde_json::to_value(spec.select)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default(),
         scoring: format!(
             "fit % = 100 (1 - |y - yhat| / |y - mean y|) on {} from zero initial conditions{}{}",
             match horizon {
                 Horizon::Simulation => "free-run simulation".to_string(),
                 Horizon::Prediction(k) => format!("{k}-step-ahead prediction"),
             },
-            if spec.preprocess.is_some() { ", on the preprocessed records" } else { "" },
-            if spec.remove_means { ", estimation means removed from every record" } else { "" }
+            if spec.preprocess.is_some() {
+                ", on the preprocessed records"
+            } else {
+                ""
+            },
+            if spec.remove_means {
+                ", estimation means removed from every record"
+            } else {
+                ""
+            }
         ),
         search_table: table,
         correlation_delays: delays,
@@ -331,12 +447,18 @@ fn run_identify(spec: &IdentifySpec, records: &[&Dataset], results: &ResultsDir,
 
 /// Record a dataset's time series and summarise it; a simulated one is also written (CSV +
 /// JSON), while measured data stays where it is (`file`, as the scenario names it).
-fn record_dataset(dataset: &Dataset, file: Option<&Path>, results: &ResultsDir, recorder: &mut Recorder) -> Result<ExperimentSummary> {
+fn record_dataset(
+    dataset: &Dataset,
+    file: Option<&Path>,
+    results: &ResultsDir,
+    recorder: &mut Recorder,
+) -> Result<ExperimentSummary> {
     recorder.log_dataset(dataset)?;
     recorder.end_experiment(dataset.len() as f64 * dataset.sample_time_secs);
     let Some(file) = file else {
         results.write(&format!("{}.csv", dataset.name), &dataset.to_csv()?)?;
-        let meta = serde_json::to_vec_pretty(&dataset.meta()).map_err(|e| encode_err(&dataset.name, e))?;
+        let meta =
+            serde_json::to_vec_pretty(&dataset.meta()).map_err(|e| encode_err(&dataset.name, e))?;
         results.write(&format!("{}.json", dataset.name), &meta)?;
         return Ok(ExperimentSummary::from_dataset(dataset, "simulated"));
     };
@@ -347,5 +469,8 @@ fn record_dataset(dataset: &Dataset, file: Option<&Path>, results: &ResultsDir, 
 }
 
 fn encode_err(name: &str, e: serde_json::Error) -> Error {
-    Error::Encode { path: Path::new(name).with_extension("json"), message: e.to_string() }
+    Error::Encode {
+        path: Path::new(name).with_extension("json"),
+        message: e.to_string(),
+    }
 }

@@ -28,24 +28,44 @@ fn segments_and_reversals(x: &[f64]) -> (usize, usize) {
     if current != 0.0 {
         moves.push(current);
     }
-    let reversals = moves.windows(2).filter(|w| w[0].signum() != w[1].signum()).count();
+    let reversals = moves
+        .windows(2)
+        .filter(|w| w[0].signum() != w[1].signum())
+        .count();
     (moves.len(), reversals)
 }
 
 #[test]
 fn scara_estimation_chains_at_least_ten_cubic_segments_with_reversals_within_range() {
-    let s = Scenario::load(&common::root().join("scenarios/scara_identification.toml")).expect("loads");
-    let (ei, e) = s.experiments.iter().enumerate().find(|(_, e)| e.name == "estimation").expect("estimation");
+    let s =
+        Scenario::load(&common::root().join("scenarios/scara_identification.toml")).expect("loads");
+    let (ei, e) = s
+        .experiments
+        .iter()
+        .enumerate()
+        .find(|(_, e)| e.name == "estimation")
+        .expect("estimation");
     let mut plant = s.build_plant(e).expect("plant");
     let ds = run_experiment(plant.as_mut(), e, s.file.seed, ei, |_, _| Ok(())).expect("runs");
     let limit = 135f64.to_radians();
     for q in ["q1", "q2"] {
         let r = &ds.get(q, Role::Reference).expect("reference").values;
         let (segments, reversals) = segments_and_reversals(r);
-        let (lo, hi) = r.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-        println!("{q}: {segments} segments, {reversals} reversals, range {:.1}..{:.1} deg", lo.to_degrees(), hi.to_degrees());
+        let (lo, hi) = r
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        println!(
+            "{q}: {segments} segments, {reversals} reversals, range {:.1}..{:.1} deg",
+            lo.to_degrees(),
+            hi.to_degrees()
+        );
         assert!(segments >= 10 && reversals >= 4);
-        assert!(lo >= -limit && hi <= limit, "the reference stays inside the joint range");
+        assert!(
+            lo >= -limit && hi <= limit,
+            "the reference stays inside the joint range"
+        );
         assert!(hi - lo > 1.5 * limit, "and covers most of it");
         // The actuator signal is the recorded input, and it moves.
         let input = if q == "q1" { "v1" } else { "v2" };

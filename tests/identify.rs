@@ -21,7 +21,15 @@ fn dryer() -> Option<std::path::PathBuf> {
 fn run(dir: &std::path::Path, text: &str) -> plantbench::run::RunOutcome {
     let path = common::write(dir, "s.toml", text);
     let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    run_scenario(&s, &RunOptions { out_dir: dir.join("results"), sink: Some(Sink::None), progress: false }).unwrap_or_else(|e| panic!("{e}"))
+    run_scenario(
+        &s,
+        &RunOptions {
+            out_dir: dir.join("results"),
+            sink: Some(Sink::None),
+            progress: false,
+        },
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn scenario(file: &std::path::Path, identify: &str) -> String {
@@ -79,19 +87,48 @@ nk = [3, 3]
     let models = dir.path().join("results/dryer/models");
     let arx = PolyModel::load(&models.join("arx.json")).expect("model saved");
     let (a, b) = (arx.a(), &arx.b()[0]);
-    for (got, want) in a.iter().zip([1.0, -1.2737387, 0.3935461]).chain(b.iter().zip([0.0, 0.0, 0.0, 0.0666179, 0.0444819])) {
+    for (got, want) in a
+        .iter()
+        .zip([1.0, -1.2737387, 0.3935461])
+        .chain(b.iter().zip([0.0, 0.0, 0.0, 0.0666179, 0.0444819]))
+    {
         assert!((got - want).abs() < 1e-6, "{got} vs {want}");
     }
-    let arx_sel = outcome.summary.identify[0].selected.as_ref().expect("selected");
-    assert!((arx_sel.loss_v - 0.00168531).abs() < 1e-8 && (arx_sel.fpe - 0.00173148).abs() < 1e-8, "V {} FPE {}", arx_sel.loss_v, arx_sel.fpe);
-    let armax_sel = outcome.summary.identify[1].selected.as_ref().expect("selected");
-    let (fa, fm) = (arx_sel.validation[0].fit_percent, armax_sel.validation[0].fit_percent);
-    println!("dryer validation fit: ARX {fa:.3} %, {} {fm:.3} %", armax_sel.label);
+    let arx_sel = outcome.summary.identify[0]
+        .selected
+        .as_ref()
+        .expect("selected");
+    assert!(
+        (arx_sel.loss_v - 0.00168531).abs() < 1e-8 && (arx_sel.fpe - 0.00173148).abs() < 1e-8,
+        "V {} FPE {}",
+        arx_sel.loss_v,
+        arx_sel.fpe
+    );
+    let armax_sel = outcome.summary.identify[1]
+        .selected
+        .as_ref()
+        .expect("selected");
+    let (fa, fm) = (
+        arx_sel.validation[0].fit_percent,
+        armax_sel.validation[0].fit_percent,
+    );
+    println!(
+        "dryer validation fit: ARX {fa:.3} %, {} {fm:.3} %",
+        armax_sel.label
+    );
     assert!(fm >= fa - 1e-9, "ARMAX {fm} worse than ARX {fa}");
     let table = std::fs::read_to_string(models.join("armax_search.csv")).expect("table");
-    assert_eq!(table.lines().count(), 3, "header and two candidates:\n{table}");
-    let report = std::fs::read_to_string(dir.path().join("results/dryer/report.md")).expect("report");
-    assert!(report.contains("A(q) = 1 - 1.274 q^-1 + 0.3935 q^-2"), "{report}");
+    assert_eq!(
+        table.lines().count(),
+        3,
+        "header and two candidates:\n{table}"
+    );
+    let report =
+        std::fs::read_to_string(dir.path().join("results/dryer/report.md")).expect("report");
+    assert!(
+        report.contains("A(q) = 1 - 1.274 q^-1 + 0.3935 q^-2"),
+        "{report}"
+    );
 }
 
 #[test]
@@ -129,13 +166,23 @@ select = "aic"
 "#;
     let outcome = run(dir.path(), text);
     let id = &outcome.summary.identify[0];
-    println!("{} candidates, {} failed, selected {:?}", id.candidates, id.failed, id.selected.as_ref().map(|s| &s.label));
+    println!(
+        "{} candidates, {} failed, selected {:?}",
+        id.candidates,
+        id.failed,
+        id.selected.as_ref().map(|s| &s.label)
+    );
     assert_eq!(id.candidates, 40);
     assert!(id.failed > 0 && id.failed < id.candidates);
-    let table = std::fs::read_to_string(dir.path().join("results/small/models/arx_search.csv")).expect("table");
+    let table = std::fs::read_to_string(dir.path().join("results/small/models/arx_search.csv"))
+        .expect("table");
     assert!(table.contains("failed:") && table.contains(",ok,"));
     let sel = id.selected.as_ref().expect("a model is selected");
-    assert!(sel.estimation_fit_percent > 95.0, "the first-order system fits: {}", sel.estimation_fit_percent);
+    assert!(
+        sel.estimation_fit_percent > 95.0,
+        "the first-order system fits: {}",
+        sel.estimation_fit_percent
+    );
 }
 
 #[test]
@@ -144,10 +191,19 @@ fn bad_identify_requests_are_errors_naming_the_key() {
     common::write(dir.path(), "d.csv", "u,y\n1,0\n2,1\n1,2\n0,1\n");
     let base = "name = \"b\"\n[[datasets]]\nname = \"d\"\nfile = \"d.csv\"\ninputs = [\"u\"]\noutputs = [\"y\"]\nsample_time_secs = 1.0\n[[identify]]\nname = \"m\"\noutput = \"y\"\ninputs = [\"u\"]\nstructures = [\"arx\"]\n";
     for (extra, needle) in [
-        ("dataset = \"nope\"\nselect = \"aic\"\n", "identify[0].dataset"),
-        ("dataset = \"d\"\nna = [3, 1]\nselect = \"aic\"\n", "identify[0].na"),
+        (
+            "dataset = \"nope\"\nselect = \"aic\"\n",
+            "identify[0].dataset",
+        ),
+        (
+            "dataset = \"d\"\nna = [3, 1]\nselect = \"aic\"\n",
+            "identify[0].na",
+        ),
         ("dataset = \"d\"\n", "identify[0].select"),
-        ("dataset = \"d\"\nselect = \"aic\"\nstructures2 = 1\n", "unknown field `structures2`"),
+        (
+            "dataset = \"d\"\nselect = \"aic\"\nstructures2 = 1\n",
+            "unknown field `structures2`",
+        ),
     ] {
         let path = common::write(dir.path(), "b.toml", &format!("{base}{extra}"));
         let err = Scenario::load(&path).err().expect("rejected").to_string();
@@ -193,7 +249,12 @@ nk = [1, 6]
     let id = &outcome.summary.identify[0];
     assert_eq!(id.validation, vec!["d_val".to_string()]);
     let d = &id.correlation_delays[0];
-    println!("delay {} samples, r = {:.3}; selected {:?}", d.lag_samples, d.coefficient, id.selected.as_ref().map(|s| &s.label));
+    println!(
+        "delay {} samples, r = {:.3}; selected {:?}",
+        d.lag_samples,
+        d.coefficient,
+        id.selected.as_ref().map(|s| &s.label)
+    );
     assert_eq!(d.lag_samples, 4);
     let sel = id.selected.as_ref().expect("selected");
     assert!(sel.label.contains("nk=[4]"), "{}", sel.label);
@@ -210,9 +271,16 @@ fn k_step_prediction_scoring_is_available_and_stated() {
     let ident = "[[identify]]\nname = \"arx\"\ndataset = \"est\"\nvalidation = [\"val\"]\noutput = \"y\"\ninputs = [\"u\"]\nstructures = [\"arx\"]\nna = [2, 2]\nnb = [2, 2]\nnk = [3, 3]\nprediction_steps = 1\n";
     let outcome = run(dir.path(), &scenario(&file, ident));
     let id = &outcome.summary.identify[0];
-    assert!(id.scoring.contains("1-step-ahead prediction"), "{}", id.scoring);
+    assert!(
+        id.scoring.contains("1-step-ahead prediction"),
+        "{}",
+        id.scoring
+    );
     let fit = id.selected.as_ref().expect("selected").validation[0].fit_percent;
     println!("dryer ARX one-step validation fit {fit:.2} %");
     // The same model scores 55.1 % in free-run simulation on this record.
-    assert!(fit > 75.0, "one-step prediction is much easier than simulation: {fit}");
+    assert!(
+        fit > 75.0,
+        "one-step prediction is much easier than simulation: {fit}"
+    );
 }

@@ -22,14 +22,19 @@ fn two_link_error(iterations: usize) -> f64 {
     for k in 0..1000 {
         let t = k as f64 * dt;
         let tau = torques(t);
-        plant.step(&[tau[0], tau[1], 0.0, 0.0, 0.0, 0.0]).expect("step");
+        plant
+            .step(&[tau[0], tau[1], 0.0, 0.0, 0.0, 0.0])
+            .expect("step");
         for s in 0..10 {
             x = reference.rk4(x, t + s as f64 * dt / 10.0, dt / 10.0, &|_| tau);
         }
         let (q, _) = plant.joint_state();
         worst = worst.max((q[0] - x[0]).abs()).max((q[1] - x[1]).abs());
     }
-    assert!(x[0].abs() > 0.05 && x[1].abs() > 0.05, "the test must actually move the arm: {x:?}");
+    assert!(
+        x[0].abs() > 0.05 && x[1].abs() > 0.05,
+        "the test must actually move the arm: {x:?}"
+    );
     worst
 }
 
@@ -53,15 +58,23 @@ fn energy_drift_below_one_percent_over_ten_seconds() {
     // Spin up with a torque pulse, then let it move freely (no friction, no motors), slowly
     // enough to stay clear of the joint limits for 10 s.
     for _ in 0..200 {
-        plant.step(&[0.004, -0.002, 0.0, 0.0, 0.0, 0.0]).expect("step");
+        plant
+            .step(&[0.004, -0.002, 0.0, 0.0, 0.0, 0.0])
+            .expect("step");
     }
     // Body velocities lag the joint velocities by a step while torques act: compare free.
     plant.step(&[0.0; 6]).expect("step");
     let (q, qd) = plant.joint_state();
     let kinetic = plant.kinetic_energy();
     let closed_form = reference.kinetic_energy([q[0], q[1], qd[0], qd[1]]);
-    assert!((kinetic / closed_form - 1.0).abs() < 1e-3, "Rapier {kinetic} J vs 1/2 qd'M qd {closed_form} J");
-    assert!(qd[0].abs() > 0.02 && qd[1].abs() > 0.02, "the arm must move: {qd:?}");
+    assert!(
+        (kinetic / closed_form - 1.0).abs() < 1e-3,
+        "Rapier {kinetic} J vs 1/2 qd'M qd {closed_form} J"
+    );
+    assert!(
+        qd[0].abs() > 0.02 && qd[1].abs() > 0.02,
+        "the arm must move: {qd:?}"
+    );
     let e0 = plant.mechanical_energy();
     let mut worst: f64 = 0.0;
     for _ in 0..10_000 {
@@ -69,15 +82,27 @@ fn energy_drift_below_one_percent_over_ten_seconds() {
         worst = worst.max((plant.mechanical_energy() - e0).abs());
     }
     let (q, _) = plant.joint_state();
-    assert!(q.iter().take(2).all(|q| q.abs() < 2.3), "stayed clear of the limits: {q:?}");
+    assert!(
+        q.iter().take(2).all(|q| q.abs() < 2.3),
+        "stayed clear of the limits: {q:?}"
+    );
     let drift = worst / kinetic;
-    println!("kinetic energy {kinetic:.4e} J, max drift over 10 s: {:.3} % of it", drift * 100.0);
-    assert!(drift < 0.01, "energy drifted by {:.3} % of the kinetic energy", drift * 100.0);
+    println!(
+        "kinetic energy {kinetic:.4e} J, max drift over 10 s: {:.3} % of it",
+        drift * 100.0
+    );
+    assert!(
+        drift < 0.01,
+        "energy drifted by {:.3} % of the kinetic energy",
+        drift * 100.0
+    );
 }
 
 /// Closed-form steady speed of a DC-motor joint: eta n kt (V - ke n w)/R = b w + Fc.
 fn steady_speed(spec: &plantbench::robot::JointSpec, volts: f64) -> f64 {
-    let ActuatorSpec::DcMotor(m) = &spec.actuator else { panic!("joint is not a DC motor") };
+    let ActuatorSpec::DcMotor(m) = &spec.actuator else {
+        panic!("joint is not a DC motor")
+    };
     let f = spec.friction.as_ref().expect("friction");
     let (eta, fc) = if volts > 0.0 {
         (m.efficiency_positive, f.coulomb_positive)
@@ -117,12 +142,20 @@ fn equal_and_opposite_voltages_give_asymmetric_speeds() {
     let spec = &robot.file.joints[0];
     let (wp, wn) = (measured_speed(3.0), measured_speed(-3.0));
     let (ep, en) = (steady_speed(spec, 3.0), steady_speed(spec, -3.0));
-    println!("+3 V: {wp:.4} rad/s (closed form {ep:.4}); -3 V: {wn:.4} rad/s (closed form {en:.4})");
+    println!(
+        "+3 V: {wp:.4} rad/s (closed form {ep:.4}); -3 V: {wn:.4} rad/s (closed form {en:.4})"
+    );
     let ratio = wp / -wn;
     let expected = ep / -en;
     println!("speed ratio {ratio:.4}, configured {expected:.4}");
-    assert!(expected > 1.2, "the SCARA must be configured visibly asymmetric");
-    assert!((ratio / expected - 1.0).abs() < 0.05, "ratio {ratio} vs {expected}");
+    assert!(
+        expected > 1.2,
+        "the SCARA must be configured visibly asymmetric"
+    );
+    assert!(
+        (ratio / expected - 1.0).abs() < 0.05,
+        "ratio {ratio} vs {expected}"
+    );
     assert!((wp / ep - 1.0).abs() < 0.05 && (wn / en - 1.0).abs() < 0.05);
 }
 
@@ -131,7 +164,9 @@ fn joint_limits_hold_under_full_voltage() {
     let mut plant = actuated(&[]);
     let mut peak: f64 = 0.0;
     for _ in 0..300 {
-        plant.step(&[12.0, -12.0, 0.0, 0.0, 0.0, 0.0]).expect("step");
+        plant
+            .step(&[12.0, -12.0, 0.0, 0.0, 0.0, 0.0])
+            .expect("step");
         let (q, _) = plant.joint_state();
         peak = peak.max(q[0]).max(-q[1]);
     }
@@ -157,14 +192,29 @@ fn gravity_pulls_joint_3_and_not_joints_1_2() {
     // Closed form: m g - Fc = (b + eta n^2 kt ke / R) v, with the quill and wrist as the load.
     let model = &robot.model;
     let j3 = model.joint_index("joint3").expect("joint3");
-    let load: f64 = model.links.iter().skip(model.joints[j3].child).map(|l| l.inertial.mass_kg).sum();
+    let load: f64 = model
+        .links
+        .iter()
+        .skip(model.joints[j3].child)
+        .map(|l| l.inertial.mass_kg)
+        .sum();
     let spec = &robot.file.joints[2];
-    let ActuatorSpec::DcMotor(m) = &spec.actuator else { panic!() };
+    let ActuatorSpec::DcMotor(m) = &spec.actuator else {
+        panic!()
+    };
     let f = spec.friction.as_ref().expect("friction");
-    let damping = f.viscous + m.efficiency_negative * m.gear_ratio.powi(2) * m.torque_constant_nm_per_a * m.back_emf_v_s_per_rad / m.resistance_ohm;
+    let damping = f.viscous
+        + m.efficiency_negative
+            * m.gear_ratio.powi(2)
+            * m.torque_constant_nm_per_a
+            * m.back_emf_v_s_per_rad
+            / m.resistance_ohm;
     let expected = -(load * 9.81 - f.coulomb_negative) / damping;
     println!("joint 3 falls at {speed:.5} m/s (closed form {expected:.5}); q1, q2 moved {:.2e}, {:.2e} rad", q[0] - q_start[0], q[1] - q_start[1]);
-    assert!(q[2] < q_start[2] - 1e-3, "joint 3 should sink under gravity");
+    assert!(
+        q[2] < q_start[2] - 1e-3,
+        "joint 3 should sink under gravity"
+    );
     assert!((speed / expected - 1.0).abs() < 0.05);
     assert!((q[0] - q_start[0]).abs() < 1e-4 && (q[1] - q_start[1]).abs() < 1e-4);
 }

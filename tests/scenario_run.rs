@@ -11,23 +11,42 @@ use plantbench::run::{run_experiment, run_scenario, RunOptions};
 use plantbench::scenario::Scenario;
 
 fn quickstart() -> Scenario {
-    Scenario::load(&common::root().join("scenarios/scara_quickstart.toml")).expect("quickstart loads")
+    Scenario::load(&common::root().join("scenarios/scara_quickstart.toml"))
+        .expect("quickstart loads")
 }
 
 #[test]
 fn closed_loop_step_settles_within_two_degrees() {
     let s = quickstart();
-    let (ei, e) = s.experiments.iter().enumerate().find(|(_, e)| e.name == "step_50deg").expect("step experiment");
+    let (ei, e) = s
+        .experiments
+        .iter()
+        .enumerate()
+        .find(|(_, e)| e.name == "step_50deg")
+        .expect("step experiment");
     let mut plant = s.build_plant(e).expect("plant");
     let ds = run_experiment(plant.as_mut(), e, s.file.seed, ei, |_, _| Ok(())).expect("runs");
     for (out, target) in [("q1", 50.0f64), ("q2", -50.0)] {
         let y = &ds.get(out, Role::Output).expect("output").values;
         let r = &ds.get(out, Role::Reference).expect("reference").values;
-        assert!((r[r.len() - 1] - target.to_radians()).abs() < 1e-12, "reference converted from degrees");
+        assert!(
+            (r[r.len() - 1] - target.to_radians()).abs() < 1e-12,
+            "reference converted from degrees"
+        );
         let last_second = &y[y.len() - 100..];
-        let worst = last_second.iter().map(|v| (v - target.to_radians()).abs()).fold(0.0, f64::max);
-        println!("{out}: worst error over the last second {:.3} deg", worst.to_degrees());
-        assert!(worst.to_degrees() < 2.0, "{out} not settled within 2 deg: {:.3}", worst.to_degrees());
+        let worst = last_second
+            .iter()
+            .map(|v| (v - target.to_radians()).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "{out}: worst error over the last second {:.3} deg",
+            worst.to_degrees()
+        );
+        assert!(
+            worst.to_degrees() < 2.0,
+            "{out} not settled within 2 deg: {:.3}",
+            worst.to_degrees()
+        );
     }
     // The recorded inputs are the PID's saturated actuation, not the reference.
     let v1 = &ds.get("v1", Role::Input).expect("v1").values;
@@ -38,13 +57,27 @@ fn closed_loop_step_settles_within_two_degrees() {
 fn recording_holds_the_expected_entities_and_samples() {
     let s = quickstart();
     let out = common::tempdir();
-    let outcome = run_scenario(&s, &RunOptions { out_dir: out.path().to_path_buf(), sink: None, progress: false }).expect("runs");
+    let outcome = run_scenario(
+        &s,
+        &RunOptions {
+            out_dir: out.path().to_path_buf(),
+            sink: None,
+            progress: false,
+        },
+    )
+    .expect("runs");
     let rrd = outcome.recording.expect("a recording");
-    assert_eq!(rrd, out.path().join("scara_quickstart/scara_quickstart.rrd"));
+    assert_eq!(
+        rrd,
+        out.path().join("scara_quickstart/scara_quickstart.rrd")
+    );
     let bytes = std::fs::read(&rrd).expect("rrd exists");
     use re_log_encoding::Decodable as _;
     let footer = &bytes[bytes.len() - re_log_encoding::StreamFooter::ENCODED_SIZE_BYTES..];
-    assert!(re_log_encoding::StreamFooter::from_rrd_bytes(footer).is_ok(), "the file has its footer");
+    assert!(
+        re_log_encoding::StreamFooter::from_rrd_bytes(footer).is_ok(),
+        "the file has its footer"
+    );
 
     let (rows, timelines) = recording_rows(&bytes);
     let total: usize = s.experiments.iter().map(|e| e.samples).sum();
@@ -61,7 +94,10 @@ fn recording_holds_the_expected_entities_and_samples() {
     assert_eq!(n("/references/step_50deg/q1"), 401);
     assert_eq!(n("/scenario"), 1);
     assert!(timelines.contains("sim_time"));
-    assert!(!timelines.contains("log_time"), "no wall-clock timeline: {timelines:?}");
+    assert!(
+        !timelines.contains("log_time"),
+        "no wall-clock timeline: {timelines:?}"
+    );
     assert!(out.path().join("scara_quickstart/summary.json").is_file());
     assert!(out.path().join("scara_quickstart/report.md").is_file());
 }
@@ -71,7 +107,8 @@ fn recording_holds_the_expected_entities_and_samples() {
 fn recording_rows(bytes: &[u8]) -> (BTreeMap<String, usize>, std::collections::BTreeSet<String>) {
     let mut rows: BTreeMap<String, usize> = BTreeMap::new();
     let mut timelines = std::collections::BTreeSet::new();
-    let decoder = re_log_encoding::DecoderApp::decode_eager(BufReader::new(bytes)).expect("decodes");
+    let decoder =
+        re_log_encoding::DecoderApp::decode_eager(BufReader::new(bytes)).expect("decodes");
     for msg in decoder {
         let msg = msg.expect("message decodes");
         if let re_log_types::LogMsg::ArrowMsg(store, arrow) = msg {
@@ -90,13 +127,27 @@ fn recording_rows(bytes: &[u8]) -> (BTreeMap<String, usize>, std::collections::B
 fn tendon_recording_draws_disks_tendons_and_the_pcc_arc() {
     let s = Scenario::load(&common::root().join("scenarios/tendon1_aprbs.toml")).expect("loads");
     let out = common::tempdir();
-    let outcome = run_scenario(&s, &RunOptions { out_dir: out.path().to_path_buf(), sink: None, progress: false }).expect("runs");
+    let outcome = run_scenario(
+        &s,
+        &RunOptions {
+            out_dir: out.path().to_path_buf(),
+            sink: None,
+            progress: false,
+        },
+    )
+    .expect("runs");
     let bytes = std::fs::read(outcome.recording.expect("recording")).expect("rrd");
     let (rows, _) = recording_rows(&bytes);
     // The scene is drawn every sample of every experiment; series are per experiment.
     let n: usize = s.experiments.iter().map(|e| e.samples).sum();
     let get = |p: &str| rows.get(p).copied().unwrap_or(0);
-    for p in ["/world/tendon1/tendon1", "/world/tendon1/tendon2", "/world/tendon1/tendon3", "/world/tendon1/pcc_arc", "/world/tendon1/springs"] {
+    for p in [
+        "/world/tendon1/tendon1",
+        "/world/tendon1/tendon2",
+        "/world/tendon1/tendon3",
+        "/world/tendon1/pcc_arc",
+        "/world/tendon1/springs",
+    ] {
         assert_eq!(get(p), n, "{p}: {rows:#?}");
     }
     // The tip link carries its disk (static) and a pose per sample.
@@ -114,16 +165,31 @@ fn same_seed_gives_byte_identical_results() {
     let s = quickstart();
     let run = || {
         let out = common::tempdir();
-        run_scenario(&s, &RunOptions { out_dir: out.path().to_path_buf(), sink: Some(Sink::None), progress: false }).expect("runs");
+        run_scenario(
+            &s,
+            &RunOptions {
+                out_dir: out.path().to_path_buf(),
+                sink: Some(Sink::None),
+                progress: false,
+            },
+        )
+        .expect("runs");
         out
     };
     let (a, b) = (run(), run());
-    for f in ["summary.json", "rbs_open_loop.csv", "step_50deg.csv", "cubic_tracking.csv", "cubic_tracking.json"] {
+    for f in [
+        "summary.json",
+        "rbs_open_loop.csv",
+        "step_50deg.csv",
+        "cubic_tracking.csv",
+        "cubic_tracking.json",
+    ] {
         let fa = std::fs::read(a.path().join("scara_quickstart").join(f)).expect("file a");
         let fb = std::fs::read(b.path().join("scara_quickstart").join(f)).expect("file b");
         assert!(fa == fb, "{f} differs between runs");
     }
-    let csv = std::fs::read_to_string(a.path().join("scara_quickstart/step_50deg.csv")).expect("csv");
+    let csv =
+        std::fs::read_to_string(a.path().join("scara_quickstart/step_50deg.csv")).expect("csv");
     let header = csv.lines().next().expect("header");
     assert_eq!(header, "t [s],v1 [V],v2 [V],v3 [V],s4 [rad],s5 [rad],s6 [rad],q1 [rad],q2 [rad],q3 [m],q4 [rad],q5 [rad],q6 [rad],q1_ref [rad],q2_ref [rad]");
     assert_eq!(csv.lines().count(), 401);

@@ -8,16 +8,36 @@ use plantbench::sim::pcc::Pcc;
 use plantbench::sim::{TendonOptions, TendonPlant};
 
 fn chain(springs: usize) -> TendonDescription {
-    let mut d = TendonDescription::load(&common::root().join(format!("robots/tendon/tendon{springs}.toml"))).expect("loads");
+    let mut d = TendonDescription::load(
+        &common::root().join(format!("robots/tendon/tendon{springs}.toml")),
+    )
+    .expect("loads");
     d.file.camera = Default::default();
-    d.file.outputs = ["theta", "phi", "arc_length", "tension1", "tension2", "tension3", "length1", "length2", "length3"]
-        .map(String::from)
-        .to_vec();
+    d.file.outputs = [
+        "theta",
+        "phi",
+        "arc_length",
+        "tension1",
+        "tension2",
+        "tension3",
+        "length1",
+        "length2",
+        "length3",
+    ]
+    .map(String::from)
+    .to_vec();
     d
 }
 
 fn plant(d: TendonDescription, gravity: [f64; 3]) -> TendonPlant {
-    TendonPlant::new(d, TendonOptions { gravity_m_s2: gravity, ..TendonOptions::default() }).expect("builds")
+    TendonPlant::new(
+        d,
+        TendonOptions {
+            gravity_m_s2: gravity,
+            ..TendonOptions::default()
+        },
+    )
+    .expect("builds")
 }
 
 /// Hold length commands for `secs`; returns the last output.
@@ -70,10 +90,21 @@ fn lateral_gravity_sag_matches_cantilever_formula() {
         hold(&mut p, [slack; 3], 3.0);
         let tip = p.disk_pose(springs).translation.vector;
         let section = p.description().section_length_m();
-        println!("{springs} springs: tip sag {:.4e} m, cantilever {expected:.4e} m ({:.1} % of L)", tip.x, 100.0 * expected / section);
+        println!(
+            "{springs} springs: tip sag {:.4e} m, cantilever {expected:.4e} m ({:.1} % of L)",
+            tip.x,
+            100.0 * expected / section
+        );
         assert!(expected / section < 0.05, "small-deflection regime");
-        assert!((tip.x / expected - 1.0).abs() < 0.15, "sag {} vs {expected}", tip.x);
-        assert!(p.tensions().iter().all(|&t| t == 0.0), "slack tendons pull nothing");
+        assert!(
+            (tip.x / expected - 1.0).abs() < 0.15,
+            "sag {} vs {expected}",
+            tip.x
+        );
+        assert!(
+            p.tensions().iter().all(|&t| t == 0.0),
+            "slack tendons pull nothing"
+        );
     }
 }
 
@@ -94,7 +125,12 @@ fn pulling_one_tendon_bends_toward_it_monotonically() {
             hold(&mut p, l, 1.5);
             let pcc = p.true_pcc();
             let phi_err = wrap_deg(pcc.phi.to_degrees() - azimuth);
-            println!("tendon {} pulled {pull_mm} mm: theta {:.2} deg, phi {:.2} deg (azimuth {azimuth})", tendon + 1, pcc.theta.to_degrees(), pcc.phi.to_degrees());
+            println!(
+                "tendon {} pulled {pull_mm} mm: theta {:.2} deg, phi {:.2} deg (azimuth {azimuth})",
+                tendon + 1,
+                pcc.theta.to_degrees(),
+                pcc.phi.to_degrees()
+            );
             assert!(pcc.theta > last_theta, "theta grows with the pull");
             assert!(phi_err.abs() < 5.0, "bends toward the pulled tendon");
             last_theta = pcc.theta;
@@ -108,7 +144,13 @@ fn equal_pulls_compress_without_bending() {
     let rest = p.rest_length();
     let y = hold(&mut p, [rest - 0.004; 3], 1.5);
     let pcc = p.true_pcc();
-    println!("equal 4 mm pulls: theta {:.3e} deg, length {:.5} m of {:.5}, tensions {:?}", pcc.theta.to_degrees(), pcc.length, rest, &y[3..6]);
+    println!(
+        "equal 4 mm pulls: theta {:.3e} deg, length {:.5} m of {:.5}, tensions {:?}",
+        pcc.theta.to_degrees(),
+        pcc.length,
+        rest,
+        &y[3..6]
+    );
     assert!(pcc.theta.to_degrees() < 0.5);
     assert!(pcc.length < rest - 0.001, "the section shortens");
     assert!(y[3] > 0.5 && (y[3] - y[4]).abs() < 1e-3 * y[3] && (y[3] - y[5]).abs() < 1e-3 * y[3]);
@@ -145,15 +187,24 @@ fn steady_bend_follows_pcc_tendon_lengths_and_arc() {
         assert!(worst_plain < 0.05 * change);
         assert!(worst_chord < 0.02 * change);
         // Every disk lies on the arc fitted to the tip, within 2 % of the section length.
-        let fit = Pcc { length: pcc.length, ..pcc };
+        let fit = Pcc {
+            length: pcc.length,
+            ..pcc
+        };
         let mut worst_disk: f64 = 0.0;
         for k in 1..=springs {
             let disk = p.disk_pose(k).translation.vector;
-            let nearest = (0..=2000).map(|s| (fit.point_at(s as f64 / 2000.0) - disk).norm()).fold(f64::INFINITY, f64::min);
+            let nearest = (0..=2000)
+                .map(|s| (fit.point_at(s as f64 / 2000.0) - disk).norm())
+                .fold(f64::INFINITY, f64::min);
             worst_disk = worst_disk.max(nearest);
         }
         let tip_err = (fit.point_at(1.0) - p.disk_pose(springs).translation.vector).norm();
-        println!("  disks off the arc by at most {:.3} % of L, tip {:.3} % of L", 100.0 * worst_disk / section, 100.0 * tip_err / section);
+        println!(
+            "  disks off the arc by at most {:.3} % of L, tip {:.3} % of L",
+            100.0 * worst_disk / section,
+            100.0 * tip_err / section
+        );
         assert!(worst_disk < 0.02 * section && tip_err < 0.02 * section);
     }
 }
@@ -165,7 +216,8 @@ fn slack_tendons_pull_nothing_and_tension_is_never_negative() {
     let mut min_t = f64::INFINITY;
     for k in 0..150 {
         let pull = 0.006 * ((k as f64) * 0.2).sin().abs();
-        p.step(&[rest - pull, rest + 0.01, rest - 0.5 * pull]).expect("step");
+        p.step(&[rest - pull, rest + 0.01, rest - 0.5 * pull])
+            .expect("step");
         let t = p.tensions();
         assert_eq!(t[1], 0.0, "the slack tendon carries no tension");
         min_t = min_t.min(t[0]).min(t[2]);
@@ -177,12 +229,25 @@ fn slack_tendons_pull_nothing_and_tension_is_never_negative() {
 fn too_large_a_time_step_for_the_stiffness_is_reported() {
     let mut d = chain(3);
     d.file.tendons.stiffness_n_per_m = 5e6;
-    let mut p = TendonPlant::new(d, TendonOptions { physics_dt_secs: 0.004, sample_time_secs: 0.04, gravity_m_s2: ZERO_G, ..TendonOptions::default() }).expect("builds");
+    let mut p = TendonPlant::new(
+        d,
+        TendonOptions {
+            physics_dt_secs: 0.004,
+            sample_time_secs: 0.04,
+            gravity_m_s2: ZERO_G,
+            ..TendonOptions::default()
+        },
+    )
+    .expect("builds");
     let rest = p.rest_length();
-    let err = (0..500).find_map(|_| p.step(&[rest - 0.01, rest, rest]).err()).expect("diverges");
+    let err = (0..500)
+        .find_map(|_| p.step(&[rest - 0.01, rest, rest]).err())
+        .expect("diverges");
     let msg = err.to_string();
     println!("{msg}");
-    assert!(msg.contains("diverged at t =") && msg.contains("time step") && msg.contains("stiffness"));
+    assert!(
+        msg.contains("diverged at t =") && msg.contains("time step") && msg.contains("stiffness")
+    );
 }
 
 #[test]
@@ -191,7 +256,9 @@ fn sixty_seconds_of_the_shipped_5_spring_aprbs_stay_finite_without_chatter() {
     let s = Scenario::load(&common::root().join("scenarios/tendon5_aprbs.toml")).expect("loads");
     let e = &s.experiments[0];
     assert!(e.samples as f64 * s.file.simulation.sample_time_secs >= 60.0);
-    let Some(plantbench::robot::Robot::Tendon(desc)) = &s.robot else { panic!("a tendon robot") };
+    let Some(plantbench::robot::Robot::Tendon(desc)) = &s.robot else {
+        panic!("a tendon robot")
+    };
     let options = TendonOptions {
         physics_dt_secs: s.file.simulation.physics_dt_secs,
         sample_time_secs: s.file.simulation.sample_time_secs,
@@ -200,11 +267,19 @@ fn sixty_seconds_of_the_shipped_5_spring_aprbs_stay_finite_without_chatter() {
         ..TendonOptions::default()
     };
     let mut p = TendonPlant::new(desc.clone(), options).expect("builds");
-    let ds = plantbench::run::run_experiment(&mut p, e, s.file.seed, 0, |_, _| Ok(())).expect("60 s run without divergence");
+    let ds = plantbench::run::run_experiment(&mut p, e, s.file.seed, 0, |_, _| Ok(()))
+        .expect("60 s run without divergence");
     for series in &ds.series {
-        assert!(series.values.iter().all(|v| v.is_finite()), "{} has non-finite samples", series.channel.name);
+        assert!(
+            series.values.iter().all(|v| v.is_finite()),
+            "{} has non-finite samples",
+            series.channel.name
+        );
     }
-    let theta = &ds.get("theta_true", plantbench::data::Role::Output).expect("theta").values;
+    let theta = &ds
+        .get("theta_true", plantbench::data::Role::Output)
+        .expect("theta")
+        .values;
     let max_theta = theta.iter().copied().fold(0.0, f64::max);
     // Real slack/taut changes happen at the APRBS switching instants (every 8 samples at
     // most); chatter would toggle every physics step.
@@ -212,7 +287,10 @@ fn sixty_seconds_of_the_shipped_5_spring_aprbs_stay_finite_without_chatter() {
     let per_second: Vec<f64> = switches.iter().map(|&n| n as f64 / 60.0).collect();
     println!("5 springs, 60 s APRBS: max theta {:.1} deg, slack/taut switches per second {per_second:.2?}", max_theta.to_degrees());
     assert!(max_theta.to_degrees() > 20.0, "the input bends the chain");
-    assert!(per_second.iter().all(|&r| r < 5.0), "tension chatter: {per_second:?}");
+    assert!(
+        per_second.iter().all(|&r| r < 5.0),
+        "tension chatter: {per_second:?}"
+    );
 }
 
 #[test]
@@ -221,7 +299,15 @@ fn camera_noise_and_dropped_frames_are_as_configured() {
     d.file.camera.position_noise_m = 0.001;
     d.file.camera.drop_probability = 0.3;
     d.file.outputs = vec!["tip_x".into(), "theta_true".into()];
-    let mut p = TendonPlant::new(d, TendonOptions { gravity_m_s2: ZERO_G, seed: 5, ..TendonOptions::default() }).expect("builds");
+    let mut p = TendonPlant::new(
+        d,
+        TendonOptions {
+            gravity_m_s2: ZERO_G,
+            seed: 5,
+            ..TendonOptions::default()
+        },
+    )
+    .expect("builds");
     let rest = p.rest_length();
     let n = 4000;
     let mut xs = Vec::with_capacity(n);
@@ -229,7 +315,11 @@ fn camera_noise_and_dropped_frames_are_as_configured() {
         xs.push(p.step(&[rest; 3]).expect("step")[0]);
     }
     let repeats = xs.windows(2).filter(|w| w[0] == w[1]).count() as f64 / (n - 1) as f64;
-    let fresh: Vec<f64> = xs.windows(2).filter(|w| w[0] != w[1]).map(|w| w[1]).collect();
+    let fresh: Vec<f64> = xs
+        .windows(2)
+        .filter(|w| w[0] != w[1])
+        .map(|w| w[1])
+        .collect();
     let std = (fresh.iter().map(|x| x * x).sum::<f64>() / fresh.len() as f64).sqrt();
     println!("dropped-frame rate {repeats:.3} (configured 0.3), position noise std {std:.5} m (configured 0.001)");
     let sigma = (0.3f64 * 0.7 / n as f64).sqrt();
@@ -251,6 +341,9 @@ fn torque_input_holds_tension_equal_to_torque_over_pulley_radius() {
     let t = p.tensions();
     let pcc = p.true_pcc();
     println!("motor torque {tau} N m on a {r} m pulley: tension {:.4} N (statics {:.4}), theta {:.2} deg, phi {:.2} deg", t[0], tau / r, pcc.theta.to_degrees(), pcc.phi.to_degrees());
-    assert!((t[0] / (tau / r) - 1.0).abs() < 0.01, "at rest the motor torque balances the cable");
+    assert!(
+        (t[0] / (tau / r) - 1.0).abs() < 0.01,
+        "at rest the motor torque balances the cable"
+    );
     assert!(pcc.theta.to_degrees() > 5.0 && wrap_deg(pcc.phi.to_degrees()).abs() < 5.0);
 }

@@ -36,7 +36,10 @@ impl PidSpec {
         check.finite(&format!("{key}.kp"), self.kp)?;
         check.finite(&format!("{key}.ki"), self.ki)?;
         check.finite(&format!("{key}.kd"), self.kd)?;
-        check.positive(&format!("{key}.derivative_filter_secs"), self.derivative_filter_secs)?;
+        check.positive(
+            &format!("{key}.derivative_filter_secs"),
+            self.derivative_filter_secs,
+        )?;
         check.positive(&format!("{key}.output_limit"), self.output_limit)
     }
 }
@@ -75,7 +78,8 @@ impl Controller for Pid {
         let unclamped = s.kp * error + self.integral + self.derivative;
         let u = unclamped.clamp(-s.output_limit, s.output_limit);
         // Integrate only when that does not push further into saturation.
-        let winding_up = (unclamped > s.output_limit && error > 0.0) || (unclamped < -s.output_limit && error < 0.0);
+        let winding_up = (unclamped > s.output_limit && error > 0.0)
+            || (unclamped < -s.output_limit && error < 0.0);
         if !winding_up {
             self.integral += s.ki * self.ts_secs * error;
         }
@@ -88,7 +92,13 @@ mod tests {
     use super::*;
 
     fn spec() -> PidSpec {
-        PidSpec { kp: 2.0, ki: 1.0, kd: 0.5, derivative_filter_secs: 0.05, output_limit: 1.0 }
+        PidSpec {
+            kp: 2.0,
+            ki: 1.0,
+            kd: 0.5,
+            derivative_filter_secs: 0.05,
+            output_limit: 1.0,
+        }
     }
 
     #[test]
@@ -101,12 +111,23 @@ mod tests {
 
     #[test]
     fn derivative_filter_reaches_kd_times_slope() {
-        let mut pid = Pid::new(PidSpec { kp: 0.0, ki: 0.0, output_limit: 100.0, ..spec() }, 0.01);
+        let mut pid = Pid::new(
+            PidSpec {
+                kp: 0.0,
+                ki: 0.0,
+                output_limit: 100.0,
+                ..spec()
+            },
+            0.01,
+        );
         let mut u = 0.0;
         for k in 0..2000 {
             u = pid.update(0.0, 0.01 * k as f64); // y ramps at 1 per second
         }
-        assert!((u + 0.5).abs() < 1e-9, "u = {u}, expected -kd * dy/dt = -0.5");
+        assert!(
+            (u + 0.5).abs() < 1e-9,
+            "u = {u}, expected -kd * dy/dt = -0.5"
+        );
     }
 
     #[test]

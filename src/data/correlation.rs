@@ -67,14 +67,25 @@ fn pearson(a: &[f64], b: &[f64], names: (&str, &str), lag: i64) -> Result<f64> {
     Ok((sab / (saa.sqrt() * sbb.sqrt())).clamp(-1.0, 1.0))
 }
 
-fn correlate(x: &[f64], y: &[f64], max_lag: usize, names: (&str, &str), lags: impl Iterator<Item = i64>) -> Result<CrossCorrelation> {
+fn correlate(
+    x: &[f64],
+    y: &[f64],
+    max_lag: usize,
+    names: (&str, &str),
+    lags: impl Iterator<Item = i64>,
+) -> Result<CrossCorrelation> {
     check_signal(STEP, names.0, x)?;
     check_signal(STEP, names.1, y)?;
     let n = x.len();
     if y.len() != n {
         return Err(Error::signal(
             STEP,
-            format!("`{}` has {n} samples and `{}` {}; pass equal-length records", names.0, names.1, y.len()),
+            format!(
+                "`{}` has {n} samples and `{}` {}; pass equal-length records",
+                names.0,
+                names.1,
+                y.len()
+            ),
         ));
     }
     if n < MIN_OVERLAP || max_lag > n - MIN_OVERLAP {
@@ -99,7 +110,10 @@ fn correlate(x: &[f64], y: &[f64], max_lag: usize, names: (&str, &str), lags: im
         coefficients.push(pearson(xs, ys, names, k)?);
         out_lags.push(k);
     }
-    Ok(CrossCorrelation { lags: out_lags, coefficients })
+    Ok(CrossCorrelation {
+        lags: out_lags,
+        coefficients,
+    })
 }
 
 /// `r(k) = corr(x(t), y(t + k))` for `k = -max_lag..=max_lag`. Errors: empty, non-finite or
@@ -115,11 +129,17 @@ fn best(c: &CrossCorrelation) -> Delay {
     let mut out: Option<Delay> = None;
     for (k, v) in c.lags.iter().zip(&c.coefficients) {
         if *k >= 0 && out.is_none_or(|d| v.abs() > d.coefficient.abs()) {
-            out = Some(Delay { lag_samples: *k as usize, coefficient: *v });
+            out = Some(Delay {
+                lag_samples: *k as usize,
+                coefficient: *v,
+            });
         }
     }
     // `correlate` always yields lag 0 for the delay search.
-    out.unwrap_or(Delay { lag_samples: 0, coefficient: 0.0 })
+    out.unwrap_or(Delay {
+        lag_samples: 0,
+        coefficient: 0.0,
+    })
 }
 
 /// The delay of `y` behind `x`: the lag `k` in `0..=max_lag` of largest `|r(k)|` (a negative
@@ -134,14 +154,23 @@ pub fn estimate_delay(x: &[f64], y: &[f64], max_lag: usize) -> Result<Delay> {
 pub fn dataset_delays(ds: &Dataset, max_lag_secs: f64) -> Result<Vec<ChannelDelay>> {
     check_sample_time(STEP, ds.sample_time_secs)?;
     if !(max_lag_secs.is_finite() && max_lag_secs >= 0.0) {
-        return Err(Error::signal(STEP, format!("lag window {max_lag_secs} s must be a finite number >= 0")));
+        return Err(Error::signal(
+            STEP,
+            format!("lag window {max_lag_secs} s must be a finite number >= 0"),
+        ));
     }
     let max_lag = (max_lag_secs / ds.sample_time_secs + 1e-9).floor() as usize;
     let mut out = Vec::new();
     for u in ds.by_role(Role::Input) {
         for y in ds.by_role(Role::Output) {
-            let c = correlate(&u.values, &y.values, max_lag, (&u.channel.name, &y.channel.name), 0..=max_lag as i64)
-                .map_err(|e| Error::signal(STEP, format!("dataset `{}`: {e}", ds.name)))?;
+            let c = correlate(
+                &u.values,
+                &y.values,
+                max_lag,
+                (&u.channel.name, &y.channel.name),
+                0..=max_lag as i64,
+            )
+            .map_err(|e| Error::signal(STEP, format!("dataset `{}`: {e}", ds.name)))?;
             let d = best(&c);
             out.push(ChannelDelay {
                 input: u.channel.name.clone(),
@@ -153,7 +182,13 @@ pub fn dataset_delays(ds: &Dataset, max_lag_secs: f64) -> Result<Vec<ChannelDela
         }
     }
     if out.is_empty() {
-        return Err(Error::signal(STEP, format!("dataset `{}` needs at least one input and one output series", ds.name)));
+        return Err(Error::signal(
+            STEP,
+            format!(
+                "dataset `{}` needs at least one input and one output series",
+                ds.name
+            ),
+        ));
     }
     Ok(out)
 }
@@ -169,13 +204,17 @@ mod tests {
 
     fn white(n: usize, seed: u64) -> Vec<f64> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        (0..n).map(|_| rng.sample::<f64, _>(StandardNormal)).collect()
+        (0..n)
+            .map(|_| rng.sample::<f64, _>(StandardNormal))
+            .collect()
     }
 
     /// y(t) = x(t - 7) + 0.05 noise.
     fn delayed(x: &[f64], d: usize) -> Vec<f64> {
         let e = white(x.len(), 99);
-        (0..x.len()).map(|t| if t >= d { x[t - d] } else { 0.0 } + 0.05 * e[t]).collect()
+        (0..x.len())
+            .map(|t| if t >= d { x[t - d] } else { 0.0 } + 0.05 * e[t])
+            .collect()
     }
 
     #[test]
@@ -185,7 +224,14 @@ mod tests {
         let c = cross_correlation(&x, &y, 20).unwrap();
         assert_eq!(c.lags.len(), 41);
         assert_eq!((c.lags[0], c.lags[40]), (-20, 20));
-        let (i, r) = c.coefficients.iter().enumerate().fold((0, 0.0f64), |b, (i, v)| if v.abs() > b.1.abs() { (i, *v) } else { b });
+        let (i, r) = c
+            .coefficients
+            .iter()
+            .enumerate()
+            .fold(
+                (0, 0.0f64),
+                |b, (i, v)| if v.abs() > b.1.abs() { (i, *v) } else { b },
+            );
         assert_eq!(c.lags[i], 7);
         assert!(r > 0.99, "{r}");
         let d = estimate_delay(&x, &y, 20).unwrap();
@@ -201,21 +247,34 @@ mod tests {
     #[test]
     fn correlation_coefficients_lie_in_minus_one_to_one() {
         let x = white(300, 3);
-        let y: Vec<f64> = x.iter().zip(white(300, 4)).map(|(a, b)| 0.5 * a + b).collect();
-        for c in [cross_correlation(&x, &y, 250).unwrap(), cross_correlation(&x, &x, 100).unwrap()] {
+        let y: Vec<f64> = x
+            .iter()
+            .zip(white(300, 4))
+            .map(|(a, b)| 0.5 * a + b)
+            .collect();
+        for c in [
+            cross_correlation(&x, &y, 250).unwrap(),
+            cross_correlation(&x, &x, 100).unwrap(),
+        ] {
             assert!(c.coefficients.iter().all(|r| (-1.0..=1.0).contains(r)));
         }
         let auto = cross_correlation(&x, &x, 5).unwrap();
         assert!((auto.coefficients[5] - 1.0).abs() < 1e-12);
         // A line against itself shifted correlates perfectly at every lag.
         let ramp: Vec<f64> = (0..50).map(|k| k as f64).collect();
-        assert!(cross_correlation(&ramp, &ramp, 10).unwrap().coefficients.iter().all(|r| (r - 1.0).abs() < 1e-12));
+        assert!(cross_correlation(&ramp, &ramp, 10)
+            .unwrap()
+            .coefficients
+            .iter()
+            .all(|r| (r - 1.0).abs() < 1e-12));
     }
 
     #[test]
     fn correlation_rejects_constant_signals_bad_windows_and_bad_data() {
         let x = white(100, 5);
-        let e = cross_correlation(&x, &[0.1; 100], 5).unwrap_err().to_string();
+        let e = cross_correlation(&x, &[0.1; 100], 5)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("`y` is constant"), "{e}");
         let e = estimate_delay(&[2.5; 100], &x, 5).unwrap_err().to_string();
         assert!(e.contains("`x` is constant"), "{e}");
@@ -242,17 +301,40 @@ mod tests {
             name: "tendon".into(),
             sample_time_secs: 0.04,
             series: vec![
-                Series { channel: Channel::new("tau", Unit::Nm), role: Role::Input, values: u1.clone() },
-                Series { channel: Channel::new("f", Unit::N), role: Role::Input, values: u2.clone() },
-                Series { channel: Channel::new("phi", Unit::Rad), role: Role::Output, values: delayed(&u1, 7) },
-                Series { channel: Channel::new("flat", Unit::Rad), role: Role::Reference, values: vec![0.0; 1000] },
+                Series {
+                    channel: Channel::new("tau", Unit::Nm),
+                    role: Role::Input,
+                    values: u1.clone(),
+                },
+                Series {
+                    channel: Channel::new("f", Unit::N),
+                    role: Role::Input,
+                    values: u2.clone(),
+                },
+                Series {
+                    channel: Channel::new("phi", Unit::Rad),
+                    role: Role::Output,
+                    values: delayed(&u1, 7),
+                },
+                Series {
+                    channel: Channel::new("flat", Unit::Rad),
+                    role: Role::Reference,
+                    values: vec![0.0; 1000],
+                },
             ],
         };
         let d = dataset_delays(&ds, 0.6).unwrap();
         assert_eq!(d.len(), 2);
-        assert_eq!((d[0].input.as_str(), d[0].output.as_str(), d[0].lag_samples), ("tau", "phi", 7));
+        assert_eq!(
+            (d[0].input.as_str(), d[0].output.as_str(), d[0].lag_samples),
+            ("tau", "phi", 7)
+        );
         assert!((d[0].delay_secs - 0.28).abs() < 1e-12 && d[0].coefficient > 0.99);
-        assert!(d[1].coefficient.abs() < 0.2, "unrelated input: {}", d[1].coefficient);
+        assert!(
+            d[1].coefficient.abs() < 0.2,
+            "unrelated input: {}",
+            d[1].coefficient
+        );
         let mut flat = ds.clone();
         flat.series[0].values = vec![1.0; 1000];
         let e = dataset_delays(&flat, 0.6).unwrap_err().to_string();

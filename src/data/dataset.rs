@@ -72,7 +72,9 @@ impl Dataset {
 
     /// A series by channel name and role.
     pub fn get(&self, name: &str, role: Role) -> Option<&Series> {
-        self.series.iter().find(|s| s.role == role && s.channel.name == name)
+        self.series
+            .iter()
+            .find(|s| s.role == role && s.channel.name == name)
     }
 
     /// Header name of a column: references carry a `_ref` suffix so names stay unique.
@@ -91,7 +93,11 @@ impl Dataset {
         };
         let mut w = csv::Writer::from_writer(Vec::new());
         let mut header = vec!["t [s]".to_string()];
-        header.extend(self.series.iter().map(|s| format!("{} [{}]", Self::column_name(s), s.channel.unit.symbol())));
+        header.extend(
+            self.series
+                .iter()
+                .map(|s| format!("{} [{}]", Self::column_name(s), s.channel.unit.symbol())),
+        );
         w.write_record(&header).map_err(encode)?;
         let mut row = Vec::with_capacity(header.len());
         for k in 0..self.len() {

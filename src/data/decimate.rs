@@ -18,7 +18,10 @@ const STEP: &str = "decimate";
 
 fn check_factor(factor: usize) -> Result<()> {
     if factor == 0 {
-        return Err(Error::signal(STEP, "factor 0: the decimation factor must be an integer >= 1"));
+        return Err(Error::signal(
+            STEP,
+            "factor 0: the decimation factor must be an integer >= 1",
+        ));
     }
     Ok(())
 }
@@ -28,7 +31,10 @@ fn check_factor(factor: usize) -> Result<()> {
 pub fn decimation_filter(factor: usize) -> Result<LowPass> {
     check_factor(factor)?;
     if factor < 2 {
-        return Err(Error::signal(STEP, "factor 1 needs no anti-aliasing filter; use a factor >= 2"));
+        return Err(Error::signal(
+            STEP,
+            "factor 1 needs no anti-aliasing filter; use a factor >= 2",
+        ));
     }
     let r = factor as f64;
     LowPass::with_transition(0.4 / r, 0.2 / r, 1.0, Window::Hamming)
@@ -67,11 +73,20 @@ pub fn decimate_dataset(ds: &Dataset, factor: usize) -> Result<Dataset> {
         .series
         .iter()
         .map(|s| {
-            let values = decimate(&s.values, factor).map_err(|e| Error::signal(STEP, format!("series `{}`: {e}", s.channel.name)))?;
-            Ok(Series { channel: s.channel.clone(), role: s.role, values })
+            let values = decimate(&s.values, factor)
+                .map_err(|e| Error::signal(STEP, format!("series `{}`: {e}", s.channel.name)))?;
+            Ok(Series {
+                channel: s.channel.clone(),
+                role: s.role,
+                values,
+            })
         })
         .collect::<Result<Vec<_>>>()?;
-    Ok(Dataset { name: ds.name.clone(), sample_time_secs: ds.sample_time_secs * factor as f64, series })
+    Ok(Dataset {
+        name: ds.name.clone(),
+        sample_time_secs: ds.sample_time_secs * factor as f64,
+        series,
+    })
 }
 
 #[cfg(test)]
@@ -82,7 +97,9 @@ mod tests {
     use std::f64::consts::PI;
 
     fn sine(n: usize, cycles_per_sample: f64) -> Vec<f64> {
-        (0..n).map(|k| (2.0 * PI * cycles_per_sample * k as f64 + 0.7).sin()).collect()
+        (0..n)
+            .map(|k| (2.0 * PI * cycles_per_sample * k as f64 + 0.7).sin())
+            .collect()
     }
 
     #[test]
@@ -94,7 +111,9 @@ mod tests {
             let y = decimate(&x, r).unwrap();
             assert_eq!(y.len(), n.div_ceil(r));
             let taps = decimation_filter(r).unwrap().taps.len();
-            let err = (taps / r..y.len() - taps / r).map(|i| (y[i] - x[i * r]).abs()).fold(0.0, f64::max);
+            let err = (taps / r..y.len() - taps / r)
+                .map(|i| (y[i] - x[i * r]).abs())
+                .fold(0.0, f64::max);
             assert!(err < 1e-3, "r = {r}: {err}");
         }
     }
@@ -107,7 +126,9 @@ mod tests {
             let x = sine(n, 0.7 * 0.5 / r as f64 + 0.5 / r as f64);
             let y = decimate(&x, r).unwrap();
             let taps = decimation_filter(r).unwrap().taps.len();
-            let peak = (taps / r..y.len() - taps / r).map(|i| y[i].abs()).fold(0.0, f64::max);
+            let peak = (taps / r..y.len() - taps / r)
+                .map(|i| y[i].abs())
+                .fold(0.0, f64::max);
             assert!(peak < 1e-5, "r = {r}: aliased amplitude {peak}");
             // Naive sub-sampling would have kept the full amplitude.
             let naive = x.iter().step_by(r).fold(0.0f64, |m, v| m.max(v.abs()));
@@ -119,7 +140,9 @@ mod tests {
     fn decimate_filter_meets_its_bands() {
         let f = decimation_filter(2).unwrap();
         assert_eq!(f.taps.len(), 35);
-        assert!((f.stop_band_edge_hz() - 0.25).abs() < 0.01 && f.stop_band_edge_hz() <= 0.25 + 1e-12);
+        assert!(
+            (f.stop_band_edge_hz() - 0.25).abs() < 0.01 && f.stop_band_edge_hz() <= 0.25 + 1e-12
+        );
         assert!(crate::data::gain_db(&f.taps, 0.25, 1.0) < -f.attenuation_db());
     }
 
@@ -138,8 +161,16 @@ mod tests {
             name: "d".into(),
             sample_time_secs: 0.01,
             series: vec![
-                Series { channel: Channel::new("u", Unit::V), role: Role::Input, values: sine(200, 0.01) },
-                Series { channel: Channel::new("q", Unit::Rad), role: Role::Output, values: sine(200, 0.02) },
+                Series {
+                    channel: Channel::new("u", Unit::V),
+                    role: Role::Input,
+                    values: sine(200, 0.01),
+                },
+                Series {
+                    channel: Channel::new("q", Unit::Rad),
+                    role: Role::Output,
+                    values: sine(200, 0.02),
+                },
             ],
         };
         let d = decimate_dataset(&ds, 3).unwrap();

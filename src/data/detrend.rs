@@ -40,7 +40,11 @@ impl Trend {
 
     /// Add the trend back to a detrended (or model-simulated) signal starting at sample 0.
     pub fn restore(&self, detrended: &[f64]) -> Vec<f64> {
-        detrended.iter().enumerate().map(|(k, v)| v + self.at(k)).collect()
+        detrended
+            .iter()
+            .enumerate()
+            .map(|(k, v)| v + self.at(k))
+            .collect()
     }
 }
 
@@ -53,7 +57,10 @@ pub fn detrend(x: &[f64], kind: TrendKind) -> Result<(Vec<f64>, Trend)> {
     let n = x.len() as f64;
     let mean = x.iter().sum::<f64>() / n;
     let trend = match kind {
-        TrendKind::Mean => Trend { offset: mean, slope_per_sample: 0.0 },
+        TrendKind::Mean => Trend {
+            offset: mean,
+            slope_per_sample: 0.0,
+        },
         TrendKind::Linear => {
             if x.len() < 2 {
                 return Err(Error::signal(
@@ -67,7 +74,10 @@ pub fn detrend(x: &[f64], kind: TrendKind) -> Result<(Vec<f64>, Trend)> {
                 (sxy + t * (v - mean), sxx + t * t)
             });
             let slope = sxy / sxx;
-            Trend { offset: mean - slope * mid, slope_per_sample: slope }
+            Trend {
+                offset: mean - slope * mid,
+                slope_per_sample: slope,
+            }
         }
     };
     let residual = x.iter().enumerate().map(|(k, v)| v - trend.at(k)).collect();
@@ -82,14 +92,23 @@ mod tests {
     fn detrend_linear_removes_an_exact_line() {
         let x: Vec<f64> = (0..1000).map(|k| 3.5 - 0.0125 * k as f64).collect();
         let (r, t) = detrend(&x, TrendKind::Linear).unwrap();
-        assert!(r.iter().all(|v| v.abs() < 1e-12), "max residual {}", r.iter().fold(0.0f64, |m, v| m.max(v.abs())));
-        assert!((t.offset - 3.5).abs() < 1e-12 && (t.slope_per_sample + 0.0125).abs() < 1e-15, "{t:?}");
+        assert!(
+            r.iter().all(|v| v.abs() < 1e-12),
+            "max residual {}",
+            r.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+        );
+        assert!(
+            (t.offset - 3.5).abs() < 1e-12 && (t.slope_per_sample + 0.0125).abs() < 1e-15,
+            "{t:?}"
+        );
         assert!((t.slope_per_sec(0.04) + 0.3125).abs() < 1e-12);
     }
 
     #[test]
     fn detrend_linear_keeps_the_deviation_and_restores() {
-        let x: Vec<f64> = (0..501).map(|k| 1.0 + 0.01 * k as f64 + (0.3 * k as f64).sin()).collect();
+        let x: Vec<f64> = (0..501)
+            .map(|k| 1.0 + 0.01 * k as f64 + (0.3 * k as f64).sin())
+            .collect();
         let (r, t) = detrend(&x, TrendKind::Linear).unwrap();
         // The residual is orthogonal to the constant and to the index.
         let s0: f64 = r.iter().sum();
@@ -101,7 +120,9 @@ mod tests {
 
     #[test]
     fn detrend_mean_leaves_zero_mean() {
-        let x: Vec<f64> = (0..777).map(|k| 42.0 + (0.05 * k as f64).cos() + 1e-3 * k as f64).collect();
+        let x: Vec<f64> = (0..777)
+            .map(|k| 42.0 + (0.05 * k as f64).cos() + 1e-3 * k as f64)
+            .collect();
         let (r, t) = detrend(&x, TrendKind::Mean).unwrap();
         let mean = r.iter().sum::<f64>() / r.len() as f64;
         assert!(mean.abs() < 1e-12, "{mean}");
@@ -112,7 +133,9 @@ mod tests {
     #[test]
     fn detrend_rejects_empty_nan_and_a_single_sample_line() {
         assert!(detrend(&[], TrendKind::Mean).is_err());
-        let e = detrend(&[1.0, f64::NAN], TrendKind::Mean).unwrap_err().to_string();
+        let e = detrend(&[1.0, f64::NAN], TrendKind::Mean)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("sample 1"), "{e}");
         assert!(detrend(&[1.0], TrendKind::Linear).is_err());
         assert!(detrend(&[1.0], TrendKind::Mean).is_ok());

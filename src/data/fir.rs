@@ -89,7 +89,9 @@ impl Window {
             Self::Hamming => 3.3,
             Self::Blackman => 5.5,
             // Kaiser's formula is meant for A above about 21 dB (a rectangular window below).
-            Self::Kaiser { attenuation_db } => (Self::kaiser_design_db(*attenuation_db).max(21.0) - 7.95) / 14.36,
+            Self::Kaiser { attenuation_db } => {
+                (Self::kaiser_design_db(*attenuation_db).max(21.0) - 7.95) / 14.36
+            }
         }
     }
 
@@ -101,7 +103,11 @@ impl Window {
     /// The smallest odd tap count whose transition width is at most `width` cycles per sample.
     pub fn taps_for_transition(&self, width: f64) -> usize {
         let order = (self.width_times_order() / width).ceil();
-        let order = if order.is_finite() { order.min(MAX_TAPS as f64) as usize } else { MAX_TAPS };
+        let order = if order.is_finite() {
+            order.min(MAX_TAPS as f64) as usize
+        } else {
+            MAX_TAPS
+        };
         let order = order.max(2);
         // Odd tap count = even order.
         order + order % 2 + 1
@@ -111,7 +117,9 @@ impl Window {
     pub fn values(&self, taps: usize) -> Vec<f64> {
         let m = taps.max(2) as f64 - 1.0;
         let beta = match self {
-            Self::Kaiser { attenuation_db } => Self::kaiser_beta(Self::kaiser_design_db(*attenuation_db)),
+            Self::Kaiser { attenuation_db } => {
+                Self::kaiser_beta(Self::kaiser_design_db(*attenuation_db))
+            }
             _ => 0.0,
         };
         (0..taps)
@@ -161,19 +169,35 @@ impl LowPass {
     /// Design from the cut-off and the tap count (odd, >= 3). The transition width follows
     /// from the window's formula; it must leave a pass band (`transition < 2 cutoff`) and a
     /// stop band below Nyquist, else the error says how many taps would do.
-    pub fn with_taps(cutoff_hz: f64, taps: usize, sample_time_secs: f64, window: Window) -> Result<Self> {
+    pub fn with_taps(
+        cutoff_hz: f64,
+        taps: usize,
+        sample_time_secs: f64,
+        window: Window,
+    ) -> Result<Self> {
         check_sample_time(DESIGN, sample_time_secs)?;
         check_window(&window)?;
         if taps < 3 || taps % 2 == 0 || taps > MAX_TAPS {
             return Err(Error::signal(
                 DESIGN,
-                format!("{taps} taps: a linear-phase low-pass needs an odd tap count in 3..={MAX_TAPS}"),
+                format!(
+                    "{taps} taps: a linear-phase low-pass needs an odd tap count in 3..={MAX_TAPS}"
+                ),
             ));
         }
         let transition_hz = window.transition_width(taps) / sample_time_secs;
-        let f = Self { taps: Vec::new(), cutoff_hz, transition_hz, window, sample_time_secs };
+        let f = Self {
+            taps: Vec::new(),
+            cutoff_hz,
+            transition_hz,
+            window,
+            sample_time_secs,
+        };
         f.check_bands()?;
-        Ok(Self { taps: windowed_sinc(cutoff_hz * sample_time_secs, taps, &window), ..f })
+        Ok(Self {
+            taps: windowed_sinc(cutoff_hz * sample_time_secs, taps, &window),
+            ..f
+        })
     }
 
     /// Design from the cut-off and the transition width: the fewest (odd) taps whose
@@ -187,9 +211,18 @@ impl LowPass {
         check_sample_time(DESIGN, sample_time_secs)?;
         check_window(&window)?;
         if !(transition_hz.is_finite() && transition_hz > 0.0) {
-            return Err(Error::signal(DESIGN, format!("transition width {transition_hz} Hz must be a finite number > 0")));
+            return Err(Error::signal(
+                DESIGN,
+                format!("transition width {transition_hz} Hz must be a finite number > 0"),
+            ));
         }
-        let probe = Self { taps: Vec::new(), cutoff_hz, transition_hz, window, sample_time_secs };
+        let probe = Self {
+            taps: Vec::new(),
+            cutoff_hz,
+            transition_hz,
+            window,
+            sample_time_secs,
+        };
         probe.check_bands()?;
         let taps = window.taps_for_transition(transition_hz * sample_time_secs);
         if taps >= MAX_TAPS {
@@ -284,7 +317,9 @@ fn check_window(window: &Window) -> Result<()> {
         if !(attenuation_db.is_finite() && *attenuation_db > 0.0) {
             return Err(Error::signal(
                 DESIGN,
-                format!("Kaiser attenuation {attenuation_db} dB must be a finite number > 0 (e.g. 60)"),
+                format!(
+                    "Kaiser attenuation {attenuation_db} dB must be a finite number > 0 (e.g. 60)"
+                ),
             ));
         }
     }
@@ -300,7 +335,11 @@ fn windowed_sinc(fc: f64, taps: usize, window: &Window) -> Vec<f64> {
     let mut h: Vec<f64> = (0..taps)
         .map(|j| {
             let x = j as f64 - mid as f64;
-            let ideal = if j == mid { 2.0 * fc } else { (2.0 * PI * fc * x).sin() / (PI * x) };
+            let ideal = if j == mid {
+                2.0 * fc
+            } else {
+                (2.0 * PI * fc * x).sin() / (PI * x)
+            };
             ideal * w[j]
         })
         .collect();
@@ -372,15 +411,19 @@ pub fn apply_zero_phase(taps: &[f64], x: &[f64]) -> Result<Vec<f64>> {
 /// Complex gain `sum_j taps[j] exp(-i 2 pi f j ts)` of one causal pass at `f_hz`.
 pub fn frequency_response(taps: &[f64], f_hz: f64, sample_time_secs: f64) -> Complex<f64> {
     let w = 2.0 * PI * f_hz * sample_time_secs;
-    taps.iter().enumerate().fold(Complex::new(0.0, 0.0), |acc, (j, h)| {
-        let a = w * j as f64;
-        acc + Complex::new(h * a.cos(), -h * a.sin())
-    })
+    taps.iter()
+        .enumerate()
+        .fold(Complex::new(0.0, 0.0), |acc, (j, h)| {
+            let a = w * j as f64;
+            acc + Complex::new(h * a.cos(), -h * a.sin())
+        })
 }
 
 /// Gain of one pass in dB, `20 log10 |H(f)|`.
 pub fn gain_db(taps: &[f64], f_hz: f64, sample_time_secs: f64) -> f64 {
-    20.0 * frequency_response(taps, f_hz, sample_time_secs).norm().log10()
+    20.0 * frequency_response(taps, f_hz, sample_time_secs)
+        .norm()
+        .log10()
 }
 
 #[cfg(test)]
@@ -389,7 +432,16 @@ mod tests {
 
     fn designs() -> Vec<LowPass> {
         let mut v = Vec::new();
-        for window in [Window::Hamming, Window::Blackman, Window::Kaiser { attenuation_db: 60.0 }, Window::Kaiser { attenuation_db: 80.0 }] {
+        for window in [
+            Window::Hamming,
+            Window::Blackman,
+            Window::Kaiser {
+                attenuation_db: 60.0,
+            },
+            Window::Kaiser {
+                attenuation_db: 80.0,
+            },
+        ] {
             for (fc, taps) in [(10.0, 41), (5.0, 101), (12.0, 61), (20.0, 201), (1.0, 401)] {
                 v.push(LowPass::with_taps(fc, taps, 0.01, window).unwrap());
             }
@@ -413,7 +465,11 @@ mod tests {
             }
             assert!((h.iter().sum::<f64>() - 1.0).abs() < 1e-14);
             // Linear phase: H(f) exp(+i 2 pi f ts delay) is real, i.e. the phase is -2 pi f ts delay.
-            let r = f.response(0.3 * f.cutoff_hz) * Complex::from_polar(1.0, 2.0 * PI * 0.3 * f.cutoff_hz * f.sample_time_secs * f.delay_samples() as f64);
+            let r = f.response(0.3 * f.cutoff_hz)
+                * Complex::from_polar(
+                    1.0,
+                    2.0 * PI * 0.3 * f.cutoff_hz * f.sample_time_secs * f.delay_samples() as f64,
+                );
             assert!(r.im.abs() < 1e-12, "{r}");
         }
     }
@@ -427,10 +483,16 @@ mod tests {
             for i in 0..=grid {
                 let fp = f.pass_band_edge_hz() * i as f64 / grid as f64;
                 worst_pass = worst_pass.max(gain_db(&f.taps, fp, f.sample_time_secs).abs());
-                let fs = f.stop_band_edge_hz() + (nyquist - f.stop_band_edge_hz()) * i as f64 / grid as f64;
+                let fs = f.stop_band_edge_hz()
+                    + (nyquist - f.stop_band_edge_hz()) * i as f64 / grid as f64;
                 worst_stop = worst_stop.max(gain_db(&f.taps, fs, f.sample_time_secs));
             }
-            assert!(worst_pass < 0.1, "pass-band deviation {worst_pass} dB: {:?} {} taps", f.window, f.taps.len());
+            assert!(
+                worst_pass < 0.1,
+                "pass-band deviation {worst_pass} dB: {:?} {} taps",
+                f.window,
+                f.taps.len()
+            );
             assert!(
                 worst_stop <= -f.attenuation_db(),
                 "stop-band gain {worst_stop} dB, designed -{} dB: {:?} {} taps fc {}",
@@ -451,37 +513,64 @@ mod tests {
         assert!(f.transition_hz <= 0.2 && f.transition_hz > 0.199);
         let b = LowPass::with_transition(0.2, 0.2, ts, Window::Blackman).unwrap();
         assert_eq!(b.taps.len(), 689); // 5.5 / 0.008 = 687.5 -> 688 -> 689
-        let k = LowPass::with_transition(0.2, 0.2, ts, Window::Kaiser { attenuation_db: 60.0 }).unwrap();
+        let k = LowPass::with_transition(
+            0.2,
+            0.2,
+            ts,
+            Window::Kaiser {
+                attenuation_db: 60.0,
+            },
+        )
+        .unwrap();
         assert_eq!(k.taps.len(), 517); // (67 - 7.95) / (14.36 * 0.008) = 514.02 -> 515 -> 516 -> 517
         assert!((Window::kaiser_beta(60.0) - 5.65326).abs() < 1e-5);
         assert_eq!(k.attenuation_db(), 60.0);
         assert_eq!(f.attenuation_db(), 46.0);
-        assert!((Window::kaiser_beta(40.0) - (0.5842 * 19f64.powf(0.4) + 0.07886 * 19.0)).abs() < 1e-12);
+        assert!(
+            (Window::kaiser_beta(40.0) - (0.5842 * 19f64.powf(0.4) + 0.07886 * 19.0)).abs() < 1e-12
+        );
     }
 
     #[test]
     fn fir_design_rejects_bad_parameters() {
         let ts = 0.01;
         for taps in [0, 1, 2, 100] {
-            assert!(LowPass::with_taps(5.0, taps, ts, Window::Hamming).is_err(), "{taps}");
+            assert!(
+                LowPass::with_taps(5.0, taps, ts, Window::Hamming).is_err(),
+                "{taps}"
+            );
         }
-        let e = LowPass::with_taps(60.0, 101, ts, Window::Hamming).unwrap_err().to_string();
+        let e = LowPass::with_taps(60.0, 101, ts, Window::Hamming)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("Nyquist"), "{e}");
         assert!(LowPass::with_taps(0.0, 101, ts, Window::Hamming).is_err());
         assert!(LowPass::with_taps(f64::NAN, 101, ts, Window::Hamming).is_err());
         // 0.2 Hz at 25 Hz with 101 taps: the transition (0.82 Hz) swallows the pass band.
-        let e = LowPass::with_taps(0.2, 101, 0.04, Window::Hamming).unwrap_err().to_string();
+        let e = LowPass::with_taps(0.2, 101, 0.04, Window::Hamming)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("at least 415 taps"), "{e}");
         // Stop band beyond Nyquist.
         assert!(LowPass::with_taps(48.0, 31, ts, Window::Hamming).is_err());
         assert!(LowPass::with_transition(5.0, 0.0, ts, Window::Hamming).is_err());
         assert!(LowPass::with_transition(5.0, 1e-9, ts, Window::Hamming).is_err());
         assert!(LowPass::with_taps(5.0, 101, 0.0, Window::Hamming).is_err());
-        assert!(LowPass::with_taps(5.0, 101, ts, Window::Kaiser { attenuation_db: -3.0 }).is_err());
+        assert!(LowPass::with_taps(
+            5.0,
+            101,
+            ts,
+            Window::Kaiser {
+                attenuation_db: -3.0
+            }
+        )
+        .is_err());
     }
 
     fn sine(n: usize, f_hz: f64, ts: f64) -> Vec<f64> {
-        (0..n).map(|k| (2.0 * PI * f_hz * k as f64 * ts + 0.3).sin()).collect()
+        (0..n)
+            .map(|k| (2.0 * PI * f_hz * k as f64 * ts + 0.3).sin())
+            .collect()
     }
 
     #[test]
@@ -494,10 +583,14 @@ mod tests {
         let y = f.apply_causal(&x).unwrap();
         let g = f.response(2.0).norm();
         // After the start-up transient, y[k] = |H| x[k - d] exactly (up to rounding).
-        let err = (f.taps.len()..x.len()).map(|k| (y[k] - g * x[k - d]).abs()).fold(0.0, f64::max);
+        let err = (f.taps.len()..x.len())
+            .map(|k| (y[k] - g * x[k - d]).abs())
+            .fold(0.0, f64::max);
         assert!(err < 1e-12, "{err}");
         // A delay off by one sample would be clearly wrong.
-        let off = (f.taps.len()..x.len()).map(|k| (y[k] - g * x[k - d - 1]).abs()).fold(0.0, f64::max);
+        let off = (f.taps.len()..x.len())
+            .map(|k| (y[k] - g * x[k - d - 1]).abs())
+            .fold(0.0, f64::max);
         assert!(off > 0.05, "{off}");
     }
 
@@ -515,24 +608,41 @@ mod tests {
                 let y = f.apply_zero_phase(&x).unwrap();
                 // Undelayed: exactly the pass-band sine scaled by |H|^2, with no phase shift.
                 let g2 = f.response(f_pass).norm_sqr();
-                let err = interior.clone().map(|k| (y[k] - g2 * keep[k]).abs()).fold(0.0, f64::max);
+                let err = interior
+                    .clone()
+                    .map(|k| (y[k] - g2 * keep[k]).abs())
+                    .fold(0.0, f64::max);
                 assert!(err < 1e-5, "{window:?} {f_pass} Hz: error to |H|^2 x {err}");
                 // Blackman's ripple (0.002 dB) keeps it within 1e-3 of the input; Hamming's
                 // 0.02 dB ripple, doubled, allows up to 0.5 %.
-                let err = interior.clone().map(|k| (y[k] - keep[k]).abs()).fold(0.0, f64::max);
-                let tol = if window == Window::Blackman { 1e-3 } else { 5e-3 };
+                let err = interior
+                    .clone()
+                    .map(|k| (y[k] - keep[k]).abs())
+                    .fold(0.0, f64::max);
+                let tol = if window == Window::Blackman {
+                    1e-3
+                } else {
+                    5e-3
+                };
                 assert!(err < tol, "{window:?} {f_pass} Hz: interior error {err}");
             }
             // The stop-band sine alone comes out below the twice-applied attenuation.
             let z = f.apply_zero_phase(&kill).unwrap();
             let peak = interior.map(|k| z[k].abs()).fold(0.0, f64::max);
-            assert!(peak < 10f64.powf(-2.0 * f.attenuation_db() / 20.0), "{window:?} {peak}");
+            assert!(
+                peak < 10f64.powf(-2.0 * f.attenuation_db() / 20.0),
+                "{window:?} {peak}"
+            );
         }
         // Edges: the odd reflection passes a ramp unchanged right to the ends.
         let f = LowPass::hamming(0.2, ts).unwrap();
         let ramp: Vec<f64> = (0..n).map(|k| 1.0 + 1e-3 * k as f64).collect();
         let r = f.apply_zero_phase(&ramp).unwrap();
-        let edge = r.iter().zip(&ramp).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let edge = r
+            .iter()
+            .zip(&ramp)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         assert!(edge < 1e-9, "{edge}");
     }
 

@@ -98,13 +98,16 @@ pub struct DatasetFileSpec {
 }
 
 fn valid_name(s: &str) -> bool {
-    !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
 }
 
 impl DatasetFileSpec {
     /// The format used for the file: `format`, or the one its extension suggests.
     pub fn resolved_format(&self) -> DataFormat {
-        self.format.unwrap_or_else(|| DataFormat::from_path(&self.file))
+        self.format
+            .unwrap_or_else(|| DataFormat::from_path(&self.file))
     }
 
     /// Check the spec without reading the file. `key` is the spec's place in the scenario
@@ -113,23 +116,38 @@ impl DatasetFileSpec {
         if !valid_name(&self.name) {
             return Err(check.error(
                 &format!("{key}.name"),
-                format!("`{}`: use letters, digits, `-` and `_` only (it names result files)", self.name),
+                format!(
+                    "`{}`: use letters, digits, `-` and `_` only (it names result files)",
+                    self.name
+                ),
             ));
         }
         if self.file.as_os_str().is_empty() {
-            return Err(check.error(&format!("{key}.file"), "give the data file's path (relative to this scenario file)"));
+            return Err(check.error(
+                &format!("{key}.file"),
+                "give the data file's path (relative to this scenario file)",
+            ));
         }
         for (i, c) in self.columns.iter().enumerate() {
             if c.trim().is_empty() {
-                return Err(check.error(&format!("{key}.columns[{i}]"), "column names must not be empty"));
+                return Err(check.error(
+                    &format!("{key}.columns[{i}]"),
+                    "column names must not be empty",
+                ));
             }
             if self.columns[..i].contains(c) {
-                return Err(check.error(&format!("{key}.columns[{i}]"), format!("column `{c}` is named twice")));
+                return Err(check.error(
+                    &format!("{key}.columns[{i}]"),
+                    format!("column `{c}` is named twice"),
+                ));
             }
         }
         for (list, what) in [(&self.inputs, "inputs"), (&self.outputs, "outputs")] {
             if list.is_empty() {
-                return Err(check.error(&format!("{key}.{what}"), format!("name at least one column as {what}")));
+                return Err(check.error(
+                    &format!("{key}.{what}"),
+                    format!("name at least one column as {what}"),
+                ));
             }
         }
         let chosen: Vec<(&String, String)> = self
@@ -137,11 +155,19 @@ impl DatasetFileSpec {
             .iter()
             .enumerate()
             .map(|(i, c)| (c, format!("{key}.inputs[{i}]")))
-            .chain(self.outputs.iter().enumerate().map(|(i, c)| (c, format!("{key}.outputs[{i}]"))))
+            .chain(
+                self.outputs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, c)| (c, format!("{key}.outputs[{i}]"))),
+            )
             .collect();
         for (j, (c, at)) in chosen.iter().enumerate() {
             if let Some((_, first)) = chosen[..j].iter().find(|(d, _)| d == c) {
-                return Err(check.error(at, format!("column `{c}` is already chosen at `{first}`; choose each column once")));
+                return Err(check.error(
+                    at,
+                    format!("column `{c}` is already chosen at `{first}`; choose each column once"),
+                ));
             }
         }
         if !self.columns.is_empty() {
@@ -151,7 +177,10 @@ impl DatasetFileSpec {
                 } else {
                     Err(check.error(
                         at,
-                        format!("no column `{c}` in `columns` ({}); names are case-sensitive", self.columns.join(", ")),
+                        format!(
+                            "no column `{c}` in `columns` ({}); names are case-sensitive",
+                            self.columns.join(", ")
+                        ),
                     ))
                 }
             };
@@ -186,12 +215,10 @@ impl DatasetFileSpec {
                     "give either `sample_time_secs` or `sample_time_column`, not both",
                 ))
             }
-            (None, None) => {
-                return Err(check.error(
-                    key,
-                    "no sample time: add `sample_time_secs = ...` or `sample_time_column = \"...\"`",
-                ))
-            }
+            (None, None) => return Err(check.error(
+                key,
+                "no sample time: add `sample_time_secs = ...` or `sample_time_column = \"...\"`",
+            )),
         }
         if let Some([start, end]) = self.rows {
             if start >= end {
@@ -231,10 +258,22 @@ impl Layout {
 trait Sink {
     fn layout(&mut self, path: &Path, layout: &Layout) -> Result<()>;
     /// Data row `row` (0-based, after the header) on `line`, exactly `layout.width()` fields.
-    fn row(&mut self, path: &Path, layout: &Layout, row: usize, line: usize, fields: &[&str]) -> Result<()>;
+    fn row(
+        &mut self,
+        path: &Path,
+        layout: &Layout,
+        row: usize,
+        line: usize,
+        fields: &[&str],
+    ) -> Result<()>;
 }
 
-fn data_error(path: &Path, line: Option<usize>, column: Option<usize>, message: impl Into<String>) -> Error {
+fn data_error(
+    path: &Path,
+    line: Option<usize>,
+    column: Option<usize>,
+    message: impl Into<String>,
+) -> Error {
     Error::DataFile {
         path: path.to_path_buf(),
         line,
@@ -289,7 +328,8 @@ fn for_each_record(
                     continue;
                 }
                 cells.clear();
-                split_csv_line(line, &mut cells).map_err(|m| data_error(path, Some(i + 1), None, m))?;
+                split_csv_line(line, &mut cells)
+                    .map_err(|m| data_error(path, Some(i + 1), None, m))?;
                 if cells.iter().all(|c| c.is_empty()) {
                     continue;
                 }
@@ -303,7 +343,10 @@ fn for_each_record(
 
 /// Split one CSV line into trimmed fields. A field may be quoted (`"a, b"`, `""` for a
 /// quote); a quoted field cannot span lines.
-fn split_csv_line<'a>(line: &'a str, out: &mut Vec<Cow<'a, str>>) -> std::result::Result<(), String> {
+fn split_csv_line<'a>(
+    line: &'a str,
+    out: &mut Vec<Cow<'a, str>>,
+) -> std::result::Result<(), String> {
     let mut rest = line;
     loop {
         let field = rest.trim_start();
@@ -333,7 +376,11 @@ fn split_csv_line<'a>(line: &'a str, out: &mut Vec<Cow<'a, str>>) -> std::result
             let Some(j) = end else {
                 return Err("a quoted field has no closing `\"`; close the quote (quoted fields cannot span lines)".into());
             };
-            out.push(if plain { Cow::Borrowed(quoted[..j].trim()) } else { Cow::Owned(value.trim().to_string()) });
+            out.push(if plain {
+                Cow::Borrowed(quoted[..j].trim())
+            } else {
+                Cow::Owned(value.trim().to_string())
+            });
             let after = quoted[j + 1..].trim_start();
             match after.strip_prefix(',') {
                 Some(r) => rest = r,
@@ -374,9 +421,18 @@ fn is_number(s: &str) -> bool {
 /// The layout a file's first record gives, and whether that record is a header.
 /// `given` are the spec's `columns` (possibly empty); `generate` names the columns of a
 /// header-less file `c1`, `c2`, ... when `given` is empty instead of failing.
-fn first_layout(path: &Path, line: usize, fields: &[&str], given: &[String], generate: bool) -> Result<(Layout, bool)> {
+fn first_layout(
+    path: &Path,
+    line: usize,
+    fields: &[&str],
+    given: &[String],
+    generate: bool,
+) -> Result<(Layout, bool)> {
     let first = strip_trailing_empty(fields);
-    let names = first.iter().filter(|f| !f.is_empty() && !is_number(f)).count();
+    let names = first
+        .iter()
+        .filter(|f| !f.is_empty() && !is_number(f))
+        .count();
     let numbers = first.iter().filter(|f| is_number(f)).count();
     // A header holds only names. A first line mixing names and numbers is data when the
     // columns are named otherwise (its chosen cells are then checked like any row), so a typo
@@ -413,7 +469,13 @@ fn first_layout(path: &Path, line: usize, fields: &[&str], given: &[String], gen
         } else {
             given.to_vec()
         };
-        return Ok((Layout { names, header_line: Some(line) }, true));
+        return Ok((
+            Layout {
+                names,
+                header_line: Some(line),
+            },
+            true,
+        ));
     }
     let names = if !given.is_empty() {
         given.to_vec()
@@ -430,11 +492,23 @@ fn first_layout(path: &Path, line: usize, fields: &[&str], given: &[String], gen
             ),
         ));
     };
-    Ok((Layout { names, header_line: None }, false))
+    Ok((
+        Layout {
+            names,
+            header_line: None,
+        },
+        false,
+    ))
 }
 
 /// Read `path`, hand its layout and rows to `sink`, and return the number of data rows.
-fn scan(path: &Path, format: DataFormat, given: &[String], generate: bool, sink: &mut impl Sink) -> Result<usize> {
+fn scan(
+    path: &Path,
+    format: DataFormat,
+    given: &[String],
+    generate: bool,
+    sink: &mut impl Sink,
+) -> Result<usize> {
     let text = read_text(path)?;
     let mut layout: Option<Layout> = None;
     let mut rows = 0;
@@ -478,7 +552,11 @@ fn data_row(
     fields: &[&str],
 ) -> Result<()> {
     let width = layout.width();
-    let fields = if fields.len() == width { fields } else { strip_trailing_empty(fields) };
+    let fields = if fields.len() == width {
+        fields
+    } else {
+        strip_trailing_empty(fields)
+    };
     if fields.len() != width {
         return Err(data_error(
             path,
@@ -498,7 +576,14 @@ fn data_row(
 }
 
 /// Parse one cell of a chosen column; `use_` says what the column is for.
-fn parse_cell(path: &Path, line: usize, index: usize, name: &str, cell: &str, use_: &str) -> Result<f64> {
+fn parse_cell(
+    path: &Path,
+    line: usize,
+    index: usize,
+    name: &str,
+    cell: &str,
+    use_: &str,
+) -> Result<f64> {
     let at = |message: String| data_error(path, Some(line), Some(index + 1), message);
     if cell.is_empty() {
         return Err(at(format!(
@@ -533,7 +618,14 @@ impl Sink for AllColumns {
         Ok(())
     }
 
-    fn row(&mut self, path: &Path, layout: &Layout, _: usize, line: usize, fields: &[&str]) -> Result<()> {
+    fn row(
+        &mut self,
+        path: &Path,
+        layout: &Layout,
+        _: usize,
+        line: usize,
+        fields: &[&str],
+    ) -> Result<()> {
         for (i, (column, cell)) in self.columns.iter_mut().zip(fields).enumerate() {
             let v = if cell.is_empty() {
                 f64::NAN
@@ -617,7 +709,10 @@ impl Selected<'_> {
 impl Sink for Selected<'_> {
     fn layout(&mut self, path: &Path, layout: &Layout) -> Result<()> {
         let spec = self.spec;
-        for (list, role, key) in [(&spec.inputs, Role::Input, "inputs"), (&spec.outputs, Role::Output, "outputs")] {
+        for (list, role, key) in [
+            (&spec.inputs, Role::Input, "inputs"),
+            (&spec.outputs, Role::Output, "outputs"),
+        ] {
             for name in list {
                 let index = Self::find(path, layout, name, key)?;
                 self.chosen.push(Chosen {
@@ -634,10 +729,24 @@ impl Sink for Selected<'_> {
         Ok(())
     }
 
-    fn row(&mut self, path: &Path, layout: &Layout, row: usize, line: usize, fields: &[&str]) -> Result<()> {
+    fn row(
+        &mut self,
+        path: &Path,
+        layout: &Layout,
+        row: usize,
+        line: usize,
+        fields: &[&str],
+    ) -> Result<()> {
         if row == 0 {
             if let Some(i) = self.ts_index {
-                let ts = parse_cell(path, line, i, &layout.names[i], fields[i], "the sample time column")?;
+                let ts = parse_cell(
+                    path,
+                    line,
+                    i,
+                    &layout.names[i],
+                    fields[i],
+                    "the sample time column",
+                )?;
                 if ts <= 0.0 {
                     return Err(data_error(
                         path,
@@ -661,7 +770,14 @@ impl Sink for Selected<'_> {
                 Role::Input => "an input",
                 _ => "an output",
             };
-            c.values.push(parse_cell(path, line, c.index, &c.name, fields[c.index], use_)?);
+            c.values.push(parse_cell(
+                path,
+                line,
+                c.index,
+                &c.name,
+                fields[c.index],
+                use_,
+            )?);
         }
         Ok(())
     }
@@ -697,7 +813,13 @@ pub fn load_dataset(spec: &DatasetFileSpec, base_dir: &Path) -> Result<Dataset> 
         sample_time_secs: None,
         range,
     };
-    let rows = scan(&path, spec.resolved_format(), &spec.columns, false, &mut sink)?;
+    let rows = scan(
+        &path,
+        spec.resolved_format(),
+        &spec.columns,
+        false,
+        &mut sink,
+    )?;
     if let Some([start, end]) = spec.rows {
         if end > rows {
             return Err(spec_error(format!(
@@ -726,7 +848,10 @@ pub fn load_dataset(spec: &DatasetFileSpec, base_dir: &Path) -> Result<Dataset> 
         .chosen
         .into_iter()
         .map(|c| Series {
-            channel: Channel::new(&c.name, spec.units.get(&c.name).copied().unwrap_or(Unit::One)),
+            channel: Channel::new(
+                &c.name,
+                spec.units.get(&c.name).copied().unwrap_or(Unit::One),
+            ),
             role: c.role,
             values: c.values,
         })
@@ -781,8 +906,12 @@ mod tests {
 
     #[test]
     fn csv_missing_column_lists_available_columns() {
-        let msg = load_text("data.csv", "a,b\n1,2\n", &spec("data.csv", &["a"], &["z"])).unwrap_err();
-        assert!(msg.contains("data.csv:1: no column `z` (in `outputs`)"), "{msg}");
+        let msg =
+            load_text("data.csv", "a,b\n1,2\n", &spec("data.csv", &["a"], &["z"])).unwrap_err();
+        assert!(
+            msg.contains("data.csv:1: no column `z` (in `outputs`)"),
+            "{msg}"
+        );
         assert!(msg.contains("the header on line 1 are: `a`, `b`"), "{msg}");
     }
 
@@ -790,7 +919,12 @@ mod tests {
     fn csv_non_numeric_cell_names_line_and_column() {
         let text = "u,y\n1,2\n# a comment line still counts\n3,abc\n";
         let msg = load_text("data.csv", text, &spec("data.csv", &["u"], &["y"])).unwrap_err();
-        assert!(msg.contains("data.csv:4:2: column 2 `y` (an output) holds `abc`, which is not a number"), "{msg}");
+        assert!(
+            msg.contains(
+                "data.csv:4:2: column 2 `y` (an output) holds `abc`, which is not a number"
+            ),
+            "{msg}"
+        );
     }
 
     #[test]
@@ -798,10 +932,17 @@ mod tests {
         let text = "u,y\n1,2\n\n3,4,5\n";
         let msg = load_text("data.csv", text, &spec("data.csv", &["u"], &["y"])).unwrap_err();
         assert!(
-            msg.contains("data.csv:4: this row has 3 fields but the header on line 1 names 2 columns (u, y)"),
+            msg.contains(
+                "data.csv:4: this row has 3 fields but the header on line 1 names 2 columns (u, y)"
+            ),
             "{msg}"
         );
-        let msg = load_text("data.csv", "u,y\n1,2\n3\n", &spec("data.csv", &["u"], &["y"])).unwrap_err();
+        let msg = load_text(
+            "data.csv",
+            "u,y\n1,2\n3\n",
+            &spec("data.csv", &["u"], &["y"]),
+        )
+        .unwrap_err();
         assert!(msg.contains("data.csv:3: this row has 1 fields"), "{msg}");
     }
 
@@ -816,7 +957,10 @@ mod tests {
         let msg = load_text("d.dat", "# c\n1 2\n\n3 x\n", &s).unwrap_err();
         assert!(msg.contains("d.dat:4:2: column 2 `y`"), "{msg}");
         let msg = load_text("d.dat", "1 2\n3 4 5\n", &s).unwrap_err();
-        assert!(msg.contains("d.dat:2: this row has 3 fields but `columns` names 2 columns"), "{msg}");
+        assert!(
+            msg.contains("d.dat:2: this row has 3 fields but `columns` names 2 columns"),
+            "{msg}"
+        );
     }
 
     #[test]
@@ -830,11 +974,20 @@ mod tests {
         assert_eq!(values(&d, "u", Role::Input), &[1.0, 3.0, 5.0]);
         assert_eq!(values(&d, "y", Role::Output), &[2.0, 4.0, 6.0]);
         // Rows without the trailing comma are accepted too.
-        let d = load_text("t.csv", "\"u\",\"y\",\n1,2\n3,4,\n", &spec("t.csv", &["u"], &["y"])).unwrap();
+        let d = load_text(
+            "t.csv",
+            "\"u\",\"y\",\n1,2\n3,4,\n",
+            &spec("t.csv", &["u"], &["y"]),
+        )
+        .unwrap();
         assert_eq!(d.len(), 2);
         // An empty cell in a chosen column is not.
-        let msg = load_text("t.csv", "u,y,\n1,2,\n3,,\n", &spec("t.csv", &["u"], &["y"])).unwrap_err();
-        assert!(msg.contains("t.csv:3:2: column 2 `y` (an output) is empty here"), "{msg}");
+        let msg =
+            load_text("t.csv", "u,y,\n1,2,\n3,,\n", &spec("t.csv", &["u"], &["y"])).unwrap_err();
+        assert!(
+            msg.contains("t.csv:3:2: column 2 `y` (an output) is empty here"),
+            "{msg}"
+        );
     }
 
     #[test]
@@ -843,22 +996,37 @@ mod tests {
         s.sample_time_secs = None;
         s.sample_time_column = Some("Ts".into());
         let msg = load_text("t.csv", "u,y,Ts\n1,2,\n3,4,4\n", &s).unwrap_err();
-        assert!(msg.contains("t.csv:2:3: column 3 `Ts` (the sample time column) is empty here"), "{msg}");
+        assert!(
+            msg.contains("t.csv:2:3: column 3 `Ts` (the sample time column) is empty here"),
+            "{msg}"
+        );
         let msg = load_text("t.csv", "u,y,Ts\n1,2,0\n", &s).unwrap_err();
-        assert!(msg.contains("t.csv:2:3: the sample time in column 3 `Ts` is 0"), "{msg}");
+        assert!(
+            msg.contains("t.csv:2:3: the sample time in column 3 `Ts` is 0"),
+            "{msg}"
+        );
     }
 
     #[test]
     fn units_and_roles_applied_in_spec_order() {
         let mut s = spec("r.csv", &["tau", "v"], &["q"]);
-        s.units = [("tau".to_string(), Unit::Nm), ("q".to_string(), Unit::Rad)].into_iter().collect();
+        s.units = [("tau".to_string(), Unit::Nm), ("q".to_string(), Unit::Rad)]
+            .into_iter()
+            .collect();
         let d = load_text("r.csv", "q,v,tau\n1,2,3\n4,5,6\n", &s).unwrap();
         assert_eq!(d.name, "test");
         assert_eq!(d.sample_time_secs, 0.1);
         let got: Vec<(&str, Unit, Role, &[f64])> = d
             .series
             .iter()
-            .map(|x| (x.channel.name.as_str(), x.channel.unit, x.role, x.values.as_slice()))
+            .map(|x| {
+                (
+                    x.channel.name.as_str(),
+                    x.channel.unit,
+                    x.role,
+                    x.values.as_slice(),
+                )
+            })
             .collect();
         assert_eq!(
             got,
@@ -883,10 +1051,16 @@ mod tests {
         assert_eq!(load_text("r.csv", text, &s).unwrap().len(), 4);
         s.rows = Some([0, 5]);
         let msg = load_text("r.csv", text, &s).unwrap_err();
-        assert!(msg.contains("r.csv:6:1: column 1 `u` (an input) holds `bad`"), "{msg}");
+        assert!(
+            msg.contains("r.csv:6:1: column 1 `u` (an input) holds `bad`"),
+            "{msg}"
+        );
         s.rows = Some([2, 9]);
         let msg = load_text("r.csv", &text.replace("bad", "4"), &s).unwrap_err();
-        assert!(msg.contains("rows = [2, 9] but the file has only 5 data rows"), "{msg}");
+        assert!(
+            msg.contains("rows = [2, 9] but the file has only 5 data rows"),
+            "{msg}"
+        );
         s.rows = Some([3, 3]);
         let msg = load_text("r.csv", text, &s).unwrap_err();
         assert!(msg.contains("rows = [3, 3] is empty"), "{msg}");
@@ -908,9 +1082,16 @@ mod tests {
         let s = spec("n.csv", &["u"], &["y"]);
         for (text, cell) in [("u,y\n1,2\n3,NaN\n", "NaN"), ("u,y\n1,2\n-inf,4\n", "-inf")] {
             let msg = load_text("n.csv", text, &s).unwrap_err();
-            let col = if cell == "NaN" { "3:2: column 2 `y`" } else { "3:1: column 1 `u`" };
+            let col = if cell == "NaN" {
+                "3:2: column 2 `y`"
+            } else {
+                "3:1: column 1 `u`"
+            };
             assert!(msg.contains(&format!("n.csv:{col}")), "{msg}");
-            assert!(msg.contains(&format!("holds `{cell}`, not a finite number")), "{msg}");
+            assert!(
+                msg.contains(&format!("holds `{cell}`, not a finite number")),
+                "{msg}"
+            );
         }
         // Unused columns may hold anything.
         let d = load_text("n.csv", "u,y,note\n1,2,nan\n3,4,text\n", &s).unwrap();
@@ -921,7 +1102,10 @@ mod tests {
     fn headerless_csv_needs_columns_and_columns_rename_a_header() {
         let s = spec("h.csv", &["u"], &["y"]);
         let msg = load_text("h.csv", "1,2,\n3,4,\n", &s).unwrap_err();
-        assert!(msg.contains("h.csv:1: the first line holds numbers, not column names"), "{msg}");
+        assert!(
+            msg.contains("h.csv:1: the first line holds numbers, not column names"),
+            "{msg}"
+        );
         let mut named = s.clone();
         named.columns = names(&["u", "y"]);
         let d = load_text("h.csv", "1,2,\n3,4,\n", &named).unwrap();
@@ -930,7 +1114,10 @@ mod tests {
         assert_eq!(values(&d, "u", Role::Input), &[1.0]);
         named.columns = names(&["u", "y", "z"]);
         let msg = load_text("h.csv", "\"V1\",\"V2\",\n1,2,\n", &named).unwrap_err();
-        assert!(msg.contains("h.csv:1: the header names 2 columns (V1, V2) but `columns` names 3"), "{msg}");
+        assert!(
+            msg.contains("h.csv:1: the header names 2 columns (V1, V2) but `columns` names 3"),
+            "{msg}"
+        );
     }
 
     #[test]
@@ -949,8 +1136,13 @@ mod tests {
         let p = write(&dir, "c.csv", "x\n1\ny\n");
         let msg = read_columns(&p, DataFormat::Csv).unwrap_err().to_string();
         assert!(msg.contains("c.csv:3:1: column 1 `x` holds `y`"), "{msg}");
-        let msg = read_columns(&dir.path().join("missing.csv"), DataFormat::Csv).unwrap_err().to_string();
-        assert!(msg.contains("missing.csv: reading data file failed"), "{msg}");
+        let msg = read_columns(&dir.path().join("missing.csv"), DataFormat::Csv)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("missing.csv: reading data file failed"),
+            "{msg}"
+        );
     }
 
     #[test]
@@ -959,11 +1151,19 @@ mod tests {
         split_csv_line(r#" "a, b" , c,"say ""hi""", "", x ,"#, &mut out).unwrap();
         assert_eq!(out, vec!["a, b", "c", "say \"hi\"", "", "x", ""]);
         out.clear();
-        assert!(split_csv_line(r#""open, 1"#, &mut out).unwrap_err().contains("no closing"));
+        assert!(split_csv_line(r#""open, 1"#, &mut out)
+            .unwrap_err()
+            .contains("no closing"));
         out.clear();
-        assert!(split_csv_line(r#""a"b,1"#, &mut out).unwrap_err().contains("after a closing quote"));
-        let msg = load_text("q.csv", "u,y\n1,2\n\"3,4\n", &spec("q.csv", &["u"], &["y"])).unwrap_err();
-        assert!(msg.contains("q.csv:3: a quoted field has no closing"), "{msg}");
+        assert!(split_csv_line(r#""a"b,1"#, &mut out)
+            .unwrap_err()
+            .contains("after a closing quote"));
+        let msg =
+            load_text("q.csv", "u,y\n1,2\n\"3,4\n", &spec("q.csv", &["u"], &["y"])).unwrap_err();
+        assert!(
+            msg.contains("q.csv:3: a quoted field has no closing"),
+            "{msg}"
+        );
     }
 
     #[test]
@@ -971,16 +1171,28 @@ mod tests {
         let mut s = spec("d.dat", &["u"], &["y"]);
         s.columns = names(&["u", "y"]);
         let msg = load_text("d.dat", "1.2.3 4\n5 6\n", &s).unwrap_err();
-        assert!(msg.contains("d.dat:1:1: column 1 `u` (an input) holds `1.2.3`"), "{msg}");
+        assert!(
+            msg.contains("d.dat:1:1: column 1 `u` (an input) holds `1.2.3`"),
+            "{msg}"
+        );
         let msg = load_text("d.csv", "t,1\n5,6\n", &spec("d.csv", &["t"], &["1"])).unwrap_err();
-        assert!(msg.contains("d.csv:1: the first line mixes names and numbers (t, 1)"), "{msg}");
+        assert!(
+            msg.contains("d.csv:1: the first line mixes names and numbers (t, 1)"),
+            "{msg}"
+        );
     }
 
     #[test]
     fn format_defaults_by_extension() {
         assert_eq!(DataFormat::from_path(Path::new("a/b.CSV")), DataFormat::Csv);
-        assert_eq!(DataFormat::from_path(Path::new("a/b.dat")), DataFormat::Whitespace);
-        assert_eq!(DataFormat::from_path(Path::new("noext")), DataFormat::Whitespace);
+        assert_eq!(
+            DataFormat::from_path(Path::new("a/b.dat")),
+            DataFormat::Whitespace
+        );
+        assert_eq!(
+            DataFormat::from_path(Path::new("noext")),
+            DataFormat::Whitespace
+        );
         let mut s = spec("x.csv", &["u"], &["y"]);
         assert_eq!(s.resolved_format(), DataFormat::Csv);
         s.format = Some(DataFormat::Whitespace);
@@ -1059,14 +1271,32 @@ rows = [0, 300]
         base.validate(&check, "datasets[0]").unwrap();
         let cases: Vec<(Box<dyn Fn(&mut DatasetFileSpec)>, &str)> = vec![
             (Box::new(|s| s.name = "a b".into()), "datasets[0].name"),
-            (Box::new(|s| s.outputs.clear()), "name at least one column as outputs"),
-            (Box::new(|s| s.outputs.push("u".into())), "`u` is already chosen at `datasets[0].inputs[0]`"),
-            (Box::new(|s| s.columns.push("u".into())), "column `u` is named twice"),
-            (Box::new(|s| s.inputs = names(&["U"])), "no column `U` in `columns`"),
+            (
+                Box::new(|s| s.outputs.clear()),
+                "name at least one column as outputs",
+            ),
+            (
+                Box::new(|s| s.outputs.push("u".into())),
+                "`u` is already chosen at `datasets[0].inputs[0]`",
+            ),
+            (
+                Box::new(|s| s.columns.push("u".into())),
+                "column `u` is named twice",
+            ),
+            (
+                Box::new(|s| s.inputs = names(&["U"])),
+                "no column `U` in `columns`",
+            ),
             (Box::new(|s| s.sample_time_secs = Some(0.0)), "must be > 0"),
-            (Box::new(|s| s.sample_time_secs = Some(f64::NAN)), "not a finite number"),
+            (
+                Box::new(|s| s.sample_time_secs = Some(f64::NAN)),
+                "not a finite number",
+            ),
             (Box::new(|s| s.sample_time_secs = None), "no sample time"),
-            (Box::new(|s| s.sample_time_column = Some("Ts".into())), "not both"),
+            (
+                Box::new(|s| s.sample_time_column = Some("Ts".into())),
+                "not both",
+            ),
             (
                 Box::new(|s| {
                     s.sample_time_secs = None;
@@ -1074,7 +1304,12 @@ rows = [0, 300]
                 }),
                 "also an input or output",
             ),
-            (Box::new(|s| { s.units.insert("Ts".into(), Unit::V); }), "unit for `Ts`"),
+            (
+                Box::new(|s| {
+                    s.units.insert("Ts".into(), Unit::V);
+                }),
+                "unit for `Ts`",
+            ),
             (Box::new(|s| s.rows = Some([5, 2])), "start < end"),
         ];
         for (change, expected) in cases {
@@ -1087,11 +1322,16 @@ rows = [0, 300]
 
     /// A file of the shared benchmark data, or `None` (with a note) when the folder is absent.
     fn shared(rel: &str) -> Option<PathBuf> {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data").join(rel);
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../shared/data")
+            .join(rel);
         if path.is_file() {
             Some(path)
         } else {
-            eprintln!("skipping: {} not found (the shared benchmark data folder is absent)", path.display());
+            eprintln!(
+                "skipping: {} not found (the shared benchmark data folder is absent)",
+                path.display()
+            );
             None
         }
     }
@@ -1105,7 +1345,9 @@ rows = [0, 300]
 
     #[test]
     fn real_dryer_dat() {
-        let Some(path) = shared("daisy/dryer.dat") else { return };
+        let Some(path) = shared("daisy/dryer.dat") else {
+            return;
+        };
         let mut s = shared_spec(&path, &["u"], &["y"]);
         s.columns = names(&["u", "y"]);
         s.sample_time_secs = Some(0.08);
@@ -1123,7 +1365,9 @@ rows = [0, 300]
 
     #[test]
     fn real_cascaded_tanks_csv() {
-        let Some(path) = shared("cascaded_tanks/dataBenchmark.csv") else { return };
+        let Some(path) = shared("cascaded_tanks/dataBenchmark.csv") else {
+            return;
+        };
         let mut s = shared_spec(&path, &["uEst"], &["yEst"]);
         s.sample_time_secs = None;
         s.sample_time_column = Some("Ts".into());
@@ -1138,19 +1382,33 @@ rows = [0, 300]
         assert!(c[4][1..].iter().all(|v| v.is_nan()));
         s.outputs = names(&["yest"]);
         let msg = load_dataset(&s, Path::new(".")).unwrap_err().to_string();
-        assert!(msg.contains("dataBenchmark.csv:1: no column `yest`"), "{msg}");
-        assert!(msg.contains("`uEst`, `uVal`, `yEst`, `yVal`, `Ts`"), "{msg}");
+        assert!(
+            msg.contains("dataBenchmark.csv:1: no column `yest`"),
+            "{msg}"
+        );
+        assert!(
+            msg.contains("`uEst`, `uVal`, `yEst`, `yVal`, `Ts`"),
+            "{msg}"
+        );
     }
 
     #[test]
     fn real_silverbox_csv() {
-        let Some(path) = shared("silverbox/SNLS80mV.csv") else { return };
+        let Some(path) = shared("silverbox/SNLS80mV.csv") else {
+            return;
+        };
         let mut s = shared_spec(&path, &["V1"], &["V2"]);
         s.sample_time_secs = Some(1.0 / 610.35);
-        s.units = [("V1".to_string(), Unit::V), ("V2".to_string(), Unit::V)].into_iter().collect();
+        s.units = [("V1".to_string(), Unit::V), ("V2".to_string(), Unit::V)]
+            .into_iter()
+            .collect();
         let start = Instant::now();
         let d = load_dataset(&s, Path::new(".")).unwrap();
-        eprintln!("silverbox: {} rows in {:.3} s", d.len(), start.elapsed().as_secs_f64());
+        eprintln!(
+            "silverbox: {} rows in {:.3} s",
+            d.len(),
+            start.elapsed().as_secs_f64()
+        );
         assert_eq!(d.len(), 131072);
         assert_eq!(values(&d, "V1", Role::Input)[0], 0.0057756);
         assert_eq!(values(&d, "V2", Role::Output)[0], 0.0093978);

@@ -11,12 +11,14 @@ pub mod load;
 pub mod preprocess;
 pub mod split;
 
-pub use correlation::{cross_correlation, dataset_delays, estimate_delay, ChannelDelay, CrossCorrelation, Delay};
+pub use correlation::{
+    cross_correlation, dataset_delays, estimate_delay, ChannelDelay, CrossCorrelation, Delay,
+};
 pub use dataset::{Dataset, Role, Series};
-pub use load::{load_dataset, read_columns, DataFormat, DatasetFileSpec};
 pub use decimate::{decimate, decimate_dataset, decimation_filter};
 pub use detrend::{detrend, Trend, TrendKind};
 pub use fir::{apply_causal, apply_zero_phase, frequency_response, gain_db, LowPass, Window};
+pub use load::{load_dataset, read_columns, DataFormat, DatasetFileSpec};
 pub use preprocess::{LowpassSpec, PreprocessSpec, SeriesTrend, WindowKind};
 pub use split::{split_fraction, split_ranges, Split};
 
@@ -26,7 +28,10 @@ use crate::error::{Error, Result};
 /// non-empty and finite.
 pub(crate) fn check_signal(step: &'static str, name: &str, x: &[f64]) -> Result<()> {
     if x.is_empty() {
-        return Err(Error::signal(step, format!("signal `{name}` is empty; pass at least one sample")));
+        return Err(Error::signal(
+            step,
+            format!("signal `{name}` is empty; pass at least one sample"),
+        ));
     }
     if let Some((k, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(Error::signal(
@@ -42,6 +47,9 @@ pub(crate) fn check_sample_time(step: &'static str, sample_time_secs: f64) -> Re
     if sample_time_secs.is_finite() && sample_time_secs > 0.0 {
         Ok(())
     } else {
-        Err(Error::signal(step, format!("sample time {sample_time_secs} s must be a finite number > 0")))
+        Err(Error::signal(
+            step,
+            format!("sample time {sample_time_secs} s must be a finite number > 0"),
+        ))
     }
 }

@@ -81,7 +81,9 @@ impl LowpassSpec {
         match self.window {
             WindowKind::Hamming => Window::Hamming,
             WindowKind::Blackman => Window::Blackman,
-            WindowKind::Kaiser => Window::Kaiser { attenuation_db: self.attenuation_db.unwrap_or(60.0) },
+            WindowKind::Kaiser => Window::Kaiser {
+                attenuation_db: self.attenuation_db.unwrap_or(60.0),
+            },
         }
     }
 
@@ -91,7 +93,9 @@ impl LowpassSpec {
         match (self.taps, self.transition_hz) {
             (Some(taps), _) => LowPass::with_taps(self.cutoff_hz, taps, sample_time_secs, w),
             (None, Some(df)) => LowPass::with_transition(self.cutoff_hz, df, sample_time_secs, w),
-            (None, None) => LowPass::with_transition(self.cutoff_hz, self.cutoff_hz, sample_time_secs, w),
+            (None, None) => {
+                LowPass::with_transition(self.cutoff_hz, self.cutoff_hz, sample_time_secs, w)
+            }
         }
     }
 }
@@ -104,10 +108,16 @@ impl PreprocessSpec {
             check.positive(&k("cutoff_hz"), lp.cutoff_hz)?;
             if let Some(taps) = lp.taps {
                 if taps < 3 || taps % 2 == 0 {
-                    return Err(check.error(&k("taps"), format!("{taps} must be odd and >= 3 (linear phase)")));
+                    return Err(check.error(
+                        &k("taps"),
+                        format!("{taps} must be odd and >= 3 (linear phase)"),
+                    ));
                 }
                 if lp.transition_hz.is_some() {
-                    return Err(check.error(&k("transition_hz"), "give either `taps` or `transition_hz`, not both"));
+                    return Err(check.error(
+                        &k("transition_hz"),
+                        "give either `taps` or `transition_hz`, not both",
+                    ));
                 }
             }
             if let Some(df) = lp.transition_hz {
@@ -138,20 +148,35 @@ impl PreprocessSpec {
     pub fn apply_with_trends(&self, ds: &Dataset) -> Result<(Dataset, Vec<SeriesTrend>)> {
         const STEP: &str = "preprocess";
         check_sample_time(STEP, ds.sample_time_secs)?;
-        let in_series = |s: &Series, e: Error| Error::signal(STEP, format!("dataset `{}`, series `{}`: {e}", ds.name, s.channel.name));
+        let in_series = |s: &Series, e: Error| {
+            Error::signal(
+                STEP,
+                format!("dataset `{}`, series `{}`: {e}", ds.name, s.channel.name),
+            )
+        };
         let mut out = ds.clone();
         let mut trends = Vec::new();
         if let Some(kind) = self.detrend {
             for s in &mut out.series {
                 let (v, trend) = detrend(&s.values, kind).map_err(|e| in_series(s, e))?;
                 s.values = v;
-                trends.push(SeriesTrend { channel: s.channel.name.clone(), role: s.role, trend });
+                trends.push(SeriesTrend {
+                    channel: s.channel.name.clone(),
+                    role: s.role,
+                    trend,
+                });
             }
         }
         if let Some(lp) = &self.lowpass {
-            let f = lp.design(ds.sample_time_secs).map_err(|e| Error::signal(STEP, format!("dataset `{}`: {e}", ds.name)))?;
+            let f = lp
+                .design(ds.sample_time_secs)
+                .map_err(|e| Error::signal(STEP, format!("dataset `{}`: {e}", ds.name)))?;
             for s in &mut out.series {
-                let v = if lp.zero_phase { f.apply_zero_phase(&s.values) } else { f.apply_causal(&s.values) };
+                let v = if lp.zero_phase {
+                    f.apply_zero_phase(&s.values)
+                } else {
+                    f.apply_causal(&s.values)
+                };
                 s.values = v.map_err(|e| in_series(s, e))?;
             }
         }
@@ -169,7 +194,10 @@ mod tests {
     use std::f64::consts::PI;
 
     fn check() -> Check<'static> {
-        Check { path: std::path::Path::new("scenario.toml"), text: None }
+        Check {
+            path: std::path::Path::new("scenario.toml"),
+            text: None,
+        }
     }
 
     #[derive(Deserialize)]
@@ -178,7 +206,9 @@ mod tests {
     }
 
     fn parse(text: &str) -> std::result::Result<PreprocessSpec, String> {
-        toml::from_str::<File>(text).map(|f| f.preprocess).map_err(|e| e.to_string())
+        toml::from_str::<File>(text)
+            .map(|f| f.preprocess)
+            .map_err(|e| e.to_string())
     }
 
     #[test]
@@ -192,8 +222,18 @@ mod tests {
             name: "tendon".into(),
             sample_time_secs: ts,
             series: vec![
-                Series { channel: Channel::new("tau", Unit::Nm), role: Role::Input, values: (0..n).map(|k| 2.0 + 0.001 * k as f64 + slow(k)).collect() },
-                Series { channel: Channel::new("phi", Unit::Rad), role: Role::Output, values: (0..n).map(|k| slow(k) + (2.0 * PI * 3.0 * k as f64 * ts).sin()).collect() },
+                Series {
+                    channel: Channel::new("tau", Unit::Nm),
+                    role: Role::Input,
+                    values: (0..n).map(|k| 2.0 + 0.001 * k as f64 + slow(k)).collect(),
+                },
+                Series {
+                    channel: Channel::new("phi", Unit::Rad),
+                    role: Role::Output,
+                    values: (0..n)
+                        .map(|k| slow(k) + (2.0 * PI * 3.0 * k as f64 * ts).sin())
+                        .collect(),
+                },
             ],
         };
         let (out, trends) = spec.apply_with_trends(&ds).unwrap();
@@ -201,11 +241,17 @@ mod tests {
         assert!((out.sample_time_secs - 0.08).abs() < 1e-15);
         assert_eq!(trends.len(), 2);
         // The fitted line also absorbs the sine's own (small) correlation with time.
-        assert!((trends[0].trend.slope_per_sample - 0.001).abs() < 2e-4, "{:?}", trends[0]);
+        assert!(
+            (trends[0].trend.slope_per_sample - 0.001).abs() < 2e-4,
+            "{:?}",
+            trends[0]
+        );
         // The 3 Hz component is gone, the slow sine (detrended) stays.
         let (want, _) = detrend(&(0..n).map(slow).collect::<Vec<_>>(), TrendKind::Linear).unwrap();
         let interior = 300..1200;
-        let err = interior.map(|i| (out.series[1].values[i] - want[2 * i]).abs()).fold(0.0, f64::max);
+        let err = interior
+            .map(|i| (out.series[1].values[i] - want[2 * i]).abs())
+            .fold(0.0, f64::max);
         assert!(err < 0.02, "{err}");
     }
 
@@ -229,7 +275,11 @@ mod tests {
         let ds = Dataset {
             name: "d".into(),
             sample_time_secs: 0.04,
-            series: vec![Series { channel: Channel::new("u", Unit::V), role: Role::Input, values: vec![0.0; 100] }],
+            series: vec![Series {
+                channel: Channel::new("u", Unit::V),
+                role: Role::Input,
+                values: vec![0.0; 100],
+            }],
         };
         let e = spec.apply(&ds).unwrap_err().to_string();
         assert!(e.contains("Nyquist"), "{e}");

@@ -33,7 +33,10 @@ fn check_lengths(ds: &Dataset) -> Result<usize> {
         ));
     }
     if n == 0 {
-        return Err(Error::signal(STEP, format!("dataset `{}` has no samples to split", ds.name)));
+        return Err(Error::signal(
+            STEP,
+            format!("dataset `{}` has no samples to split", ds.name),
+        ));
     }
     Ok(n)
 }
@@ -45,7 +48,11 @@ fn part(ds: &Dataset, range: &Range<usize>, suffix: &str) -> Dataset {
         series: ds
             .series
             .iter()
-            .map(|s| Series { channel: s.channel.clone(), role: s.role, values: s.values[range.clone()].to_vec() })
+            .map(|s| Series {
+                channel: s.channel.clone(),
+                role: s.role,
+                values: s.values[range.clone()].to_vec(),
+            })
             .collect(),
     }
 }
@@ -54,7 +61,8 @@ fn part(ds: &Dataset, range: &Range<usize>, suffix: &str) -> Dataset {
 /// (0, 1) and both parts non-empty.
 pub fn split_fraction(ds: &Dataset, estimation_fraction: f64) -> Result<Split> {
     let n = check_lengths(ds)?;
-    if !(estimation_fraction.is_finite() && estimation_fraction > 0.0 && estimation_fraction < 1.0) {
+    if !(estimation_fraction.is_finite() && estimation_fraction > 0.0 && estimation_fraction < 1.0)
+    {
         return Err(Error::signal(
             STEP,
             format!("estimation fraction {estimation_fraction} must lie strictly between 0 and 1 (e.g. 0.7)"),
@@ -74,13 +82,20 @@ pub fn split_fraction(ds: &Dataset, estimation_fraction: f64) -> Result<Split> {
 
 /// Split by half-open, 0-based sample ranges. Both must be non-empty, inside the record and
 /// disjoint; gaps and either order are allowed.
-pub fn split_ranges(ds: &Dataset, estimation: Range<usize>, validation: Range<usize>) -> Result<Split> {
+pub fn split_ranges(
+    ds: &Dataset,
+    estimation: Range<usize>,
+    validation: Range<usize>,
+) -> Result<Split> {
     let n = check_lengths(ds)?;
     for (what, r) in [("estimation", &estimation), ("validation", &validation)] {
         if r.start >= r.end {
             return Err(Error::signal(
                 STEP,
-                format!("{what} range {}..{} is empty; give start < end (half-open, 0-based)", r.start, r.end),
+                format!(
+                    "{what} range {}..{} is empty; give start < end (half-open, 0-based)",
+                    r.start, r.end
+                ),
             ));
         }
         if r.end > n {
@@ -121,8 +136,16 @@ mod tests {
             name: "run".into(),
             sample_time_secs: 0.04,
             series: vec![
-                Series { channel: Channel::new("u", Unit::V), role: Role::Input, values: (0..n).map(|k| k as f64).collect() },
-                Series { channel: Channel::new("q", Unit::Rad), role: Role::Output, values: (0..n).map(|k| -(k as f64)).collect() },
+                Series {
+                    channel: Channel::new("u", Unit::V),
+                    role: Role::Input,
+                    values: (0..n).map(|k| k as f64).collect(),
+                },
+                Series {
+                    channel: Channel::new("q", Unit::Rad),
+                    role: Role::Output,
+                    values: (0..n).map(|k| -(k as f64)).collect(),
+                },
             ],
         }
     }
@@ -131,19 +154,28 @@ mod tests {
     fn split_fraction_lengths_and_contents() {
         let s = split_fraction(&ds(10), 0.7).unwrap();
         assert_eq!((s.estimation.len(), s.validation.len()), (7, 3));
-        assert_eq!(s.estimation.series[0].values, vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        assert_eq!(
+            s.estimation.series[0].values,
+            vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+        );
         assert_eq!(s.validation.series[1].values, vec![-7.0, -8.0, -9.0]);
         assert_eq!(s.validation.series[1].channel, Channel::new("q", Unit::Rad));
         assert_eq!(s.validation.series[1].role, Role::Output);
         assert_eq!(s.estimation.sample_time_secs, 0.04);
-        assert_eq!((s.estimation.name.as_str(), s.validation.name.as_str()), ("run_est", "run_val"));
+        assert_eq!(
+            (s.estimation.name.as_str(), s.validation.name.as_str()),
+            ("run_est", "run_val")
+        );
         assert_eq!((s.estimation_range, s.validation_range), (0..7, 7..10));
     }
 
     #[test]
     fn split_ranges_with_gap_and_reversed_order() {
         let s = split_ranges(&ds(20), 12..20, 2..5).unwrap();
-        assert_eq!(s.estimation.series[0].values, (12..20).map(|k| k as f64).collect::<Vec<_>>());
+        assert_eq!(
+            s.estimation.series[0].values,
+            (12..20).map(|k| k as f64).collect::<Vec<_>>()
+        );
         assert_eq!(s.validation.series[0].values, vec![2.0, 3.0, 4.0]);
         // Touching half-open ranges do not overlap.
         assert!(split_ranges(&ds(20), 0..10, 10..20).is_ok());

@@ -33,7 +33,10 @@ impl Aprbs {
         check.finite(&format!("{key}.low"), self.low)?;
         check.finite(&format!("{key}.high"), self.high)?;
         if self.high < self.low {
-            return Err(check.error(&format!("{key}.high"), format!("{} must be >= low = {}", self.high, self.low)));
+            return Err(check.error(
+                &format!("{key}.high"),
+                format!("{} must be >= low = {}", self.high, self.low),
+            ));
         }
         Ok(())
     }
@@ -60,27 +63,45 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     fn spec() -> Aprbs {
-        Aprbs { order: 7, clock_samples: 3, shift_clocks: 4, low: -2.0, high: 5.0 }
+        Aprbs {
+            order: 7,
+            clock_samples: 3,
+            shift_clocks: 4,
+            low: -2.0,
+            high: 5.0,
+        }
     }
 
     #[test]
     fn aprbs_levels_in_range_and_change_only_at_prbs_switches() {
         let n = 2000;
         let x = spec().generate(n, &mut ChaCha8Rng::seed_from_u64(1));
-        let p = Prbs { order: 7, clock_samples: 3, shift_clocks: 4, low: 0.0, high: 1.0 }.generate(n);
+        let p = Prbs {
+            order: 7,
+            clock_samples: 3,
+            shift_clocks: 4,
+            low: 0.0,
+            high: 1.0,
+        }
+        .generate(n);
         assert!(x.iter().all(|v| (-2.0..=5.0).contains(v)));
         let mut changes = 0;
         for k in 1..n {
             let prbs_switch = p[k] != p[k - 1];
             let aprbs_change = x[k] != x[k - 1];
-            assert!(!aprbs_change || prbs_switch, "level changed at {k} without a PRBS switch");
+            assert!(
+                !aprbs_change || prbs_switch,
+                "level changed at {k} without a PRBS switch"
+            );
             // A continuous uniform draw repeats a level with probability zero.
             assert_eq!(aprbs_change, prbs_switch, "sample {k}");
             changes += aprbs_change as usize;
         }
         assert!(changes > 100, "{changes}");
         // Levels spread over the range, not just two values.
-        let (lo, hi) = x.iter().fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        let (lo, hi) = x
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
         assert!(lo < -1.5 && hi > 4.5, "{lo} {hi}");
     }
 

@@ -75,11 +75,17 @@ impl Chirp {
     }
 
     pub fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
-        let sweep_secs = self.duration_secs.unwrap_or(n.saturating_sub(1) as f64 * ts_secs);
+        let sweep_secs = self
+            .duration_secs
+            .unwrap_or(n.saturating_sub(1) as f64 * ts_secs);
         (0..n)
             .map(|k| {
                 let t = k as f64 * ts_secs;
-                let t = if self.duration_secs.is_some() && sweep_secs > 0.0 { t % sweep_secs } else { t };
+                let t = if self.duration_secs.is_some() && sweep_secs > 0.0 {
+                    t % sweep_secs
+                } else {
+                    t
+                };
                 self.offset + self.amplitude * self.phase(t, sweep_secs).sin()
             })
             .collect()
@@ -97,11 +103,20 @@ mod tests {
             .filter(|&k| x[k - 1] < 0.0 && x[k] >= 0.0)
             .map(|k| (k as f64 - 1.0 + x[k - 1] / (x[k - 1] - x[k])) * ts)
             .collect();
-        ups.windows(2).map(|w| (0.5 * (w[0] + w[1]), 1.0 / (w[1] - w[0]))).collect()
+        ups.windows(2)
+            .map(|w| (0.5 * (w[0] + w[1]), 1.0 / (w[1] - w[0])))
+            .collect()
     }
 
     fn chirp(sweep: Sweep) -> Chirp {
-        Chirp { amplitude: 1.5, offset: 0.0, f0_hz: 0.5, f1_hz: 20.0, sweep, duration_secs: None }
+        Chirp {
+            amplitude: 1.5,
+            offset: 0.0,
+            f0_hz: 0.5,
+            f1_hz: 20.0,
+            sweep,
+            duration_secs: None,
+        }
     }
 
     #[test]
@@ -112,9 +127,15 @@ mod tests {
         let f = crossing_frequencies(&x, ts);
         for &(t, fi) in &f {
             let want = 0.5 + 19.5 * t / big_t;
-            assert!((fi - want).abs() < 0.01 * want + 0.02, "t {t}: {fi} vs {want}");
+            assert!(
+                (fi - want).abs() < 0.01 * want + 0.02,
+                "t {t}: {fi} vs {want}"
+            );
         }
-        assert!(f.len() > 100 && f[0].0 < 1.5 && f[f.len() - 1].0 > 19.5, "estimates span the sweep");
+        assert!(
+            f.len() > 100 && f[0].0 < 1.5 && f[f.len() - 1].0 > 19.5,
+            "estimates span the sweep"
+        );
         assert!(x.iter().all(|v| v.abs() <= 1.5));
     }
 
@@ -125,11 +146,20 @@ mod tests {
         let f = crossing_frequencies(&x, ts);
         for &(t, fi) in &f {
             let want = 0.5 * 40f64.powf(t / 20.0);
-            assert!((fi - want).abs() < 0.01 * want + 0.02, "t {t}: {fi} vs {want}");
+            assert!(
+                (fi - want).abs() < 0.01 * want + 0.02,
+                "t {t}: {fi} vs {want}"
+            );
         }
         // Half-way in time is the geometric mean, not the arithmetic one.
-        let mid = f.iter().min_by(|a, b| (a.0 - 10.0).abs().total_cmp(&(b.0 - 10.0).abs())).map(|p| p.1);
-        assert!(mid.is_some_and(|m| (m - 40f64.sqrt() * 0.5).abs() < 0.1), "{mid:?}");
+        let mid = f
+            .iter()
+            .min_by(|a, b| (a.0 - 10.0).abs().total_cmp(&(b.0 - 10.0).abs()))
+            .map(|p| p.1);
+        assert!(
+            mid.is_some_and(|m| (m - 40f64.sqrt() * 0.5).abs() < 0.1),
+            "{mid:?}"
+        );
     }
 
     #[test]
@@ -137,6 +167,9 @@ mod tests {
         let mut c = chirp(Sweep::Linear);
         c.duration_secs = Some(2.0);
         let x = c.generate(5000, 1e-3);
-        assert!(x[..2000].iter().zip(&x[2000..4000]).all(|(a, b)| (a - b).abs() < 1e-9));
+        assert!(x[..2000]
+            .iter()
+            .zip(&x[2000..4000])
+            .all(|(a, b)| (a - b).abs() < 1e-9));
     }
 }

@@ -35,7 +35,9 @@ impl Gcps {
 
     /// Width of pulse `k` in samples.
     pub fn width(&self, k: usize) -> usize {
-        self.first_width_samples.max(1).saturating_add(k.saturating_mul(self.growth_samples))
+        self.first_width_samples
+            .max(1)
+            .saturating_add(k.saturating_mul(self.growth_samples))
     }
 
     pub fn generate(&self, n: usize) -> Vec<f64> {
@@ -57,7 +59,12 @@ mod tests {
 
     #[test]
     fn gcps_widths_grow_linearly_and_signs_alternate() {
-        let g = Gcps { amplitude: 2.0, offset: 1.0, first_width_samples: 5, growth_samples: 3 };
+        let g = Gcps {
+            amplitude: 2.0,
+            offset: 1.0,
+            first_width_samples: 5,
+            growth_samples: 3,
+        };
         let x = g.generate(1000);
         // Split into runs of equal value.
         let mut runs: Vec<(f64, usize)> = Vec::new();

@@ -69,7 +69,11 @@ impl Multisine {
         let k = |f: &str| format!("{key}.{f}");
         check.finite(&k("amplitude"), self.amplitude)?;
         check.finite(&k("offset"), self.offset)?;
-        let given = [self.harmonics.is_some(), self.odd_up_to.is_some(), self.up_to.is_some()];
+        let given = [
+            self.harmonics.is_some(),
+            self.odd_up_to.is_some(),
+            self.up_to.is_some(),
+        ];
         if given.iter().filter(|&&g| g).count() != 1 {
             return Err(check.error(key, "give exactly one of `harmonics`, `odd_up_to`, `up_to`"));
         }
@@ -84,15 +88,29 @@ impl Multisine {
             (Some(p), None) => {
                 let top = h[h.len() - 1] as usize;
                 if 2 * top >= p {
-                    return Err(check.error(&k("period_samples"), format!("{p} samples cannot carry harmonic {top}: need > {}", 2 * top)));
+                    return Err(check.error(
+                        &k("period_samples"),
+                        format!(
+                            "{p} samples cannot carry harmonic {top}: need > {}",
+                            2 * top
+                        ),
+                    ));
                 }
             }
             (None, Some(f)) => check.positive(&k("base_frequency_hz"), f)?,
-            _ => return Err(check.error(key, "give exactly one of `period_samples`, `base_frequency_hz`")),
+            _ => {
+                return Err(check.error(
+                    key,
+                    "give exactly one of `period_samples`, `base_frequency_hz`",
+                ))
+            }
         }
         if let Some(a) = &self.amplitudes {
             if a.len() != h.len() {
-                return Err(check.error(&k("amplitudes"), format!("has {} entries for {} harmonics", a.len(), h.len())));
+                return Err(check.error(
+                    &k("amplitudes"),
+                    format!("has {} entries for {} harmonics", a.len(), h.len()),
+                ));
             }
             for (i, v) in a.iter().enumerate() {
                 check.non_negative(&k(&format!("amplitudes[{i}]")), *v)?;
@@ -116,7 +134,10 @@ impl Multisine {
             .map(|(i, (&hk, &ak))| {
                 let cycles = match self.period_samples {
                     Some(p) => ((hk as usize * j) % p.max(1)) as f64 / p.max(1) as f64,
-                    None => (hk as f64 * self.base_frequency_hz.unwrap_or(0.0) * j as f64 * ts_secs).fract(),
+                    None => {
+                        (hk as f64 * self.base_frequency_hz.unwrap_or(0.0) * j as f64 * ts_secs)
+                            .fract()
+                    }
                 };
                 ak * (2.0 * PI * cycles + Self::schroeder_phase(i, count)).cos()
             })
@@ -125,20 +146,35 @@ impl Multisine {
 
     pub fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
         let h = self.harmonic_list();
-        let a = self.amplitudes.clone().unwrap_or_else(|| vec![1.0; h.len()]);
+        let a = self
+            .amplitudes
+            .clone()
+            .unwrap_or_else(|| vec![1.0; h.len()]);
         let x: Vec<f64> = (0..n).map(|j| self.raw(&h, &a, j, ts_secs)).collect();
         let c = match self.normalize {
             Normalize::Rms => {
                 let rms = (a.iter().map(|v| v * v).sum::<f64>() / 2.0).sqrt();
-                if rms > 0.0 { self.amplitude / rms } else { 0.0 }
+                if rms > 0.0 {
+                    self.amplitude / rms
+                } else {
+                    0.0
+                }
             }
             Normalize::Peak => {
                 let peak = match self.period_samples {
                     Some(p) if p <= n => peak(&x[..p]),
-                    Some(p) => peak(&(0..p).map(|j| self.raw(&h, &a, j, ts_secs)).collect::<Vec<_>>()),
+                    Some(p) => peak(
+                        &(0..p)
+                            .map(|j| self.raw(&h, &a, j, ts_secs))
+                            .collect::<Vec<_>>(),
+                    ),
                     None => peak(&x),
                 };
-                if peak > 0.0 { self.amplitude / peak } else { 0.0 }
+                if peak > 0.0 {
+                    self.amplitude / peak
+                } else {
+                    0.0
+                }
             }
         };
         x.into_iter().map(|v| self.offset + c * v).collect()
@@ -210,7 +246,11 @@ mod tests {
         for up_to in [61u32, 63, 99] {
             let x = odd(up_to, 1024, Normalize::Peak).generate(1024, 0.001);
             let cf = crest_factor(&x);
-            assert!(cf < 1.8, "{} odd harmonics: crest factor {cf}", up_to.div_ceil(2));
+            assert!(
+                cf < 1.8,
+                "{} odd harmonics: crest factor {cf}",
+                up_to.div_ceil(2)
+            );
         }
         // Zero phases would give sqrt(2 K): far above.
         let sine = odd(1, 64, Normalize::Peak).generate(64, 0.001);

@@ -55,7 +55,11 @@ impl Lfsr {
     pub fn new(order: u32) -> Self {
         let order = order.clamp(MIN_ORDER, MAX_ORDER);
         let mask = (1u32 << order) - 1;
-        Self { state: mask, order, mask }
+        Self {
+            state: mask,
+            order,
+            mask,
+        }
     }
 
     /// Sequence period in clocks: 2^n - 1.
@@ -67,7 +71,10 @@ impl Lfsr {
     pub fn next_bit(&mut self) -> bool {
         let out = self.state & 1 == 1;
         let taps = TAPS[(self.order - MIN_ORDER) as usize];
-        let fb = taps.iter().fold(0, |acc, t| acc ^ (self.state >> (self.order - t))) & 1;
+        let fb = taps
+            .iter()
+            .fold(0, |acc, t| acc ^ (self.state >> (self.order - t)))
+            & 1;
         self.state = ((self.state >> 1) | (fb << (self.order - 1))) & self.mask;
         out
     }
@@ -97,9 +104,17 @@ pub fn bits(order: u32, clock_samples: usize, shift_clocks: u64, n: usize) -> Ve
     out
 }
 
-pub(crate) fn validate_clocking(check: &Check, key: &str, order: u32, clock_samples: usize) -> Result<()> {
+pub(crate) fn validate_clocking(
+    check: &Check,
+    key: &str,
+    order: u32,
+    clock_samples: usize,
+) -> Result<()> {
     if !(MIN_ORDER..=MAX_ORDER).contains(&order) {
-        return Err(check.error(&format!("{key}.order"), format!("{order} must lie in [{MIN_ORDER}, {MAX_ORDER}]")));
+        return Err(check.error(
+            &format!("{key}.order"),
+            format!("{order} must lie in [{MIN_ORDER}, {MAX_ORDER}]"),
+        ));
     }
     if clock_samples == 0 {
         return Err(check.error(&format!("{key}.clock_samples"), "must be >= 1"));
@@ -168,7 +183,14 @@ mod tests {
     fn prbs_repeats_after_exactly_one_period_of_clocks() {
         for (order, clock) in [(3u32, 1usize), (5, 2), (7, 3), (10, 1)] {
             let p = ((1usize << order) - 1) * clock;
-            let x = Prbs { order, clock_samples: clock, shift_clocks: 0, low: -1.0, high: 1.0 }.generate(3 * p);
+            let x = Prbs {
+                order,
+                clock_samples: clock,
+                shift_clocks: 0,
+                low: -1.0,
+                high: 1.0,
+            }
+            .generate(3 * p);
             assert_eq!(x[..p], x[p..2 * p], "order {order}");
             assert_eq!(x[..p], x[2 * p..], "order {order}");
             // Not periodic with any shorter whole number of clocks.
@@ -182,7 +204,14 @@ mod tests {
     fn prbs_has_one_more_high_than_low_per_period() {
         for order in [2u32, 4, 7, 11, 16] {
             let p = (1usize << order) - 1;
-            let x = Prbs { order, clock_samples: 1, shift_clocks: 0, low: 0.0, high: 1.0 }.generate(p);
+            let x = Prbs {
+                order,
+                clock_samples: 1,
+                shift_clocks: 0,
+                low: 0.0,
+                high: 1.0,
+            }
+            .generate(p);
             let highs = x.iter().filter(|&&v| v == 1.0).count();
             assert_eq!(highs, p - highs + 1, "order {order}");
         }
@@ -192,7 +221,14 @@ mod tests {
     fn prbs_autocorrelation_is_two_valued() {
         for order in [3u32, 6, 9, 12] {
             let p = (1usize << order) - 1;
-            let x = Prbs { order, clock_samples: 1, shift_clocks: 0, low: -1.0, high: 1.0 }.generate(p);
+            let x = Prbs {
+                order,
+                clock_samples: 1,
+                shift_clocks: 0,
+                low: -1.0,
+                high: 1.0,
+            }
+            .generate(p);
             for lag in 0..p {
                 let r = (0..p).map(|i| x[i] * x[(i + lag) % p]).sum::<f64>() / p as f64;
                 let want = if lag == 0 { 1.0 } else { -1.0 / p as f64 };
@@ -203,7 +239,13 @@ mod tests {
 
     #[test]
     fn shift_clocks_gives_a_shifted_copy() {
-        let spec = |shift| Prbs { order: 6, clock_samples: 2, shift_clocks: shift, low: -1.0, high: 1.0 };
+        let spec = |shift| Prbs {
+            order: 6,
+            clock_samples: 2,
+            shift_clocks: shift,
+            low: -1.0,
+            high: 1.0,
+        };
         let x = spec(0).generate(400);
         let y = spec(5).generate(390);
         assert_eq!(x[10..], y[..]);

@@ -12,7 +12,9 @@ use crate::error::Result;
 /// Value of the zero-end-velocity cubic chain through `[time_secs, value]` points at `t`;
 /// the first value before the first time, the last after the last.
 pub fn cubic_at(points: &[[f64; 2]], t: f64) -> f64 {
-    let Some(first) = points.first() else { return 0.0 };
+    let Some(first) = points.first() else {
+        return 0.0;
+    };
     if t <= first[0] {
         return first[1];
     }
@@ -53,7 +55,10 @@ impl CubicChain {
         check.finite(&k("min"), self.min)?;
         check.finite(&k("max"), self.max)?;
         if self.max <= self.min {
-            return Err(check.error(&k("max"), format!("{} must be > min = {}", self.max, self.min)));
+            return Err(check.error(
+                &k("max"),
+                format!("{} must be > min = {}", self.max, self.min),
+            ));
         }
         if let Some(s) = self.start {
             check.in_range(&k("start"), s, self.min, self.max)?;
@@ -66,7 +71,12 @@ impl CubicChain {
         if self.max_duration_secs < self.min_duration_secs {
             return Err(check.error(&k("max_duration_secs"), "must be >= min_duration_secs"));
         }
-        check.in_range(&k("min_step"), self.min_step, 0.0, (self.max - self.min) / 2.0)
+        check.in_range(
+            &k("min_step"),
+            self.min_step,
+            0.0,
+            (self.max - self.min) / 2.0,
+        )
     }
 
     /// The chain's `[time_secs, value]` knots, covering at least `until_secs`.
@@ -82,14 +92,19 @@ impl CubicChain {
             let above = (hi - q - step).max(0.0);
             let u = rng.random::<f64>() * (below + above);
             q = if below + above <= 0.0 {
-                if q - lo > hi - q { lo } else { hi }
+                if q - lo > hi - q {
+                    lo
+                } else {
+                    hi
+                }
             } else if u < below {
                 lo + u
             } else {
                 q + step + (u - below)
             };
             q = q.clamp(lo, hi);
-            let d = self.min_duration_secs + (self.max_duration_secs - self.min_duration_secs) * rng.random::<f64>();
+            let d = self.min_duration_secs
+                + (self.max_duration_secs - self.min_duration_secs) * rng.random::<f64>();
             t += d.max(f64::MIN_POSITIVE);
             knots.push([t, q]);
         }
@@ -98,7 +113,9 @@ impl CubicChain {
 
     pub fn generate(&self, n: usize, ts_secs: f64, rng: &mut impl Rng) -> Vec<f64> {
         let knots = self.knots(n as f64 * ts_secs, rng);
-        (0..n).map(|k| cubic_at(&knots, k as f64 * ts_secs).clamp(self.min, self.max)).collect()
+        (0..n)
+            .map(|k| cubic_at(&knots, k as f64 * ts_secs).clamp(self.min, self.max))
+            .collect()
     }
 }
 
@@ -135,7 +152,11 @@ impl Trapezoid {
     /// Duration of a rest-to-rest move over distance `d`.
     pub fn move_secs(&self, d: f64) -> f64 {
         let (v, a) = (self.max_velocity_per_sec, self.max_accel_per_sec2);
-        if d * a >= v * v { d / v + v / a } else { 2.0 * (d / a).sqrt() }
+        if d * a >= v * v {
+            d / v + v / a
+        } else {
+            2.0 * (d / a).sqrt()
+        }
     }
 
     /// Position `tau` seconds into a move of signed length `delta`.
@@ -158,7 +179,9 @@ impl Trapezoid {
     }
 
     pub fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
-        let Some(&first) = self.points.first() else { return vec![0.0; n] };
+        let Some(&first) = self.points.first() else {
+            return vec![0.0; n];
+        };
         // (start time, from, to, move duration) per move.
         let mut moves = Vec::new();
         let mut t = self.dwell_secs;
@@ -186,7 +209,15 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     fn chain() -> CubicChain {
-        CubicChain { min: -135.0, max: 135.0, start: None, segments: 12, min_duration_secs: 0.4, max_duration_secs: 2.0, min_step: 20.0 }
+        CubicChain {
+            min: -135.0,
+            max: 135.0,
+            start: None,
+            segments: 12,
+            min_duration_secs: 0.4,
+            max_duration_secs: 2.0,
+            min_step: 20.0,
+        }
     }
 
     #[test]
@@ -198,11 +229,21 @@ mod tests {
             let end = knots[knots.len() - 1][0];
             let eps = 1e-6;
             for &[tk, qk] in &knots[1..knots.len() - 1] {
-                let (a, b, m) = (cubic_at(&knots, tk - eps), cubic_at(&knots, tk + eps), cubic_at(&knots, tk));
+                let (a, b, m) = (
+                    cubic_at(&knots, tk - eps),
+                    cubic_at(&knots, tk + eps),
+                    cubic_at(&knots, tk),
+                );
                 assert!((m - qk).abs() < 1e-9, "passes the knot");
-                assert!((a - qk).abs() < 1e-6 && (b - qk).abs() < 1e-6, "position continuous at {tk}");
+                assert!(
+                    (a - qk).abs() < 1e-6 && (b - qk).abs() < 1e-6,
+                    "position continuous at {tk}"
+                );
                 // One-sided velocities both vanish: continuous (and zero) velocity.
-                assert!(((qk - a) / eps).abs() < 1e-2 && ((b - qk) / eps).abs() < 1e-2, "velocity at {tk}");
+                assert!(
+                    ((qk - a) / eps).abs() < 1e-2 && ((b - qk) / eps).abs() < 1e-2,
+                    "velocity at {tk}"
+                );
             }
             // Sampled: never outside the range, and the sampled velocity changes little
             // across each knot (no velocity jump).
@@ -216,7 +257,12 @@ mod tests {
                 // |v| <= a_max * 3 ts within two samples, a_max = 6 * range / T_min^2.
                 let bound = 6.0 * 270.0 / (0.4 * 0.4) * 3.0 * ts;
                 if k + 2 < v.len() && k > 1 {
-                    assert!(v[k - 1].abs() < bound && v[k + 1].abs() < bound, "speed near knot {tk}: {} {}", v[k - 1], v[k + 1]);
+                    assert!(
+                        v[k - 1].abs() < bound && v[k + 1].abs() < bound,
+                        "speed near knot {tk}: {} {}",
+                        v[k - 1],
+                        v[k + 1]
+                    );
                 }
             }
             // Reversals: the sign of the move changes between consecutive segments.
@@ -244,7 +290,12 @@ mod tests {
 
     #[test]
     fn trapezoid_respects_limits_and_reaches_way_points() {
-        let tr = Trapezoid { points: vec![0.0, 90.0, 80.0, -30.0], max_velocity_per_sec: 60.0, max_accel_per_sec2: 120.0, dwell_secs: 0.5 };
+        let tr = Trapezoid {
+            points: vec![0.0, 90.0, 80.0, -30.0],
+            max_velocity_per_sec: 60.0,
+            max_accel_per_sec2: 120.0,
+            dwell_secs: 0.5,
+        };
         let ts = 1e-3;
         // Move 1: 90 > v^2/a = 30, trapezoidal: 90/60 + 60/120 = 2 s. Move 2: 10 < 30,
         // triangular: 2 sqrt(10/120). Move 3: 110: 110/60 + 0.5.
@@ -255,15 +306,27 @@ mod tests {
         assert_eq!(at(0.0), 0.0);
         assert!((at(2.5) - 90.0).abs() < 1e-9 && (at(2.9) - 90.0).abs() < 1e-9);
         let t3 = 3.0 + 2.0 * (10.0f64 / 120.0).sqrt();
-        assert!((at(t3 + 0.25) - 80.0).abs() < 1e-9, "dwells at the way-point");
+        assert!(
+            (at(t3 + 0.25) - 80.0).abs() < 1e-9,
+            "dwells at the way-point"
+        );
         assert_eq!(x[7999], -30.0);
         let v: Vec<f64> = x.windows(2).map(|w| (w[1] - w[0]) / ts).collect();
         assert!(v.iter().all(|s| s.abs() <= 60.0 + 1e-6));
-        assert!(v.iter().any(|s| (s - 60.0).abs() < 0.2), "cruises at full speed");
+        assert!(
+            v.iter().any(|s| (s - 60.0).abs() < 0.2),
+            "cruises at full speed"
+        );
         let acc: Vec<f64> = v.windows(2).map(|w| (w[1] - w[0]) / ts).collect();
-        assert!(acc.iter().all(|a| a.abs() <= 120.0 + 1e-3), "{:?}", acc.iter().cloned().fold(0.0, f64::max));
+        assert!(
+            acc.iter().all(|a| a.abs() <= 120.0 + 1e-3),
+            "{:?}",
+            acc.iter().cloned().fold(0.0, f64::max)
+        );
         // The short move peaks at sqrt(d a) < v_max.
-        let peak2 = v[(3.0 / ts) as usize..(t3 / ts) as usize].iter().fold(0.0f64, |m, s| m.max(s.abs()));
+        let peak2 = v[(3.0 / ts) as usize..(t3 / ts) as usize]
+            .iter()
+            .fold(0.0f64, |m, s| m.max(s.abs()));
         assert!((peak2 - (10.0f64 * 120.0).sqrt()).abs() < 0.2, "{peak2}");
     }
 }

@@ -46,7 +46,9 @@ impl Estimator for Fir {
 
 /// Names of the regressors in column order, e.g. `-y(t-1)`, `u(t-3)`.
 pub(crate) fn column_names(data: &IdData, orders: &Orders) -> Vec<String> {
-    let mut names: Vec<String> = (1..=orders.na).map(|j| format!("-{}(t-{j})", data.output_name)).collect();
+    let mut names: Vec<String> = (1..=orders.na)
+        .map(|j| format!("-{}(t-{j})", data.output_name))
+        .collect();
     for (i, (nb, nk)) in orders.nb.iter().zip(&orders.nk).enumerate() {
         for j in 0..*nb {
             names.push(format!("{}(t-{})", data.input_names[i], nk + j));
@@ -70,7 +72,10 @@ pub(crate) fn check_data(structure: Structure, data: &IdData, orders: &Orders) -
     }
     let n = data.len();
     if n == 0 {
-        return fail(format!("the data has no samples (empty range?); give a non-empty range of `{}`", data.output_name));
+        return fail(format!(
+            "the data has no samples (empty range?); give a non-empty range of `{}`",
+            data.output_name
+        ));
     }
     for (name, u) in data.input_names.iter().zip(&data.inputs) {
         if u.len() != n {
@@ -81,14 +86,22 @@ pub(crate) fn check_data(structure: Structure, data: &IdData, orders: &Orders) -
             ));
         }
     }
-    let signals = std::iter::once((&data.output_name, &data.output)).chain(data.input_names.iter().zip(&data.inputs));
+    let signals = std::iter::once((&data.output_name, &data.output))
+        .chain(data.input_names.iter().zip(&data.inputs));
     for (name, v) in signals {
         if let Some(t) = v.iter().position(|x| !x.is_finite()) {
-            return fail(format!("`{name}` is not finite at sample {t} ({}); remove or interpolate NaN/inf samples", v[t]));
+            return fail(format!(
+                "`{name}` is not finite at sample {t} ({}); remove or interpolate NaN/inf samples",
+                v[t]
+            ));
         }
     }
     for ((name, u), nb) in data.input_names.iter().zip(&data.inputs).zip(&orders.nb) {
-        let (lo, hi) = u.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(*x), hi.max(*x)));
+        let (lo, hi) = u
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                (lo.min(*x), hi.max(*x))
+            });
         if *nb > 0 && lo == hi {
             return fail(format!(
                 "input `{name}` is constant ({lo}, zero variance) and carries no information; \
@@ -109,7 +122,11 @@ pub(crate) fn regressor_row(data: &IdData, orders: &Orders, t: usize, out: &mut 
 }
 
 /// `Phi` and `y` over rows `t0..N`.
-pub(crate) fn regression(data: &IdData, orders: &Orders, t0: usize) -> (DMatrix<f64>, DVector<f64>) {
+pub(crate) fn regression(
+    data: &IdData,
+    orders: &Orders,
+    t0: usize,
+) -> (DMatrix<f64>, DVector<f64>) {
     let d = orders.n_params();
     let rows = data.len().saturating_sub(t0);
     let mut phi = DMatrix::zeros(rows, d);
@@ -120,17 +137,28 @@ pub(crate) fn regression(data: &IdData, orders: &Orders, t0: usize) -> (DMatrix<
             phi[(r, j)] = *v;
         }
     }
-    (phi, DVector::from_iterator(rows, data.output[t0..].iter().copied()))
+    (
+        phi,
+        DVector::from_iterator(rows, data.output[t0..].iter().copied()),
+    )
 }
 
 /// First estimation row for `orders`, checked: at least the max lag, and more rows than
 /// parameters.
-pub(crate) fn rows_for(structure: Structure, data: &IdData, orders: &Orders, first_row: Option<usize>) -> Result<usize> {
+pub(crate) fn rows_for(
+    structure: Structure,
+    data: &IdData,
+    orders: &Orders,
+    first_row: Option<usize>,
+) -> Result<usize> {
     let lag = orders.max_arx_lag();
     let t0 = first_row.unwrap_or(lag);
     let label = orders.label(structure);
     if t0 < lag {
-        return Err(Error::ident(label, format!("first row {t0} is before the largest lag {lag}; start at row {lag} or later")));
+        return Err(Error::ident(
+            label,
+            format!("first row {t0} is before the largest lag {lag}; start at row {lag} or later"),
+        ));
     }
     let n_rows = data.len().saturating_sub(t0);
     let d = orders.n_params();
@@ -148,7 +176,13 @@ pub(crate) fn rows_for(structure: Structure, data: &IdData, orders: &Orders, fir
 }
 
 /// The ARX/FIR model for a parameter vector in column order.
-pub(crate) fn model_from_theta(structure: Structure, data: &IdData, orders: &Orders, theta: &[f64], v: f64) -> Result<PolyModel> {
+pub(crate) fn model_from_theta(
+    structure: Structure,
+    data: &IdData,
+    orders: &Orders,
+    theta: &[f64],
+    v: f64,
+) -> Result<PolyModel> {
     let mut a = vec![1.0];
     a.extend_from_slice(&theta[..orders.na]);
     let mut at = orders.na;
@@ -167,10 +201,18 @@ pub(crate) fn model_from_theta(structure: Structure, data: &IdData, orders: &Ord
     PolyModel::new(parts)
 }
 
-pub(crate) fn rank_error(structure: Structure, data: &IdData, orders: &Orders, f: LsFailure) -> Error {
+pub(crate) fn rank_error(
+    structure: Structure,
+    data: &IdData,
+    orders: &Orders,
+    f: LsFailure,
+) -> Error {
     let LsFailure::RankDeficient(j) = f;
     let names = column_names(data, orders);
-    let col = names.get(j).cloned().unwrap_or_else(|| format!("column {j}"));
+    let col = names
+        .get(j)
+        .cloned()
+        .unwrap_or_else(|| format!("column {j}"));
     Error::ident(
         orders.label(structure),
         format!(
@@ -224,13 +266,27 @@ pub(crate) fn finish(
     })
 }
 
-fn fit(structure: Structure, data: &IdData, orders: &Orders, first_row: Option<usize>) -> Result<Estimate> {
+fn fit(
+    structure: Structure,
+    data: &IdData,
+    orders: &Orders,
+    first_row: Option<usize>,
+) -> Result<Estimate> {
     check_data(structure, data, orders)?;
     let t0 = rows_for(structure, data, orders, first_row)?;
     let (phi, y) = regression(data, orders, t0);
     let n_rows = y.len();
     let sol = lsq::solve(phi, y, n_rows).map_err(|f| rank_error(structure, data, orders, f))?;
-    finish(structure, data, orders, &sol, t0, n_rows, "least squares, QR", Vec::new())
+    finish(
+        structure,
+        data,
+        orders,
+        &sol,
+        t0,
+        n_rows,
+        "least squares, QR",
+        Vec::new(),
+    )
 }
 
 #[cfg(test)]
@@ -242,7 +298,10 @@ pub(crate) mod tests {
 
     /// The hair-dryer record (u, y columns), or None when the shared data is absent.
     pub(crate) fn dryer() -> Option<IdData> {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/daisy/dryer.dat");
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/data/daisy/dryer.dat"
+        );
         let text = match std::fs::read_to_string(path) {
             Ok(t) => t,
             Err(e) => {
@@ -250,7 +309,10 @@ pub(crate) mod tests {
                 return None;
             }
         };
-        let nums: Vec<f64> = text.split_whitespace().filter_map(|s| s.parse().ok()).collect();
+        let nums: Vec<f64> = text
+            .split_whitespace()
+            .filter_map(|s| s.parse().ok())
+            .collect();
         let u: Vec<f64> = nums.iter().step_by(2).copied().collect();
         let y: Vec<f64> = nums.iter().skip(1).step_by(2).copied().collect();
         assert_eq!(u.len(), 1000);
@@ -266,13 +328,21 @@ pub(crate) mod tests {
     fn dryer_arx_223_matches_matlab() {
         let Some(data) = dryer() else { return };
         let ze = data.range(0..300).remove_means();
-        let e = Arx::default().estimate(&ze, &Orders::arx(2, &[2], &[3])).unwrap();
+        let e = Arx::default()
+            .estimate(&ze, &Orders::arx(2, &[2], &[3]))
+            .unwrap();
         let a = e.model.a();
         let b = &e.model.b()[0];
-        println!("A = {a:.8?}\nB = {b:.8?}\nV = {:.8e} FPE = {:.8e}\n{}", e.loss_v, e.fpe, e.model);
+        println!(
+            "A = {a:.8?}\nB = {b:.8?}\nV = {:.8e} FPE = {:.8e}\n{}",
+            e.loss_v, e.fpe, e.model
+        );
         let close = |x: f64, y: f64| (x - y).abs() < 1e-6;
         assert_eq!(a.len(), 3);
-        assert!(close(a[0], 1.0) && close(a[1], -1.2737387) && close(a[2], 0.3935461), "{a:?}");
+        assert!(
+            close(a[0], 1.0) && close(a[1], -1.2737387) && close(a[2], 0.3935461),
+            "{a:?}"
+        );
         assert_eq!(b.len(), 5);
         assert!(b[..3].iter().all(|x| *x == 0.0));
         assert!(close(b[3], 0.0666179) && close(b[4], 0.0444819), "{b:?}");
@@ -287,8 +357,16 @@ pub(crate) mod tests {
         let u1 = white(n, 1);
         let u2 = white(n, 2);
         let e = white(n, 3);
-        let m = PolyModel::arx(vec![1.0, -1.5, 0.7], vec![vec![0.0, 1.0, 0.5], vec![0.0, 0.0, -0.8]], vec![1, 2], 0.01).unwrap();
-        let mut y = m.simulate(&[u1.clone(), u2.clone()], Initial::Zero).unwrap();
+        let m = PolyModel::arx(
+            vec![1.0, -1.5, 0.7],
+            vec![vec![0.0, 1.0, 0.5], vec![0.0, 0.0, -0.8]],
+            vec![1, 2],
+            0.01,
+        )
+        .unwrap();
+        let mut y = m
+            .simulate(&[u1.clone(), u2.clone()], Initial::Zero)
+            .unwrap();
         // Equation noise: y = B/A u + 1/A e.
         let ye = crate::ident::poly::filter(&[1.0], m.a(), &e);
         for (yt, et) in y.iter_mut().zip(ye) {
@@ -302,7 +380,9 @@ pub(crate) mod tests {
     #[test]
     fn two_input_arx_noise_free_is_recovered_exactly() {
         let data = two_input_system(400, 0.0);
-        let e = Arx::default().estimate(&data, &Orders::arx(2, &[2, 1], &[1, 2])).unwrap();
+        let e = Arx::default()
+            .estimate(&data, &Orders::arx(2, &[2, 1], &[1, 2]))
+            .unwrap();
         for (p, t) in e.parameters().iter().zip(TRUE) {
             assert!((p - t).abs() < 1e-9, "{p} vs {t}");
         }
@@ -313,7 +393,9 @@ pub(crate) mod tests {
     #[test]
     fn two_input_arx_noisy_is_within_three_standard_deviations() {
         let data = two_input_system(5000, 0.3);
-        let e = Arx::default().estimate(&data, &Orders::arx(2, &[2, 1], &[1, 2])).unwrap();
+        let e = Arx::default()
+            .estimate(&data, &Orders::arx(2, &[2, 1], &[1, 2]))
+            .unwrap();
         let sd = e.std_devs.clone().unwrap();
         for ((p, t), s) in e.parameters().iter().zip(TRUE).zip(&sd) {
             assert!(*s > 0.0 && (p - t).abs() < 3.0 * s, "{p} vs {t} (sd {s})");
@@ -324,10 +406,14 @@ pub(crate) mod tests {
     #[test]
     fn fir_is_arx_without_a() {
         let data = two_input_system(300, 0.0);
-        let e = Fir::default().estimate(&data, &Orders::fir(&[3, 3], &[1, 1])).unwrap();
+        let e = Fir::default()
+            .estimate(&data, &Orders::fir(&[3, 3], &[1, 1]))
+            .unwrap();
         assert_eq!(e.model.structure(), Structure::Fir);
         assert_eq!(e.model.a(), [1.0]);
-        assert!(Fir::default().estimate(&data, &Orders::arx(1, &[3, 3], &[1, 1])).is_err());
+        assert!(Fir::default()
+            .estimate(&data, &Orders::arx(1, &[3, 3], &[1, 1]))
+            .is_err());
     }
 
     fn message(r: Result<Estimate>) -> String {
@@ -343,12 +429,18 @@ pub(crate) mod tests {
         let orders = Orders::arx(2, &[2, 1], &[1, 2]);
         // More parameters than rows.
         let m = message(Arx::default().estimate(&data.range(0..6), &orders));
-        assert!(m.contains("ARX na=2 nb=[2 1] nk=[1 2]") && m.contains("more than 5"), "{m}");
+        assert!(
+            m.contains("ARX na=2 nb=[2 1] nk=[1 2]") && m.contains("more than 5"),
+            "{m}"
+        );
         // Constant input.
         let mut c = data.clone();
         c.inputs[1] = vec![0.25; 50];
         let m = message(Arx::default().estimate(&c, &orders));
-        assert!(m.contains("ARX na=2") && m.contains("`u2` is constant"), "{m}");
+        assert!(
+            m.contains("ARX na=2") && m.contains("`u2` is constant"),
+            "{m}"
+        );
         // NaN.
         let mut n = data.clone();
         n.output[17] = f64::NAN;

@@ -21,7 +21,12 @@ pub struct IdData {
 
 impl IdData {
     /// A view from plain signals.
-    pub fn new(output_name: &str, output: Vec<f64>, inputs: Vec<(String, Vec<f64>)>, sample_time_secs: f64) -> Self {
+    pub fn new(
+        output_name: &str,
+        output: Vec<f64>,
+        inputs: Vec<(String, Vec<f64>)>,
+        sample_time_secs: f64,
+    ) -> Self {
         let (input_names, inputs) = inputs.into_iter().unzip();
         Self {
             output_name: output_name.to_string(),
@@ -39,10 +44,15 @@ impl IdData {
             let have: Vec<&str> = ds.series.iter().map(|s| s.channel.name.as_str()).collect();
             Error::ident(
                 format!("data view of `{}`", ds.name),
-                format!("no {role} channel `{name}`; the dataset has {}", have.join(", ")),
+                format!(
+                    "no {role} channel `{name}`; the dataset has {}",
+                    have.join(", ")
+                ),
             )
         };
-        let y = ds.get(output, Role::Output).ok_or_else(|| missing(output, "output"))?;
+        let y = ds
+            .get(output, Role::Output)
+            .ok_or_else(|| missing(output, "output"))?;
         let mut us = Vec::with_capacity(inputs.len());
         for name in inputs {
             let s = ds
@@ -94,7 +104,12 @@ impl IdData {
             output_name: self.output_name.clone(),
             output: shift(&self.output, mean(&reference.output)),
             input_names: self.input_names.clone(),
-            inputs: self.inputs.iter().zip(&reference.inputs).map(|(v, r)| shift(v, mean(r))).collect(),
+            inputs: self
+                .inputs
+                .iter()
+                .zip(&reference.inputs)
+                .map(|(v, r)| shift(v, mean(r)))
+                .collect(),
             sample_time_secs: self.sample_time_secs,
         }
     }
@@ -122,7 +137,11 @@ mod tests {
 
     #[test]
     fn view_from_dataset_by_channel_names() {
-        let series = |name: &str, role, values: Vec<f64>| Series { channel: Channel::new(name, Unit::V), role, values };
+        let series = |name: &str, role, values: Vec<f64>| Series {
+            channel: Channel::new(name, Unit::V),
+            role,
+            values,
+        };
         let ds = Dataset {
             name: "run".into(),
             sample_time_secs: 0.01,
@@ -133,10 +152,23 @@ mod tests {
             ],
         };
         let v = IdData::from_dataset(&ds, "q", &["tau"]).unwrap();
-        assert_eq!((v.output.as_slice(), v.inputs[0].as_slice(), v.sample_time_secs), (&[0.0, 1.0, 5.0][..], &[1.0, 2.0, 3.0][..], 0.01));
+        assert_eq!(
+            (
+                v.output.as_slice(),
+                v.inputs[0].as_slice(),
+                v.sample_time_secs
+            ),
+            (&[0.0, 1.0, 5.0][..], &[1.0, 2.0, 3.0][..], 0.01)
+        );
         assert_eq!(v.range(1..3).remove_means().output, vec![-2.0, 2.0]);
         assert!(v.range(5..9).is_empty());
-        let e = IdData::from_dataset(&ds, "q", &["volts"]).err().map(|e| e.to_string()).unwrap_or_default();
-        assert!(e.contains("no input channel `volts`") && e.contains("tau"), "{e}");
+        let e = IdData::from_dataset(&ds, "q", &["volts"])
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            e.contains("no input channel `volts`") && e.contains("tau"),
+            "{e}"
+        );
     }
 }

@@ -111,11 +111,13 @@ impl ArxGrid {
                 for r in ranges {
                     acc = acc
                         .into_iter()
-                        .flat_map(|p| r.clone().map(move |x| {
-                            let mut q = p.clone();
-                            q.push(x);
-                            q
-                        }))
+                        .flat_map(|p| {
+                            r.clone().map(move |x| {
+                                let mut q = p.clone();
+                                q.push(x);
+                                q
+                            })
+                        })
                         .collect();
                 }
                 acc
@@ -136,10 +138,16 @@ impl ArxGrid {
         let big_nb: Vec<usize> = ranges.iter().map(|r| *r.end()).collect();
         let largest = Orders::arx(big_na, &big_nb, &self.nk);
         let label = format!("ARX grid up to {}", largest.label(Structure::Arx));
-        if ranges.len() != self.nk.len() || self.na.is_empty() || ranges.iter().any(|r| r.is_empty()) {
+        if ranges.len() != self.nk.len()
+            || self.na.is_empty()
+            || ranges.iter().any(|r| r.is_empty())
+        {
             return Err(Error::ident(
                 label,
-                format!("give non-empty na and nb ranges and one nb range per nk entry ({} nk entries)", self.nk.len()),
+                format!(
+                    "give non-empty na and nb ranges and one nb range per nk entry ({} nk entries)",
+                    self.nk.len()
+                ),
             ));
         }
         check_data(Structure::Arx, data, &largest)?;
@@ -187,7 +195,11 @@ impl ArxGrid {
         for c in self.candidates() {
             let cols: Vec<usize> = col_y[..c.na]
                 .iter()
-                .chain(c.nb.iter().enumerate().flat_map(|(i, nb)| col_u[i][..*nb].iter()))
+                .chain(
+                    c.nb.iter()
+                        .enumerate()
+                        .flat_map(|(i, nb)| col_u[i][..*nb].iter()),
+                )
                 .copied()
                 .collect();
             let t0 = match self.rows {
@@ -215,7 +227,11 @@ impl ArxGrid {
             let n_rows = data.len() - t0;
             match lsq::solve(k, ky, n_rows) {
                 Ok(sol) => {
-                    let note = format!("from one QR of the {n_full} x {} regressor of {}", p + 1, largest.label(Structure::Arx));
+                    let note = format!(
+                        "from one QR of the {n_full} x {} regressor of {}",
+                        p + 1,
+                        largest.label(Structure::Arx)
+                    );
                     candidates.push(arx::finish(
                         Structure::Arx,
                         data,
@@ -238,9 +254,14 @@ impl ArxGrid {
             failed,
             largest,
             notes: vec![
-                format!("one QR of the lag-ordered [Phi y] over rows {t_full}..{}", data.len()),
+                format!(
+                    "one QR of the lag-ordered [Phi y] over rows {t_full}..{}",
+                    data.len()
+                ),
                 match self.rows {
-                    RowPolicy::PerCandidate => "each candidate on its own rows (early rows stacked under R)".into(),
+                    RowPolicy::PerCandidate => {
+                        "each candidate on its own rows (early rows stacked under R)".into()
+                    }
                     RowPolicy::Common => "all candidates on the largest candidate's rows".into(),
                 },
             ],
@@ -255,12 +276,16 @@ mod tests {
     use crate::ident::estimate::Estimator;
 
     fn random_data(n: usize) -> IdData {
-        let u: Vec<(String, Vec<f64>)> = (0..3).map(|i| (format!("u{}", i + 1), white(n, 10 + i as u64))).collect();
+        let u: Vec<(String, Vec<f64>)> = (0..3)
+            .map(|i| (format!("u{}", i + 1), white(n, 10 + i as u64)))
+            .collect();
         // A coloured output so the regression is not trivial.
         let e = white(n, 99);
         let mut y = vec![0.0; n];
         for t in 2..n {
-            y[t] = 1.2 * y[t - 1] - 0.4 * y[t - 2] + 0.5 * u[0].1[t - 1] - 0.3 * u[1].1[t - 2] + 0.2 * u[2].1[t - 1] + 0.1 * e[t];
+            y[t] = 1.2 * y[t - 1] - 0.4 * y[t - 2] + 0.5 * u[0].1[t - 1] - 0.3 * u[1].1[t - 2]
+                + 0.2 * u[2].1[t - 1]
+                + 0.1 * e[t];
         }
         IdData::new("y", y, u, 0.01)
     }
@@ -281,7 +306,10 @@ mod tests {
                 assert!((a - b).abs() < 1e-9, "{}: {a} vs {b}", g.label());
             }
             assert!((g.loss_v - f.loss_v).abs() < 1e-9, "{}", g.label());
-            let (gs, fs) = (g.std_devs.clone().unwrap_or_default(), f.std_devs.clone().unwrap_or_default());
+            let (gs, fs) = (
+                g.std_devs.clone().unwrap_or_default(),
+                f.std_devs.clone().unwrap_or_default(),
+            );
             assert!(gs.iter().zip(&fs).all(|(a, b)| (a - b).abs() < 1e-9));
         }
     }
@@ -323,16 +351,30 @@ mod tests {
             Arx::default().estimate(&data, &c).unwrap();
         }
         let t_fresh = t.elapsed();
-        println!("grid {t_grid:?} vs fresh {t_fresh:?} for {} candidates", res.candidates.len());
+        println!(
+            "grid {t_grid:?} vs fresh {t_fresh:?} for {} candidates",
+            res.candidates.len()
+        );
         assert!(t_grid * 5 < t_fresh, "grid {t_grid:?} vs fresh {t_fresh:?}");
     }
 
     #[test]
     fn grid_refuses_bad_requests_naming_the_grid() {
         let data = random_data(30);
-        let e = ArxGrid::new(1..=5, 1..=5, &[1, 1]).run(&data).err().map(|e| e.to_string()).unwrap_or_default();
-        assert!(e.contains("ARX") && e.contains("one entry per input"), "{e}");
-        let e = ArxGrid::new(1..=8, 1..=8, &[1, 1, 1]).run(&data.range(0..20)).err().map(|e| e.to_string()).unwrap_or_default();
+        let e = ArxGrid::new(1..=5, 1..=5, &[1, 1])
+            .run(&data)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            e.contains("ARX") && e.contains("one entry per input"),
+            "{e}"
+        );
+        let e = ArxGrid::new(1..=8, 1..=8, &[1, 1, 1])
+            .run(&data.range(0..20))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
         assert!(e.contains("na=8") && e.contains("more than 32"), "{e}");
     }
 }

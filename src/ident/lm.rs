@@ -14,7 +14,12 @@ pub(crate) trait LsProblem {
     /// `V(theta)`; infinite when not finite or not admissible.
     fn cost(&mut self, theta: &[f64]) -> f64;
     /// Residuals `e` (N) and Jacobian `J = de/dtheta` (N x d) at `theta`; returns `V(theta)`.
-    fn residuals_and_jacobian(&mut self, theta: &[f64], e: &mut DVector<f64>, j: &mut DMatrix<f64>) -> f64;
+    fn residuals_and_jacobian(
+        &mut self,
+        theta: &[f64],
+        e: &mut DVector<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> f64;
     /// Maps a trial point into the admissible set (e.g. reflects unstable roots); `false` if
     /// that is impossible and the trial should be rejected.
     fn project(&mut self, theta: &mut [f64]) -> bool;
@@ -80,7 +85,10 @@ pub(crate) fn minimise<P: LsProblem>(p: &mut P, theta0: &[f64], opt: &LmOptions)
             break (false, "the cost at the start is not finite".to_string());
         }
         if iterations >= opt.max_iterations {
-            break (false, format!("maximum iterations ({}) reached", opt.max_iterations));
+            break (
+                false,
+                format!("maximum iterations ({}) reached", opt.max_iterations),
+            );
         }
         h.gemm_tr(inv_n, &j, &j, 0.0);
         g.gemv_tr(inv_n, &j, &e, 0.0);
@@ -90,7 +98,13 @@ pub(crate) fn minimise<P: LsProblem>(p: &mut P, theta0: &[f64], opt: &LmOptions)
             None => f64::INFINITY,
         };
         if expected.abs() <= opt.gradient_tolerance * cost.max(f64::MIN_POSITIVE) {
-            break (true, format!("expected improvement {expected:.3e} below {:.1e} of the cost", opt.gradient_tolerance));
+            break (
+                true,
+                format!(
+                    "expected improvement {expected:.3e} below {:.1e} of the cost",
+                    opt.gradient_tolerance
+                ),
+            );
         }
         let mut accepted = None;
         while lambda <= LAMBDA_MAX {
@@ -106,7 +120,11 @@ pub(crate) fn minimise<P: LsProblem>(p: &mut P, theta0: &[f64], opt: &LmOptions)
             for k in 0..d {
                 trial[k] = theta[k] - delta[k];
             }
-            let c = if p.project(&mut trial) { p.cost(&trial) } else { f64::INFINITY };
+            let c = if p.project(&mut trial) {
+                p.cost(&trial)
+            } else {
+                f64::INFINITY
+            };
             if c < cost {
                 accepted = Some(c);
                 lambda = (lambda / 10.0).max(1e-12);
@@ -115,7 +133,10 @@ pub(crate) fn minimise<P: LsProblem>(p: &mut P, theta0: &[f64], opt: &LmOptions)
             lambda *= 10.0;
         }
         let Some(new_cost) = accepted else {
-            break (true, "no damped step lowers the cost (local minimum to machine precision)".to_string());
+            break (
+                true,
+                "no damped step lowers the cost (local minimum to machine precision)".to_string(),
+            );
         };
         iterations += 1;
         theta.copy_from_slice(&trial);
@@ -123,8 +144,23 @@ pub(crate) fn minimise<P: LsProblem>(p: &mut P, theta0: &[f64], opt: &LmOptions)
         cost = p.residuals_and_jacobian(&theta, &mut e, &mut j);
         history.push(cost);
         if rel < opt.cost_tolerance {
-            break (true, format!("relative cost change {rel:.3e} below {:.1e}", opt.cost_tolerance));
+            break (
+                true,
+                format!(
+                    "relative cost change {rel:.3e} below {:.1e}",
+                    opt.cost_tolerance
+                ),
+            );
         }
     };
-    LmResult { theta, cost, iterations, converged, reason, history, e, j }
+    LmResult {
+        theta,
+        cost,
+        iterations,
+        converged,
+        reason,
+        history,
+        e,
+        j,
+    }
 }

@@ -26,7 +26,11 @@ pub(crate) enum LsFailure {
 /// Solves `min ||y - phi theta||`. `n_rows_for_tol` is the row count of the original problem
 /// (the compressed problems of the order grid have fewer rows but the same conditioning);
 /// the rank tolerance is `max(N, d) eps max|R_jj|`, as in LAPACK-style rank decisions.
-pub(crate) fn solve(phi: DMatrix<f64>, mut y: DVector<f64>, n_rows_for_tol: usize) -> Result<LsSolution, LsFailure> {
+pub(crate) fn solve(
+    phi: DMatrix<f64>,
+    mut y: DVector<f64>,
+    n_rows_for_tol: usize,
+) -> Result<LsSolution, LsFailure> {
     let d = phi.ncols();
     if phi.nrows() < d || y.len() != phi.nrows() {
         return Err(LsFailure::RankDeficient(phi.nrows().min(d)));
@@ -42,7 +46,9 @@ pub(crate) fn solve(phi: DMatrix<f64>, mut y: DVector<f64>, n_rows_for_tol: usiz
     }
     let r = r.view((0, 0), (d, d)).into_owned();
     let qty = y.rows(0, d).into_owned();
-    let theta = r.solve_upper_triangular(&qty).ok_or(LsFailure::RankDeficient(0))?;
+    let theta = r
+        .solve_upper_triangular(&qty)
+        .ok_or(LsFailure::RankDeficient(0))?;
     let r_inv = r
         .solve_upper_triangular(&DMatrix::identity(d, d))
         .ok_or(LsFailure::RankDeficient(0))?;

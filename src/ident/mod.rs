@@ -25,9 +25,12 @@ mod structure;
 pub use arx::{Arx, Fir};
 pub use data::IdData;
 pub use estimate::{Estimate, Estimator, MethodInfo};
-pub use lm::LmOptions;
-pub use pem::{cost_history, Pem, PemOptions};
 pub use grid::{ArxGrid, GridResult, NbSearch, RowPolicy};
+pub use lm::LmOptions;
 pub use model::{Initial, PolyModel, PolyParts};
-pub use scores::{error_percent, fit_percent, rmse, score, score_with, Criteria, Criterion, Horizon, InitialHandling, Scores};
+pub use pem::{cost_history, Pem, PemOptions};
+pub use scores::{
+    error_percent, fit_percent, rmse, score, score_with, Criteria, Criterion, Horizon,
+    InitialHandling, Scores,
+};
 pub use structure::{Orders, Structure};

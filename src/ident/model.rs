@@ -35,7 +35,11 @@ impl PolyParts {
     pub fn arx(a: Vec<f64>, b: Vec<Vec<f64>>, nk: Vec<usize>, sample_time_secs: f64) -> Self {
         let m = b.len();
         Self {
-            structure: if a.len() <= 1 { Structure::Fir } else { Structure::Arx },
+            structure: if a.len() <= 1 {
+                Structure::Fir
+            } else {
+                Structure::Arx
+            },
             a,
             b,
             c: vec![1.0],
@@ -83,7 +87,12 @@ impl From<PolyModel> for PolyParts {
 fn orders_of(p: &PolyParts) -> Orders {
     Orders {
         na: p.a.len().saturating_sub(1),
-        nb: p.b.iter().zip(&p.nk).map(|(b, nk)| b.len().saturating_sub(*nk)).collect(),
+        nb: p
+            .b
+            .iter()
+            .zip(&p.nk)
+            .map(|(b, nk)| b.len().saturating_sub(*nk))
+            .collect(),
         nc: p.c.len().saturating_sub(1),
         nd: p.d.len().saturating_sub(1),
         nf: if p.structure.uses_f() {
@@ -108,7 +117,10 @@ impl PolyModel {
         let fail = |m: String| Err(Error::ident(label.clone(), m));
         let m = parts.b.len();
         if !(parts.sample_time_secs.is_finite() && parts.sample_time_secs > 0.0) {
-            return fail(format!("sample time must be positive, got {}", parts.sample_time_secs));
+            return fail(format!(
+                "sample time must be positive, got {}",
+                parts.sample_time_secs
+            ));
         }
         if parts.nk.len() != m || parts.f.len() != m || parts.input_names.len() != m {
             return fail(format!(
@@ -119,17 +131,31 @@ impl PolyModel {
             ));
         }
         let monic = |name: &str, p: &[f64]| -> Option<String> {
-            (p.first() != Some(&1.0)).then(|| format!("{name} must be monic (first coefficient 1), got {p:?}"))
+            (p.first() != Some(&1.0))
+                .then(|| format!("{name} must be monic (first coefficient 1), got {p:?}"))
         };
-        let mut problems: Vec<Option<String>> = vec![monic("A", &parts.a), monic("C", &parts.c), monic("D", &parts.d)];
+        let mut problems: Vec<Option<String>> = vec![
+            monic("A", &parts.a),
+            monic("C", &parts.c),
+            monic("D", &parts.d),
+        ];
         for (i, f) in parts.f.iter().enumerate() {
             problems.push(monic(&format!("F{}", i + 1), f));
         }
         if let Some(p) = problems.into_iter().flatten().next() {
             return fail(p);
         }
-        let all = parts.a.iter().chain(&parts.c).chain(&parts.d).chain(parts.b.iter().flatten()).chain(parts.f.iter().flatten());
-        if all.clone().any(|x| !x.is_finite()) || !parts.noise_variance.is_finite() || parts.noise_variance < 0.0 {
+        let all = parts
+            .a
+            .iter()
+            .chain(&parts.c)
+            .chain(&parts.d)
+            .chain(parts.b.iter().flatten())
+            .chain(parts.f.iter().flatten());
+        if all.clone().any(|x| !x.is_finite())
+            || !parts.noise_variance.is_finite()
+            || parts.noise_variance < 0.0
+        {
             return fail("coefficients and noise variance must be finite (variance >= 0)".into());
         }
         for (i, (b, nk)) in parts.b.iter().zip(&parts.nk).enumerate() {
@@ -160,7 +186,12 @@ impl PolyModel {
     }
 
     /// ARX/FIR model from A and B_i (B_i with its nk_i leading zeros).
-    pub fn arx(a: Vec<f64>, b: Vec<Vec<f64>>, nk: Vec<usize>, sample_time_secs: f64) -> Result<Self> {
+    pub fn arx(
+        a: Vec<f64>,
+        b: Vec<Vec<f64>>,
+        nk: Vec<usize>,
+        sample_time_secs: f64,
+    ) -> Result<Self> {
         Self::new(PolyParts::arx(a, b, nk, sample_time_secs))
     }
 
@@ -235,7 +266,11 @@ impl PolyModel {
 
     fn check_inputs(&self, u: &[Vec<f64>], n: Option<usize>) -> Result<usize> {
         if u.len() != self.n_inputs() {
-            return Err(self.err(format!("model has {} inputs, got {} input signals", self.n_inputs(), u.len())));
+            return Err(self.err(format!(
+                "model has {} inputs, got {} input signals",
+                self.n_inputs(),
+                u.len()
+            )));
         }
         let n = n.or_else(|| u.first().map(Vec::len)).unwrap_or(0);
         if let Some((i, x)) = u.iter().enumerate().find(|(_, x)| x.len() != n) {
@@ -252,7 +287,13 @@ impl PolyModel {
     /// Samples a free run needs from the past before the ARX recursion is fully defined:
     /// `max(na, max_i(len(B_i) - 1))`.
     pub fn simulation_lag(&self) -> usize {
-        let b = self.parts.b.iter().map(|b| b.len().saturating_sub(1)).max().unwrap_or(0);
+        let b = self
+            .parts
+            .b
+            .iter()
+            .map(|b| b.len().saturating_sub(1))
+            .max()
+            .unwrap_or(0);
         self.orders().na.max(b)
     }
 
@@ -364,10 +405,18 @@ impl PolyModel {
         let dens: Vec<Vec<f64>> = if self.n_inputs() == 0 {
             vec![self.parts.a.clone()]
         } else {
-            self.parts.f.iter().map(|f| poly::mul(&self.parts.a, f)).collect()
+            self.parts
+                .f
+                .iter()
+                .map(|f| poly::mul(&self.parts.a, f))
+                .collect()
         };
         dens.iter()
-            .map(|p| poly::roots(p).ok_or_else(|| self.err("pole computation (companion eigenvalues) did not converge")))
+            .map(|p| {
+                poly::roots(p).ok_or_else(|| {
+                    self.err("pole computation (companion eigenvalues) did not converge")
+                })
+            })
             .collect()
     }
 
@@ -381,7 +430,9 @@ impl PolyModel {
                 if b[*nk..].iter().all(|c| *c == 0.0) {
                     return Ok(Vec::new());
                 }
-                poly::roots(&b[*nk..]).ok_or_else(|| self.err("zero computation (companion eigenvalues) did not converge"))
+                poly::roots(&b[*nk..]).ok_or_else(|| {
+                    self.err("zero computation (companion eigenvalues) did not converge")
+                })
             })
             .collect()
     }
@@ -395,7 +446,13 @@ impl PolyModel {
 
     fn response(&self, x: &[f64]) -> Vec<Vec<f64>> {
         (0..self.n_inputs())
-            .map(|i| poly::filter(&self.parts.b[i], &poly::mul(&self.parts.a, &self.parts.f[i]), x))
+            .map(|i| {
+                poly::filter(
+                    &self.parts.b[i],
+                    &poly::mul(&self.parts.a, &self.parts.f[i]),
+                    x,
+                )
+            })
             .collect()
     }
 
@@ -418,14 +475,20 @@ impl PolyModel {
     pub fn frequency_response(&self, input: usize, omegas: &[f64]) -> Result<Vec<(f64, f64)>> {
         let (b, f) = match (self.parts.b.get(input), self.parts.f.get(input)) {
             (Some(b), Some(f)) => (b, f),
-            _ => return Err(self.err(format!("input index {input} out of range (model has {} inputs)", self.n_inputs()))),
+            _ => {
+                return Err(self.err(format!(
+                    "input index {input} out of range (model has {} inputs)",
+                    self.n_inputs()
+                )))
+            }
         };
         let ts = self.parts.sample_time_secs;
         let mut out: Vec<(f64, f64)> = Vec::with_capacity(omegas.len());
         let mut prev: Option<f64> = None;
         for w in omegas {
             let q_inv = Complex::from_polar(1.0, -w * ts);
-            let g = poly::eval(b, q_inv) / (poly::eval(&self.parts.a, q_inv) * poly::eval(f, q_inv));
+            let g =
+                poly::eval(b, q_inv) / (poly::eval(&self.parts.a, q_inv) * poly::eval(f, q_inv));
             let mut ph = g.arg();
             if let Some(p) = prev {
                 let tau = std::f64::consts::TAU;
@@ -439,12 +502,18 @@ impl PolyModel {
 
     /// JSON text of the model.
     pub fn to_json(&self) -> Result<String> {
-        serde_json::to_string_pretty(self).map_err(|e| self.err(format!("JSON encoding failed: {e}")))
+        serde_json::to_string_pretty(self)
+            .map_err(|e| self.err(format!("JSON encoding failed: {e}")))
     }
 
     /// A model from JSON text (validated).
     pub fn from_json(text: &str) -> Result<Self> {
-        serde_json::from_str(text).map_err(|e| Error::ident("model JSON", format!("{e}; expected the fields of PolyParts")))
+        serde_json::from_str(text).map_err(|e| {
+            Error::ident(
+                "model JSON",
+                format!("{e}; expected the fields of PolyParts"),
+            )
+        })
     }
 
     pub fn save(&self, path: &Path) -> Result<()> {
@@ -461,7 +530,13 @@ impl std::fmt::Display for PolyModel {
     /// MATLAB-like listing: `A(q) = 1 - 1.274 q^-1 + 0.3935 q^-2`, `B1(q) = 0.06662 q^-3 + ...`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let p = &self.parts;
-        writeln!(f, "{} model, output `{}`, {}", p.structure, p.output_name, self.label())?;
+        writeln!(
+            f,
+            "{} model, output `{}`, {}",
+            p.structure,
+            p.output_name,
+            self.label()
+        )?;
         if p.structure.uses_a() {
             writeln!(f, "A(q) = {}", poly::format_q(&p.a))?;
         }
@@ -533,10 +608,22 @@ mod tests {
 
     #[test]
     fn display_prints_matlab_like_polynomials() {
-        let m = PolyModel::arx(vec![1.0, -2.186, 1.586], vec![vec![0.0, 0.0, 0.0, 0.0666, 0.04448]], vec![3], 0.04).unwrap();
+        let m = PolyModel::arx(
+            vec![1.0, -2.186, 1.586],
+            vec![vec![0.0, 0.0, 0.0, 0.0666, 0.04448]],
+            vec![3],
+            0.04,
+        )
+        .unwrap();
         let text = m.to_string();
-        assert!(text.contains("A(q) = 1 - 2.186 q^-1 + 1.586 q^-2"), "{text}");
-        assert!(text.contains("B1(q) = 0.0666 q^-3 + 0.04448 q^-4"), "{text}");
+        assert!(
+            text.contains("A(q) = 1 - 2.186 q^-1 + 1.586 q^-2"),
+            "{text}"
+        );
+        assert!(
+            text.contains("B1(q) = 0.0666 q^-3 + 0.04448 q^-4"),
+            "{text}"
+        );
     }
 
     #[test]
@@ -557,11 +644,18 @@ mod tests {
     fn general_predictor_errors_are_the_innovations_for_armax_and_bj() {
         let n = 200;
         let u: Vec<f64> = (0..n).map(|t| ((t * 7919) % 11) as f64 - 5.0).collect();
-        let e: Vec<f64> = (0..n).map(|t| ((t * 104729) % 7) as f64 * 0.1 - 0.3).collect();
+        let e: Vec<f64> = (0..n)
+            .map(|t| ((t * 104729) % 7) as f64 * 0.1 - 0.3)
+            .collect();
         let armax = PolyParts {
             structure: Structure::Armax,
             c: vec![1.0, 0.5, 0.2],
-            ..PolyParts::arx(vec![1.0, -1.3, 0.6], vec![vec![0.0, 1.0, 0.5]], vec![1], 1.0)
+            ..PolyParts::arx(
+                vec![1.0, -1.3, 0.6],
+                vec![vec![0.0, 1.0, 0.5]],
+                vec![1],
+                1.0,
+            )
         };
         let bj = PolyParts {
             structure: Structure::Bj,
@@ -582,7 +676,11 @@ mod tests {
                 let hbar = poly::impulse(m.c(), &ad, k);
                 let expected = poly::filter(&hbar, &[1.0], &e);
                 for t in 0..n {
-                    assert!((y[t] - p[t] - expected[t]).abs() < 1e-9, "{} k={k} t={t}", m.label());
+                    assert!(
+                        (y[t] - p[t] - expected[t]).abs() < 1e-9,
+                        "{} k={k} t={t}",
+                        m.label()
+                    );
                 }
             }
         }
@@ -590,7 +688,13 @@ mod tests {
 
     #[test]
     fn predictor_k_steps_matches_iterating_the_arx_model() {
-        let m = PolyModel::arx(vec![1.0, -1.2, 0.5], vec![vec![0.0, 1.0, 0.4]], vec![1], 1.0).unwrap();
+        let m = PolyModel::arx(
+            vec![1.0, -1.2, 0.5],
+            vec![vec![0.0, 1.0, 0.4]],
+            vec![1],
+            1.0,
+        )
+        .unwrap();
         let n = 60;
         let u: Vec<f64> = (0..n).map(|t| ((t * 7919) % 13) as f64 - 6.0).collect();
         let y: Vec<f64> = (0..n).map(|t| ((t * 104729) % 17) as f64 * 0.1).collect();

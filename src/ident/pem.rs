@@ -43,7 +43,10 @@ pub struct PemOptions {
 
 impl Default for PemOptions {
     fn default() -> Self {
-        Self { lm: LmOptions::default(), high_order: None }
+        Self {
+            lm: LmOptions::default(),
+            high_order: None,
+        }
     }
 }
 
@@ -57,7 +60,10 @@ pub struct Pem {
 
 impl Pem {
     pub fn new(structure: Structure) -> Self {
-        Self { structure, options: PemOptions::default() }
+        Self {
+            structure,
+            options: PemOptions::default(),
+        }
     }
 }
 
@@ -121,7 +127,9 @@ fn blank(orders: &Orders, m: usize) -> Polys {
     };
     Polys {
         a: monic(orders.na),
-        b: (0..m).map(|i| vec![0.0; orders.nk[i] + orders.nb[i]]).collect(),
+        b: (0..m)
+            .map(|i| vec![0.0; orders.nk[i] + orders.nb[i]])
+            .collect(),
         c: monic(orders.nc),
         d: monic(orders.nd),
         f: (0..m).map(|i| monic(orders.nf_of(i))).collect(),
@@ -211,7 +219,11 @@ impl<'a> PemProblem<'a> {
         filter_into(&self.p.d, &self.p.c, &self.v, &mut self.e);
         let rows = &self.e[self.t0..];
         let v = rows.iter().map(|x| x * x).sum::<f64>() / rows.len().max(1) as f64;
-        if v.is_finite() { v } else { f64::INFINITY }
+        if v.is_finite() {
+            v
+        } else {
+            f64::INFINITY
+        }
     }
 }
 
@@ -228,7 +240,12 @@ impl LsProblem for PemProblem<'_> {
         self.errors(theta)
     }
 
-    fn residuals_and_jacobian(&mut self, theta: &[f64], e: &mut DVector<f64>, j: &mut DMatrix<f64>) -> f64 {
+    fn residuals_and_jacobian(
+        &mut self,
+        theta: &[f64],
+        e: &mut DVector<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> f64 {
         let cost = self.errors(theta);
         let (t0, rows) = (self.t0, self.data.len() - self.t0);
         let o = self.orders;
@@ -288,7 +305,10 @@ impl LsProblem for PemProblem<'_> {
         unpack(self.orders, theta, &mut self.p);
         let mut changed = false;
         let p = &mut self.p;
-        for poly in std::iter::once(&mut p.c).chain(std::iter::once(&mut p.d)).chain(p.f.iter_mut()) {
+        for poly in std::iter::once(&mut p.c)
+            .chain(std::iter::once(&mut p.d))
+            .chain(p.f.iter_mut())
+        {
             match reflect_into_unit_circle(poly) {
                 Some(c) => changed |= c,
                 None => return false,
@@ -313,7 +333,12 @@ fn high_order(options: &PemOptions, data: &IdData, orders: &Orders) -> usize {
         .unwrap_or_else(|| (largest + 2).max(20.min(data.len() / (10 * (data.n_inputs() + 1)))))
 }
 
-fn fit(structure: Structure, options: &PemOptions, data: &IdData, orders: &Orders) -> Result<Estimate> {
+fn fit(
+    structure: Structure,
+    options: &PemOptions,
+    data: &IdData,
+    orders: &Orders,
+) -> Result<Estimate> {
     check_data(structure, data, orders)?;
     let label = orders.label(structure);
     let t0 = first_row(orders);
@@ -343,7 +368,10 @@ fn fit(structure: Structure, options: &PemOptions, data: &IdData, orders: &Order
     let mut problem = PemProblem::new(data, orders);
     let r = lm::minimise(&mut problem, &theta0, &options.lm);
     if !r.cost.is_finite() {
-        return Err(Error::ident(label, "the prediction errors of the initial model are not finite; check the data scaling"));
+        return Err(Error::ident(
+            label,
+            "the prediction errors of the initial model are not finite; check the data scaling",
+        ));
     }
     let v = r.cost;
     unpack(orders, &r.theta, &mut problem.p);
@@ -355,7 +383,11 @@ fn fit(structure: Structure, options: &PemOptions, data: &IdData, orders: &Order
         b: p.b,
         c: uses(structure.uses_c(), p.c),
         d: uses(structure.uses_d(), p.d),
-        f: if structure.uses_f() { p.f } else { vec![vec![1.0]; data.n_inputs()] },
+        f: if structure.uses_f() {
+            p.f
+        } else {
+            vec![vec![1.0]; data.n_inputs()]
+        },
         nk: orders.nk.clone(),
         sample_time_secs: data.sample_time_secs,
         input_names: data.input_names.clone(),
@@ -365,7 +397,10 @@ fn fit(structure: Structure, options: &PemOptions, data: &IdData, orders: &Order
     let model = PolyModel::new(parts)?;
     let mut notes = vec![
         init_note,
-        format!("rows {t0}..{} (0-based, {n_rows} rows); zero pre-sample filter states, d = {d}", data.len()),
+        format!(
+            "rows {t0}..{} (0-based, {n_rows} rows); zero pre-sample filter states, d = {d}",
+            data.len()
+        ),
         format!("Levenberg-Marquardt stopped: {}", r.reason),
         format!("cost history (accepted steps): {:?}", r.history),
     ];
@@ -377,7 +412,9 @@ fn fit(structure: Structure, options: &PemOptions, data: &IdData, orders: &Order
             (Some(cov), Some(sd))
         }
         Err(_) => {
-            notes.push("J is rank deficient at the optimum (over-parameterised?); no covariance".into());
+            notes.push(
+                "J is rank deficient at the optimum (over-parameterised?); no covariance".into(),
+            );
             (None, None)
         }
     };
@@ -404,7 +441,11 @@ fn fit(structure: Structure, options: &PemOptions, data: &IdData, orders: &Order
 
 /// The accepted-step cost history a PEM estimate records in its notes.
 pub fn cost_history(e: &Estimate) -> Option<Vec<f64>> {
-    let line = e.method.notes.iter().find_map(|n| n.strip_prefix("cost history (accepted steps): "))?;
+    let line = e
+        .method
+        .notes
+        .iter()
+        .find_map(|n| n.strip_prefix("cost history (accepted steps): "))?;
     line.trim_matches(|c| c == '[' || c == ']')
         .split(", ")
         .map(|s| s.parse().ok())
@@ -423,22 +464,44 @@ mod tests {
     /// Data `y = sum B_i/(A F_i) u_i + C/(A D) e` from rest with white inputs and noise.
     fn simulate(parts: PolyParts, n: usize, noise: f64, seed: u64) -> (IdData, PolyModel) {
         let m = PolyModel::new(parts).unwrap();
-        let u: Vec<Vec<f64>> = (0..m.n_inputs()).map(|i| white(n, seed + 10 + i as u64)).collect();
+        let u: Vec<Vec<f64>> = (0..m.n_inputs())
+            .map(|i| white(n, seed + 10 + i as u64))
+            .collect();
         let e: Vec<f64> = white(n, seed).iter().map(|x| noise * x).collect();
-        let mut y = if u.is_empty() { vec![0.0; n] } else { m.simulate(&u, Initial::Zero).unwrap() };
-        for (yt, v) in y.iter_mut().zip(poly::filter(m.c(), &poly::mul(m.a(), m.d()), &e)) {
+        let mut y = if u.is_empty() {
+            vec![0.0; n]
+        } else {
+            m.simulate(&u, Initial::Zero).unwrap()
+        };
+        for (yt, v) in y
+            .iter_mut()
+            .zip(poly::filter(m.c(), &poly::mul(m.a(), m.d()), &e))
+        {
             *yt += v;
         }
-        let inputs = u.into_iter().enumerate().map(|(i, x)| (format!("u{}", i + 1), x)).collect();
+        let inputs = u
+            .into_iter()
+            .enumerate()
+            .map(|(i, x)| (format!("u{}", i + 1), x))
+            .collect();
         (IdData::new("y", y, inputs, 0.01), m)
     }
 
     fn parts(structure: Structure, a: Vec<f64>, b: Vec<Vec<f64>>, nk: Vec<usize>) -> PolyParts {
-        PolyParts { structure, ..PolyParts::arx(a, b, nk, 0.01) }
+        PolyParts {
+            structure,
+            ..PolyParts::arx(a, b, nk, 0.01)
+        }
     }
 
     fn truth(m: &PolyModel) -> Vec<f64> {
-        let p = Polys { a: m.a().to_vec(), b: m.b().to_vec(), c: m.c().to_vec(), d: m.d().to_vec(), f: m.f().to_vec() };
+        let p = Polys {
+            a: m.a().to_vec(),
+            b: m.b().to_vec(),
+            c: m.c().to_vec(),
+            d: m.d().to_vec(),
+            f: m.f().to_vec(),
+        };
         let mut orders = m.orders();
         if !m.structure().uses_f() {
             orders.nf.clear();
@@ -459,7 +522,11 @@ mod tests {
         let mut worst: f64 = 0.0;
         for (j, ((p, t), s)) in p.iter().zip(truth).zip(&sd).enumerate() {
             let z = (p - t).abs() / s;
-            assert!(*s > 0.0 && z < k, "{}: parameter {j}: {p} vs {t} (sd {s}, {z:.2} sd)", e.label());
+            assert!(
+                *s > 0.0 && z < k,
+                "{}: parameter {j}: {p} vs {t} (sd {s}, {z:.2} sd)",
+                e.label()
+            );
             worst = worst.max(z);
         }
         worst
@@ -467,14 +534,21 @@ mod tests {
 
     fn armax_system() -> (IdData, PolyModel) {
         let a = poly::mul(&[1.0, -1.2, 0.52], &[1.0, -0.3, 0.2]);
-        let b = vec![vec![0.0, 1.0, 0.5, -0.3, 0.1], vec![0.0, 0.0, 0.5, -0.4, 0.3, 0.2], vec![0.0, -0.8, 0.3, 0.2, -0.1]];
+        let b = vec![
+            vec![0.0, 1.0, 0.5, -0.3, 0.1],
+            vec![0.0, 0.0, 0.5, -0.4, 0.3, 0.2],
+            vec![0.0, -0.8, 0.3, 0.2, -0.1],
+        ];
         let mut p = parts(Structure::Armax, a, b, vec![1, 2, 1]);
         p.c = poly::mul(&[1.0, 0.5, 0.3], &[1.0, -0.4, 0.2]);
         simulate(p, 4000, 0.5, 7)
     }
 
     fn armax_orders() -> Orders {
-        Orders { nc: 4, ..Orders::arx(4, &[4, 4, 4], &[1, 2, 1]) }
+        Orders {
+            nc: 4,
+            ..Orders::arx(4, &[4, 4, 4], &[1, 2, 1])
+        }
     }
 
     #[test]
@@ -484,19 +558,33 @@ mod tests {
         let t = std::time::Instant::now();
         let e = Pem::new(Structure::Armax).estimate(&data, &orders).unwrap();
         let ms = t.elapsed().as_secs_f64() * 1e3;
-        println!("ARMAX(4,4,4) 3 inputs N=4000: {ms:.1} ms, {} iterations, {:?}", e.method.iterations, e.method.notes);
+        println!(
+            "ARMAX(4,4,4) 3 inputs N=4000: {ms:.1} ms, {} iterations, {:?}",
+            e.method.iterations, e.method.notes
+        );
         assert!(e.method.converged, "{:?}", e.method.notes);
         let worst = within(&e, &truth(&m), 3.5);
         println!("ARMAX worst |error|/sd = {worst:.2}");
         assert!(is_stable(e.model.c()));
         assert!((e.loss_v - 0.25).abs() < 0.03, "V = {}", e.loss_v);
         // Least squares on the same data is biased by the coloured equation error.
-        let arx = Arx::default().estimate(&data, &Orders::arx(4, &[4, 4, 4], &[1, 2, 1])).unwrap();
+        let arx = Arx::default()
+            .estimate(&data, &Orders::arx(4, &[4, 4, 4], &[1, 2, 1]))
+            .unwrap();
         let tr = truth(&m);
         let sd = arx.std_devs.clone().unwrap();
-        let z = arx.parameters().iter().zip(&tr).zip(&sd).map(|((p, t), s)| (p - t).abs() / s).fold(0.0, f64::max);
+        let z = arx
+            .parameters()
+            .iter()
+            .zip(&tr)
+            .zip(&sd)
+            .map(|((p, t), s)| (p - t).abs() / s)
+            .fold(0.0, f64::max);
         println!("ARX worst |error|/sd = {z:.1}");
-        assert!(z > 6.0, "ARX should be biased on ARMAX data: worst {z:.2} sd");
+        assert!(
+            z > 6.0,
+            "ARX should be biased on ARMAX data: worst {z:.2} sd"
+        );
     }
 
     #[test]
@@ -504,7 +592,13 @@ mod tests {
         let (data, _) = armax_system();
         let orders = armax_orders();
         // A poor start (low-order initialisation) makes the search take several steps.
-        let pem = Pem { structure: Structure::Armax, options: PemOptions { high_order: Some(5), ..PemOptions::default() } };
+        let pem = Pem {
+            structure: Structure::Armax,
+            options: PemOptions {
+                high_order: Some(5),
+                ..PemOptions::default()
+            },
+        };
         let e = pem.estimate(&data, &orders).unwrap();
         let h = cost_history(&e).unwrap();
         assert_eq!(h.len(), e.method.iterations + 1, "{h:?}");
@@ -513,17 +607,38 @@ mod tests {
         assert_eq!(h.last().copied(), Some(e.method.final_cost));
         let again = pem.estimate(&data, &orders).unwrap();
         assert_eq!(e, again);
-        assert_eq!(e.parameters().iter().map(|x| x.to_bits()).collect::<Vec<_>>(), again.parameters().iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+        assert_eq!(
+            e.parameters()
+                .iter()
+                .map(|x| x.to_bits())
+                .collect::<Vec<_>>(),
+            again
+                .parameters()
+                .iter()
+                .map(|x| x.to_bits())
+                .collect::<Vec<_>>()
+        );
     }
 
     #[test]
     fn oe_two_inputs_is_recovered() {
-        let mut p = parts(Structure::Oe, vec![1.0], vec![vec![0.0, 1.0, 0.5], vec![0.0, 0.0, 0.8]], vec![1, 2]);
+        let mut p = parts(
+            Structure::Oe,
+            vec![1.0],
+            vec![vec![0.0, 1.0, 0.5], vec![0.0, 0.0, 0.8]],
+            vec![1, 2],
+        );
         p.f = vec![vec![1.0, -1.2, 0.5], vec![1.0, -0.6]];
         let (data, m) = simulate(p, 4000, 0.3, 21);
-        let orders = Orders { nf: vec![2, 1], ..Orders::fir(&[2, 1], &[1, 2]) };
+        let orders = Orders {
+            nf: vec![2, 1],
+            ..Orders::fir(&[2, 1], &[1, 2])
+        };
         let e = Pem::new(Structure::Oe).estimate(&data, &orders).unwrap();
-        println!("OE: {} iterations, {:?}", e.method.iterations, e.method.notes);
+        println!(
+            "OE: {} iterations, {:?}",
+            e.method.iterations, e.method.notes
+        );
         within(&e, &truth(&m), 3.5);
         assert!(e.model.f().iter().all(|f| is_stable(f)));
     }
@@ -535,28 +650,56 @@ mod tests {
         p.c = vec![1.0, 0.5];
         p.d = vec![1.0, -0.8];
         let (data, m) = simulate(p, 6000, 0.3, 31);
-        let orders = Orders { nc: 1, nd: 1, nf: vec![2], ..Orders::fir(&[2], &[1]) };
+        let orders = Orders {
+            nc: 1,
+            nd: 1,
+            nf: vec![2],
+            ..Orders::fir(&[2], &[1])
+        };
         let e = Pem::new(Structure::Bj).estimate(&data, &orders).unwrap();
-        println!("BJ: {} iterations, {:?}", e.method.iterations, e.method.notes);
+        println!(
+            "BJ: {} iterations, {:?}",
+            e.method.iterations, e.method.notes
+        );
         within(&e, &truth(&m), 3.5);
     }
 
     #[test]
     fn ararx_and_ararmax_are_recovered() {
-        let mut p = parts(Structure::Ararx, vec![1.0, -1.3, 0.6], vec![vec![0.0, 1.0, 0.4]], vec![1]);
+        let mut p = parts(
+            Structure::Ararx,
+            vec![1.0, -1.3, 0.6],
+            vec![vec![0.0, 1.0, 0.4]],
+            vec![1],
+        );
         p.d = vec![1.0, -0.7];
         let (data, m) = simulate(p.clone(), 5000, 0.3, 41);
-        let orders = Orders { nd: 1, ..Orders::arx(2, &[2], &[1]) };
+        let orders = Orders {
+            nd: 1,
+            ..Orders::arx(2, &[2], &[1])
+        };
         let e = Pem::new(Structure::Ararx).estimate(&data, &orders).unwrap();
-        println!("ARARX: {} iterations, {:?}", e.method.iterations, e.method.notes);
+        println!(
+            "ARARX: {} iterations, {:?}",
+            e.method.iterations, e.method.notes
+        );
         within(&e, &truth(&m), 3.5);
 
         p.structure = Structure::Ararmax;
         p.c = vec![1.0, 0.5];
         let (data, m) = simulate(p, 5000, 0.3, 51);
-        let orders = Orders { nc: 1, nd: 1, ..Orders::arx(2, &[2], &[1]) };
-        let e = Pem::new(Structure::Ararmax).estimate(&data, &orders).unwrap();
-        println!("ARARMAX: {} iterations, {:?}", e.method.iterations, e.method.notes);
+        let orders = Orders {
+            nc: 1,
+            nd: 1,
+            ..Orders::arx(2, &[2], &[1])
+        };
+        let e = Pem::new(Structure::Ararmax)
+            .estimate(&data, &orders)
+            .unwrap();
+        println!(
+            "ARARMAX: {} iterations, {:?}",
+            e.method.iterations, e.method.notes
+        );
         within(&e, &truth(&m), 3.5);
     }
 
@@ -564,14 +707,26 @@ mod tests {
     /// scaled by 4: PEM keeps C stable and finds the reflected spectral factor.
     #[test]
     fn unstable_noise_zeros_are_reflected() {
-        let mut p = parts(Structure::Armax, vec![1.0, -0.7], vec![vec![0.0, 1.0]], vec![1]);
+        let mut p = parts(
+            Structure::Armax,
+            vec![1.0, -0.7],
+            vec![vec![0.0, 1.0]],
+            vec![1],
+        );
         p.c = vec![1.0, 2.0];
         let (data, _) = simulate(p, 4000, 0.2, 71);
-        let orders = Orders { nc: 1, ..Orders::arx(1, &[1], &[1]) };
+        let orders = Orders {
+            nc: 1,
+            ..Orders::arx(1, &[1], &[1])
+        };
         let e = Pem::new(Structure::Armax).estimate(&data, &orders).unwrap();
         assert!(is_stable(e.model.c()), "{:?}", e.model.c());
         within(&e, &[-0.7, 1.0, 0.5], 3.5);
-        assert!((e.loss_v / (4.0 * 0.04) - 1.0).abs() < 0.1, "V = {}", e.loss_v);
+        assert!(
+            (e.loss_v / (4.0 * 0.04) - 1.0).abs() < 0.1,
+            "V = {}",
+            e.loss_v
+        );
     }
 
     #[test]
@@ -579,7 +734,11 @@ mod tests {
         let mut p = parts(Structure::Arma, vec![1.0, -1.5, 0.7], vec![], vec![]);
         p.c = vec![1.0, 0.6];
         let (data, m) = simulate(p, 4000, 1.0, 61);
-        let orders = Orders { na: 2, nc: 1, ..Orders::default() };
+        let orders = Orders {
+            na: 2,
+            nc: 1,
+            ..Orders::default()
+        };
         let e = Pem::new(Structure::Arma).estimate(&data, &orders).unwrap();
         within(&e, &truth(&m), 3.5);
     }
@@ -588,17 +747,51 @@ mod tests {
     #[test]
     fn jacobian_matches_finite_differences() {
         let cases = [
-            (Structure::Armax, Orders { nc: 2, ..Orders::arx(2, &[2, 1], &[1, 2]) }),
-            (Structure::Oe, Orders { nf: vec![2, 1], ..Orders::fir(&[2, 1], &[1, 0]) }),
-            (Structure::Bj, Orders { nc: 2, nd: 1, nf: vec![2, 1], ..Orders::fir(&[2, 2], &[1, 3]) }),
-            (Structure::Ararmax, Orders { nc: 1, nd: 2, ..Orders::arx(2, &[2, 1], &[1, 1]) }),
+            (
+                Structure::Armax,
+                Orders {
+                    nc: 2,
+                    ..Orders::arx(2, &[2, 1], &[1, 2])
+                },
+            ),
+            (
+                Structure::Oe,
+                Orders {
+                    nf: vec![2, 1],
+                    ..Orders::fir(&[2, 1], &[1, 0])
+                },
+            ),
+            (
+                Structure::Bj,
+                Orders {
+                    nc: 2,
+                    nd: 1,
+                    nf: vec![2, 1],
+                    ..Orders::fir(&[2, 2], &[1, 3])
+                },
+            ),
+            (
+                Structure::Ararmax,
+                Orders {
+                    nc: 1,
+                    nd: 2,
+                    ..Orders::arx(2, &[2, 1], &[1, 1])
+                },
+            ),
         ];
         let n = 300;
-        let data = IdData::new("y", white(n, 90), vec![("u1".into(), white(n, 91)), ("u2".into(), white(n, 92))], 1.0);
+        let data = IdData::new(
+            "y",
+            white(n, 90),
+            vec![("u1".into(), white(n, 91)), ("u2".into(), white(n, 92))],
+            1.0,
+        );
         for (s, orders) in cases {
             let d = orders.n_params();
             // A stable point: small alternating coefficients.
-            let theta: Vec<f64> = (0..d).map(|k| 0.3 * (-1.0f64).powi(k as i32) / (1.0 + k as f64 * 0.2)).collect();
+            let theta: Vec<f64> = (0..d)
+                .map(|k| 0.3 * (-1.0f64).powi(k as i32) / (1.0 + k as f64 * 0.2))
+                .collect();
             let mut pr = PemProblem::new(&data, &orders);
             let rows = pr.n_rows();
             let mut e = DVector::zeros(rows);
@@ -613,11 +806,23 @@ mod tests {
                 tp[k] -= 2.0 * h;
                 pr.cost(&tp);
                 let em = pr.e[pr.t0..].to_vec();
-                let fd: Vec<f64> = ep.iter().zip(&em).map(|(a, b)| (a - b) / (2.0 * h)).collect();
+                let fd: Vec<f64> = ep
+                    .iter()
+                    .zip(&em)
+                    .map(|(a, b)| (a - b) / (2.0 * h))
+                    .collect();
                 let col = j.column(k);
-                let diff = fd.iter().zip(col.iter()).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+                let diff = fd
+                    .iter()
+                    .zip(col.iter())
+                    .map(|(a, b)| (a - b).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
                 let norm = col.norm();
-                assert!(norm > 0.0 && diff <= 1e-5 * norm, "{s} parameter {k}: |J - J_fd| = {diff:.3e}, |J| = {norm:.3e}");
+                assert!(
+                    norm > 0.0 && diff <= 1e-5 * norm,
+                    "{s} parameter {k}: |J - J_fd| = {diff:.3e}, |J| = {norm:.3e}"
+                );
             }
         }
     }
@@ -635,16 +840,30 @@ mod tests {
         };
         let ze = centre(est);
         let zv = centre(data.range(799..900));
-        let arx = Arx::default().estimate(&ze, &Orders::arx(2, &[2], &[3])).unwrap();
-        let arx_fit = score(&arx.model, &zv, Horizon::Simulation).unwrap().fit_percent;
+        let arx = Arx::default()
+            .estimate(&ze, &Orders::arx(2, &[2], &[3]))
+            .unwrap();
+        let arx_fit = score(&arx.model, &zv, Horizon::Simulation)
+            .unwrap()
+            .fit_percent;
         println!("dryer ARX(2,2,3) validation simulation fit {arx_fit:.3} %");
         for nc in [1, 2] {
-            let orders = Orders { nc, ..Orders::arx(2, &[2], &[3]) };
+            let orders = Orders {
+                nc,
+                ..Orders::arx(2, &[2], &[3])
+            };
             let e = Pem::new(Structure::Armax).estimate(&ze, &orders).unwrap();
-            let fit = score(&e.model, &zv, Horizon::Simulation).unwrap().fit_percent;
+            let fit = score(&e.model, &zv, Horizon::Simulation)
+                .unwrap()
+                .fit_percent;
             println!("dryer ARMAX(2,2,{nc},3) validation simulation fit {fit:.3} % (V = {:.6e}, {} iterations)\n{}", e.loss_v, e.method.iterations, e.model);
             assert!(fit >= arx_fit, "ARMAX nc={nc}: {fit} % < ARX {arx_fit} %");
-            assert!(e.loss_v <= arx.loss_v * 1.0001, "V {} vs ARX {}", e.loss_v, arx.loss_v);
+            assert!(
+                e.loss_v <= arx.loss_v * 1.0001,
+                "V {} vs ARX {}",
+                e.loss_v,
+                arx.loss_v
+            );
         }
     }
 
@@ -658,7 +877,10 @@ mod tests {
     #[test]
     fn bad_requests_are_clear_errors_naming_the_candidate() {
         let (data, _) = armax_system();
-        let orders = Orders { nc: 2, ..Orders::arx(2, &[2, 2, 2], &[1, 2, 1]) };
+        let orders = Orders {
+            nc: 2,
+            ..Orders::arx(2, &[2, 2, 2], &[1, 2, 1])
+        };
         let label = "ARMAX na=2 nb=[2 2 2] nc=2 nk=[1 2 1]";
         let pem = Pem::new(Structure::Armax);
         let m = message(pem.estimate(&data.range(0..12), &orders));
@@ -673,10 +895,25 @@ mod tests {
         assert!(m.contains(label) && m.contains("sample 33"), "{m}");
         let m = message(Pem::new(Structure::Oe).estimate(&data, &orders));
         assert!(m.contains("OE") && m.contains("no na polynomial"), "{m}");
-        let m = message(pem.estimate(&data, &Orders { nc: 1, ..Orders::arx(2, &[2], &[1]) }));
-        assert!(m.contains("ARMAX") && m.contains("one entry per input"), "{m}");
+        let m = message(pem.estimate(
+            &data,
+            &Orders {
+                nc: 1,
+                ..Orders::arx(2, &[2], &[1])
+            },
+        ));
+        assert!(
+            m.contains("ARMAX") && m.contains("one entry per input"),
+            "{m}"
+        );
         // Initialisation that cannot be solved names the candidate too.
-        let big = Pem { options: PemOptions { high_order: Some(30), ..PemOptions::default() }, ..pem };
+        let big = Pem {
+            options: PemOptions {
+                high_order: Some(30),
+                ..PemOptions::default()
+            },
+            ..pem
+        };
         let m = message(big.estimate(&data.range(0..40), &orders));
         assert!(m.contains(label) && m.contains("rank deficient"), "{m}");
     }

@@ -40,7 +40,11 @@ struct Lags<'a> {
 }
 
 fn lag(l: &Lags<'_>) -> usize {
-    if l.count == 0 { 0 } else { l.first + l.count - 1 }
+    if l.count == 0 {
+        0
+    } else {
+        l.first + l.count - 1
+    }
 }
 
 fn matrix(regs: &[Lags<'_>], t0: usize, n: usize) -> DMatrix<f64> {
@@ -72,7 +76,9 @@ fn ls(target: &[f64], regs: &[Lags<'_>]) -> Option<Vec<f64>> {
     }
     let phi = matrix(regs, t0, n);
     let y = DVector::from_column_slice(&target[t0..]);
-    lsq::solve(phi, y, n - t0).ok().map(|s| s.theta.as_slice().to_vec())
+    lsq::solve(phi, y, n - t0)
+        .ok()
+        .map(|s| s.theta.as_slice().to_vec())
 }
 
 /// Instrumental variables: `(Z^T Phi) theta = Z^T y`.
@@ -87,7 +93,10 @@ fn iv(target: &[f64], regs: &[Lags<'_>], instruments: &[Lags<'_>]) -> Option<Vec
     let z = matrix(instruments, t0, n);
     let y = DVector::from_column_slice(&target[t0..]);
     let theta = (z.transpose() * &phi).lu().solve(&(z.transpose() * y))?;
-    theta.iter().all(|x| x.is_finite()).then(|| theta.as_slice().to_vec())
+    theta
+        .iter()
+        .all(|x| x.is_finite())
+        .then(|| theta.as_slice().to_vec())
 }
 
 /// `target - regs theta` at every sample, zero before the first.
@@ -124,10 +133,24 @@ fn stable(mut p: Vec<f64>) -> Option<Vec<f64>> {
 }
 
 /// High-order ARX `A_h y = sum B_h,i u_i + e` of order `nh`, and its residuals.
-fn high_order_arx(data: &IdData, nk: &[usize], nh: usize) -> Option<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>)> {
-    let mut regs = vec![Lags { s: &data.output, sign: -1.0, first: 1, count: nh }];
+fn high_order_arx(
+    data: &IdData,
+    nk: &[usize],
+    nh: usize,
+) -> Option<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>)> {
+    let mut regs = vec![Lags {
+        s: &data.output,
+        sign: -1.0,
+        first: 1,
+        count: nh,
+    }];
     for (u, k) in data.inputs.iter().zip(nk) {
-        regs.push(Lags { s: u, sign: 1.0, first: *k, count: nh });
+        regs.push(Lags {
+            s: u,
+            sign: 1.0,
+            first: *k,
+            count: nh,
+        });
     }
     let theta = ls(&data.output, &regs)?;
     let e = residual(&data.output, &regs, &theta);
@@ -143,12 +166,41 @@ fn high_order_arx(data: &IdData, nk: &[usize], nh: usize) -> Option<(Vec<f64>, V
 /// `(C, D)` of the ARMA noise `v = C/D e`.
 fn arma(v: &[f64], nc: usize, nd: usize, nh: usize) -> Option<(Vec<f64>, Vec<f64>)> {
     if nc == 0 {
-        let theta = ls(v, &[Lags { s: v, sign: -1.0, first: 1, count: nd }])?;
+        let theta = ls(
+            v,
+            &[Lags {
+                s: v,
+                sign: -1.0,
+                first: 1,
+                count: nd,
+            }],
+        )?;
         return Some((vec![1.0], stable(monic(&theta, nd).0)?));
     }
-    let ar = [Lags { s: v, sign: -1.0, first: 1, count: nh }];
+    let ar = [Lags {
+        s: v,
+        sign: -1.0,
+        first: 1,
+        count: nh,
+    }];
     let e = residual(v, &ar, &ls(v, &ar)?);
-    let theta = ls(v, &[Lags { s: v, sign: -1.0, first: 1, count: nd }, Lags { s: &e, sign: 1.0, first: 1, count: nc }])?;
+    let theta = ls(
+        v,
+        &[
+            Lags {
+                s: v,
+                sign: -1.0,
+                first: 1,
+                count: nd,
+            },
+            Lags {
+                s: &e,
+                sign: 1.0,
+                first: 1,
+                count: nc,
+            },
+        ],
+    )?;
     let (d, rest) = monic(&theta, nd);
     let (c, _) = monic(rest, nc);
     Some((stable(c)?, stable(d)?))
@@ -156,17 +208,37 @@ fn arma(v: &[f64], nc: usize, nd: usize, nh: usize) -> Option<(Vec<f64>, Vec<f64
 
 /// Starting polynomials for `structure` (not ARX/FIR), `nh` the high-order ARX order, with a
 /// note saying which method was used. `None` if a regression was rank deficient.
-pub(crate) fn initial(structure: Structure, data: &IdData, orders: &Orders, nh: usize) -> Option<(Polys, String)> {
+pub(crate) fn initial(
+    structure: Structure,
+    data: &IdData,
+    orders: &Orders,
+    nh: usize,
+) -> Option<(Polys, String)> {
     let m = data.n_inputs();
     let ones = vec![vec![1.0]; m];
     match structure {
         Structure::Armax | Structure::Arma => {
             let (_, _, e) = high_order_arx(data, &orders.nk, nh)?;
-            let mut regs = vec![Lags { s: &data.output, sign: -1.0, first: 1, count: orders.na }];
+            let mut regs = vec![Lags {
+                s: &data.output,
+                sign: -1.0,
+                first: 1,
+                count: orders.na,
+            }];
             for (i, u) in data.inputs.iter().enumerate() {
-                regs.push(Lags { s: u, sign: 1.0, first: orders.nk[i], count: orders.nb[i] });
+                regs.push(Lags {
+                    s: u,
+                    sign: 1.0,
+                    first: orders.nk[i],
+                    count: orders.nb[i],
+                });
             }
-            regs.push(Lags { s: &e, sign: 1.0, first: 1, count: orders.nc });
+            regs.push(Lags {
+                s: &e,
+                sign: 1.0,
+                first: 1,
+                count: orders.nc,
+            });
             let theta = ls(&data.output, &regs)?;
             let (a, mut rest) = monic(&theta, orders.na);
             let mut b = Vec::new();
@@ -175,13 +247,32 @@ pub(crate) fn initial(structure: Structure, data: &IdData, orders: &Orders, nh: 
                 rest = &rest[orders.nb[i]..];
             }
             let c = stable(monic(rest, orders.nc).0)?;
-            let p = Polys { a, b, c, d: vec![1.0], f: ones };
-            Some((p, format!("start: Hannan-Rissanen pseudo-linear regression on ARX({nh}) innovations")))
+            let p = Polys {
+                a,
+                b,
+                c,
+                d: vec![1.0],
+                f: ones,
+            };
+            Some((
+                p,
+                format!("start: Hannan-Rissanen pseudo-linear regression on ARX({nh}) innovations"),
+            ))
         }
         Structure::Ararx | Structure::Ararmax => {
-            let mut regs = vec![Lags { s: &data.output, sign: -1.0, first: 1, count: orders.na }];
+            let mut regs = vec![Lags {
+                s: &data.output,
+                sign: -1.0,
+                first: 1,
+                count: orders.na,
+            }];
             for (i, u) in data.inputs.iter().enumerate() {
-                regs.push(Lags { s: u, sign: 1.0, first: orders.nk[i], count: orders.nb[i] });
+                regs.push(Lags {
+                    s: u,
+                    sign: 1.0,
+                    first: orders.nk[i],
+                    count: orders.nb[i],
+                });
             }
             let theta = ls(&data.output, &regs)?;
             // Noise-free output of the ARX model (denominator kept stable for the simulation).
@@ -195,9 +286,19 @@ pub(crate) fn initial(structure: Structure, data: &IdData, orders: &Orders, nh: 
                     *xt += v;
                 }
             }
-            let mut inst = vec![Lags { s: &x, sign: -1.0, first: 1, count: orders.na }];
+            let mut inst = vec![Lags {
+                s: &x,
+                sign: -1.0,
+                first: 1,
+                count: orders.na,
+            }];
             for (i, u) in data.inputs.iter().enumerate() {
-                inst.push(Lags { s: u, sign: 1.0, first: orders.nk[i], count: orders.nb[i] });
+                inst.push(Lags {
+                    s: u,
+                    sign: 1.0,
+                    first: orders.nk[i],
+                    count: orders.nb[i],
+                });
             }
             let theta = iv(&data.output, &regs, &inst)?;
             let v = residual(&data.output, &regs, &theta);
@@ -208,7 +309,13 @@ pub(crate) fn initial(structure: Structure, data: &IdData, orders: &Orders, nh: 
                 rest = &rest[orders.nb[i]..];
             }
             let (c, d) = arma(&v, orders.nc, orders.nd, nh)?;
-            let p = Polys { a, b, c, d, f: ones };
+            let p = Polys {
+                a,
+                b,
+                c,
+                d,
+                f: ones,
+            };
             Some((p, "start: instrumental variables (ARX-simulated instruments) for A, B; ARMA fit of A y - B u for C, D".into()))
         }
         Structure::Oe | Structure::Bj => {
@@ -221,8 +328,18 @@ pub(crate) fn initial(structure: Structure, data: &IdData, orders: &Orders, nh: 
                 let x = poly::filter(&bh[i], &ah, u);
                 let nf = orders.nf_of(i);
                 let regs = [
-                    Lags { s: &x, sign: -1.0, first: 1, count: nf },
-                    Lags { s: u, sign: 1.0, first: orders.nk[i], count: orders.nb[i] },
+                    Lags {
+                        s: &x,
+                        sign: -1.0,
+                        first: 1,
+                        count: nf,
+                    },
+                    Lags {
+                        s: u,
+                        sign: 1.0,
+                        first: orders.nk[i],
+                        count: orders.nb[i],
+                    },
                 ];
                 let theta = ls(&x, &regs)?;
                 let (fi, rest) = monic(&theta, nf);
@@ -235,7 +352,13 @@ pub(crate) fn initial(structure: Structure, data: &IdData, orders: &Orders, nh: 
                 f.push(fi);
             }
             let (c, d) = arma(&v, orders.nc, orders.nd, nh)?;
-            let p = Polys { a: vec![1.0], b, c, d, f };
+            let p = Polys {
+                a: vec![1.0],
+                b,
+                c,
+                d,
+                f,
+            };
             Some((p, format!("start: per-input least squares F_i x_i = B_i u_i on the ARX({nh}) simulated contributions; ARMA fit of the output error for C, D")))
         }
         Structure::Arx | Structure::Fir => None,

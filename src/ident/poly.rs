@@ -34,7 +34,9 @@ pub fn at_one(p: &[f64]) -> f64 {
 /// `p` evaluated at `q^-1 = w`.
 pub fn eval(p: &[f64], w: Complex<f64>) -> Complex<f64> {
     // Horner in w.
-    p.iter().rev().fold(Complex::new(0.0, 0.0), |acc, c| acc * w + c)
+    p.iter()
+        .rev()
+        .fold(Complex::new(0.0, 0.0), |acc, c| acc * w + c)
 }
 
 /// The first `n` impulse-response coefficients of `num / den` (`den[0] = 1`).
@@ -169,8 +171,14 @@ mod tests {
         assert_eq!(fmt_g4(0.0444819), "0.04448");
         assert_eq!(fmt_g4(2.18649), "2.186");
         assert_eq!(fmt_g4(12340.0), "1.234e4");
-        assert_eq!(format_q(&[1.0, -2.186, 1.586]), "1 - 2.186 q^-1 + 1.586 q^-2");
-        assert_eq!(format_q(&[0.0, 0.0, 0.0, 0.0666, 0.04448]), "0.0666 q^-3 + 0.04448 q^-4");
+        assert_eq!(
+            format_q(&[1.0, -2.186, 1.586]),
+            "1 - 2.186 q^-1 + 1.586 q^-2"
+        );
+        assert_eq!(
+            format_q(&[0.0, 0.0, 0.0, 0.0666, 0.04448]),
+            "0.0666 q^-3 + 0.04448 q^-4"
+        );
         assert_eq!(format_q(&[0.0, -0.5]), "-0.5 q^-1");
     }
 }

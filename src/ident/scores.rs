@@ -56,11 +56,27 @@ pub struct Criteria {
 impl Criteria {
     pub fn from_loss(v: f64, n: usize, d: usize) -> Self {
         let (nf, df) = (n as f64, d as f64);
-        let fpe = if n > d { v * (1.0 + df / nf) / (1.0 - df / nf) } else { f64::INFINITY };
+        let fpe = if n > d {
+            v * (1.0 + df / nf) / (1.0 - df / nf)
+        } else {
+            f64::INFINITY
+        };
         let aic = nf * v.ln() + 2.0 * df;
-        let aicc = if n > d + 1 { aic + 2.0 * df * (df + 1.0) / (nf - df - 1.0) } else { f64::INFINITY };
+        let aicc = if n > d + 1 {
+            aic + 2.0 * df * (df + 1.0) / (nf - df - 1.0)
+        } else {
+            f64::INFINITY
+        };
         let bic = nf * v.ln() + df * nf.ln();
-        Self { n, d, v, fpe, aic, aicc, bic }
+        Self {
+            n,
+            d,
+            v,
+            fpe,
+            aic,
+            aicc,
+            bic,
+        }
     }
 
     /// MATLAB's `aic(sys)`: `N ln V + 2d + N (ln 2 pi + 1)`.
@@ -111,7 +127,12 @@ pub struct Scores {
 /// `100 (1 - ||y - yhat|| / ||y - mean(y)||)`.
 pub fn fit_percent(y: &[f64], yhat: &[f64]) -> f64 {
     let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
-    let num: f64 = y.iter().zip(yhat).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+    let num: f64 = y
+        .iter()
+        .zip(yhat)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt();
     let den: f64 = y.iter().map(|a| (a - mean).powi(2)).sum::<f64>().sqrt();
     100.0 * (1.0 - num / den)
 }
@@ -136,7 +157,12 @@ pub fn score(model: &PolyModel, data: &IdData, horizon: Horizon) -> Result<Score
 
 /// Scores with the chosen initial-condition handling. With `PastData` and one-step
 /// prediction of an ARX model on its estimation data, `criteria.v` is the estimation loss.
-pub fn score_with(model: &PolyModel, data: &IdData, horizon: Horizon, initial: InitialHandling) -> Result<Scores> {
+pub fn score_with(
+    model: &PolyModel,
+    data: &IdData,
+    horizon: Horizon,
+    initial: InitialHandling,
+) -> Result<Scores> {
     let y = &data.output;
     let yhat = match horizon {
         Horizon::Simulation => model.simulate(
@@ -169,7 +195,12 @@ pub fn score_with(model: &PolyModel, data: &IdData, horizon: Horizon, initial: I
         _ => model.predict(y, &data.inputs, 1)?,
     };
     let n1 = n - first1;
-    let v = y[first1..].iter().zip(&one_step[first1..]).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n1 as f64;
+    let v = y[first1..]
+        .iter()
+        .zip(&one_step[first1..])
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        / n1 as f64;
     let (o, p) = (&y[first..], &yhat[first..]);
     Ok(Scores {
         horizon,
@@ -223,14 +254,30 @@ mod tests {
     fn one_step_past_data_score_reproduces_the_estimation_loss() {
         let Some(data) = dryer() else { return };
         let ze = data.range(0..300).remove_means();
-        let e = Arx::default().estimate(&ze, &Orders::arx(2, &[2], &[3])).unwrap();
-        let s = score_with(&e.model, &ze, Horizon::Prediction(1), InitialHandling::PastData).unwrap();
+        let e = Arx::default()
+            .estimate(&ze, &Orders::arx(2, &[2], &[3]))
+            .unwrap();
+        let s = score_with(
+            &e.model,
+            &ze,
+            Horizon::Prediction(1),
+            InitialHandling::PastData,
+        )
+        .unwrap();
         assert_eq!(s.first_row, 4);
         assert!((s.criteria.v - e.loss_v).abs() < 1e-15 && (s.criteria.fpe - e.fpe).abs() < 1e-15);
         let sim = score(&e.model, &ze, Horizon::Simulation).unwrap();
-        assert_eq!((sim.horizon, sim.initial, sim.first_row), (Horizon::Simulation, InitialHandling::Zero, 0));
+        assert_eq!(
+            (sim.horizon, sim.initial, sim.first_row),
+            (Horizon::Simulation, InitialHandling::Zero, 0)
+        );
         // The dryer is well modelled by ARX 2 2 3: high simulation fit, higher prediction fit.
-        assert!(sim.fit_percent > 80.0 && s.fit_percent > sim.fit_percent, "{} {}", sim.fit_percent, s.fit_percent);
+        assert!(
+            sim.fit_percent > 80.0 && s.fit_percent > sim.fit_percent,
+            "{} {}",
+            sim.fit_percent,
+            s.fit_percent
+        );
         let k5 = score(&e.model, &ze, Horizon::Prediction(5)).unwrap();
         assert!(k5.fit_percent < s.fit_percent && k5.fit_percent > sim.fit_percent - 1.0);
     }

@@ -18,7 +18,9 @@ use super::structure::{Orders, Structure};
 use crate::error::Result;
 
 /// How the best candidate is chosen.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Selection {
     /// Highest mean fit% over the validation records (the studies' rule).
@@ -47,7 +49,10 @@ pub struct SearchSpace {
 impl SearchSpace {
     /// Number of candidates for `m` inputs.
     pub fn candidate_count(&self, m: usize) -> usize {
-        self.structures.iter().map(|&s| orders_of(s, self, m).len()).sum()
+        self.structures
+            .iter()
+            .map(|&s| orders_of(s, self, m).len())
+            .sum()
     }
 }
 
@@ -67,7 +72,13 @@ pub struct Candidate {
 
 impl Candidate {
     fn failed(structure: Structure, orders: Orders, why: String, n_val: usize) -> Self {
-        Self { structure, orders, estimate: Err(why), estimation_fit: f64::NAN, validation_fits: vec![f64::NAN; n_val] }
+        Self {
+            structure,
+            orders,
+            estimate: Err(why),
+            estimation_fit: f64::NAN,
+            validation_fits: vec![f64::NAN; n_val],
+        }
     }
 
     /// Mean validation fit% (NaN without validation records or on failure).
@@ -79,7 +90,9 @@ impl Candidate {
     }
 
     fn key(&self, selection: Selection) -> f64 {
-        let Ok(e) = &self.estimate else { return f64::INFINITY };
+        let Ok(e) = &self.estimate else {
+            return f64::INFINITY;
+        };
         let c = e.criteria();
         let k = match selection {
             Selection::ValidationFit => -self.mean_validation_fit(),
@@ -139,7 +152,14 @@ impl SearchResult {
                     }
                     out.push_str(&format!(
                         ",{},{},{},{},{},{},{},{}",
-                        k.v, k.fpe, k.aic, k.aicc, k.bic, e.n_params, e.method.iterations, e.method.converged
+                        k.v,
+                        k.fpe,
+                        k.aic,
+                        k.aicc,
+                        k.bic,
+                        e.n_params,
+                        e.method.iterations,
+                        e.method.converged
                     ));
                 }
                 Err(why) => {
@@ -148,14 +168,24 @@ impl SearchResult {
                     out.push_str(",,,,,,,");
                 }
             }
-            out.push_str(if self.best == Some(i) { ",yes\n" } else { ",no\n" });
+            out.push_str(if self.best == Some(i) {
+                ",yes\n"
+            } else {
+                ",no\n"
+            });
         }
         out
     }
 }
 
 fn orders_of(structure: Structure, space: &SearchSpace, m: usize) -> Vec<Orders> {
-    let pick = |used: bool, r: &RangeInclusive<usize>| if used { r.clone().collect::<Vec<_>>() } else { vec![0] };
+    let pick = |used: bool, r: &RangeInclusive<usize>| {
+        if used {
+            r.clone().collect::<Vec<_>>()
+        } else {
+            vec![0]
+        }
+    };
     let mut out = Vec::new();
     for &na in &pick(structure.uses_a(), &space.na) {
         for nb in space.nb.clone() {
@@ -163,7 +193,14 @@ fn orders_of(structure: Structure, space: &SearchSpace, m: usize) -> Vec<Orders>
                 for &nd in &pick(structure.uses_d(), &space.nd) {
                     for &nf in &pick(structure.uses_f(), &space.nf) {
                         for nk in space.nk.clone() {
-                            out.push(Orders { na, nb: vec![nb; m], nc, nd, nf: vec![nf; m], nk: vec![nk; m] });
+                            out.push(Orders {
+                                na,
+                                nb: vec![nb; m],
+                                nc,
+                                nd,
+                                nf: vec![nf; m],
+                                nk: vec![nk; m],
+                            });
                         }
                     }
                 }
@@ -185,7 +222,12 @@ pub fn estimator_for(structure: Structure) -> Box<dyn Estimator + Sync> {
 type Fitted = (Structure, Orders, std::result::Result<Estimate, String>);
 
 /// Fit candidates one by one, in parallel; a failure is kept with its reason.
-fn fit_each(structure: Structure, orders: Vec<Orders>, data: &IdData, progress: &(dyn Fn() + Sync)) -> Vec<Fitted> {
+fn fit_each(
+    structure: Structure,
+    orders: Vec<Orders>,
+    data: &IdData,
+    progress: &(dyn Fn() + Sync),
+) -> Vec<Fitted> {
     let est = estimator_for(structure);
     orders
         .into_par_iter()
@@ -226,11 +268,18 @@ pub fn search(
                             fitted.push((structure, o, Err(why)));
                         }
                     }
-                    Err(_) => fitted.extend(fit_each(structure, grid.candidates(), estimation, progress)),
+                    Err(_) => {
+                        fitted.extend(fit_each(structure, grid.candidates(), estimation, progress))
+                    }
                 }
             }
         } else {
-            fitted.extend(fit_each(structure, orders_of(structure, space, m), estimation, progress));
+            fitted.extend(fit_each(
+                structure,
+                orders_of(structure, space, m),
+                estimation,
+                progress,
+            ));
         }
     }
     let n_val = validation.len();
@@ -240,17 +289,37 @@ pub fn search(
             Err(why) => Candidate::failed(structure, orders, why, n_val),
             Ok(e) => {
                 let fit = |d: &IdData| score(&e.model, d, horizon).map(|s| s.fit_percent);
-                match (fit(estimation), validation.iter().map(fit).collect::<Result<Vec<f64>>>()) {
-                    (Ok(estimation_fit), Ok(validation_fits)) => {
-                        Candidate { structure, orders, estimate: Ok(e), estimation_fit, validation_fits }
-                    }
-                    (Err(err), _) | (_, Err(err)) => Candidate::failed(structure, orders, format!("scoring failed: {err}"), n_val),
+                match (
+                    fit(estimation),
+                    validation.iter().map(fit).collect::<Result<Vec<f64>>>(),
+                ) {
+                    (Ok(estimation_fit), Ok(validation_fits)) => Candidate {
+                        structure,
+                        orders,
+                        estimate: Ok(e),
+                        estimation_fit,
+                        validation_fits,
+                    },
+                    (Err(err), _) | (_, Err(err)) => Candidate::failed(
+                        structure,
+                        orders,
+                        format!("scoring failed: {err}"),
+                        n_val,
+                    ),
                 }
             }
         })
         .collect();
     let best = (0..candidates.len())
         .filter(|&i| candidates[i].key(selection).is_finite())
-        .min_by(|&a, &b| candidates[a].key(selection).total_cmp(&candidates[b].key(selection)));
-    Ok(SearchResult { candidates, selection, best })
+        .min_by(|&a, &b| {
+            candidates[a]
+                .key(selection)
+                .total_cmp(&candidates[b].key(selection))
+        });
+    Ok(SearchResult {
+        candidates,
+        selection,
+        best,
+    })
 }

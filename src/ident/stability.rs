@@ -73,7 +73,10 @@ mod tests {
         // Roots 2 and 0.5: 1 - 2.5 q^-1 + q^-2 becomes (1 - 0.5 q^-1)^2.
         let mut p = vec![1.0, -2.5, 1.0];
         assert_eq!(reflect_into_unit_circle(&mut p), Some(true));
-        assert!((p[1] + 1.0).abs() < 1e-12 && (p[2] - 0.25).abs() < 1e-12, "{p:?}");
+        assert!(
+            (p[1] + 1.0).abs() < 1e-12 && (p[2] - 0.25).abs() < 1e-12,
+            "{p:?}"
+        );
         assert!(is_stable(&p));
         let mut s = vec![1.0, -0.9, 0.2];
         let before = s.clone();

@@ -33,7 +33,10 @@ pub enum Structure {
 
 impl Structure {
     pub fn uses_a(self) -> bool {
-        matches!(self, Self::Arx | Self::Armax | Self::Arma | Self::Ararx | Self::Ararmax)
+        matches!(
+            self,
+            Self::Arx | Self::Armax | Self::Arma | Self::Ararx | Self::Ararmax
+        )
     }
 
     pub fn uses_b(self) -> bool {
@@ -76,7 +79,9 @@ impl std::fmt::Display for Structure {
 /// Polynomial orders, MATLAB style: `nb`, `nf`, `nk` have one entry per input; `nk_i` is the
 /// input delay in samples (B_i starts at q^-nk_i). `nf` may be left empty for structures
 /// without F.
-#[derive(Clone, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(
+    Clone, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema,
+)]
 pub struct Orders {
     pub na: usize,
     pub nb: Vec<usize>,
@@ -189,7 +194,9 @@ impl Orders {
             }
         } else {
             if n_inputs == 0 {
-                return fail(format!("{structure} needs at least one input; choose input channels"));
+                return fail(format!(
+                    "{structure} needs at least one input; choose input channels"
+                ));
             }
             if self.nb.len() != n_inputs || self.nk.len() != n_inputs {
                 return fail(format!(
@@ -225,7 +232,10 @@ mod tests {
         assert!(!Structure::Oe.uses_a() && Structure::Oe.uses_f() && !Structure::Oe.uses_c());
         assert!(Structure::Bj.uses_c() && Structure::Bj.uses_d() && Structure::Bj.uses_f());
         assert!(!Structure::Arma.uses_b());
-        assert_eq!(serde_json::to_string(&Structure::Ararmax).ok().as_deref(), Some("\"ararmax\""));
+        assert_eq!(
+            serde_json::to_string(&Structure::Ararmax).ok().as_deref(),
+            Some("\"ararmax\"")
+        );
     }
 
     #[test]
@@ -236,15 +246,28 @@ mod tests {
         assert_eq!(arx.max_arx_lag(), 4);
         assert_eq!(arx.n_params(), 4);
         // FIR has na = 0.
-        let e = arx.validate(Structure::Fir, 1).err().map(|e| e.to_string()).unwrap_or_default();
+        let e = arx
+            .validate(Structure::Fir, 1)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
         assert!(e.contains("FIR") && e.contains("na"), "{e}");
         // OE has na = nc = nd = 0.
-        let oe = Orders { nc: 1, nf: vec![1], ..Orders::fir(&[2], &[1]) };
+        let oe = Orders {
+            nc: 1,
+            nf: vec![1],
+            ..Orders::fir(&[2], &[1])
+        };
         assert!(oe.validate(Structure::Oe, 1).is_err());
-        let oe = Orders { nf: vec![1], ..Orders::fir(&[2], &[1]) };
+        let oe = Orders {
+            nf: vec![1],
+            ..Orders::fir(&[2], &[1])
+        };
         assert!(oe.validate(Structure::Oe, 1).is_ok());
         // Wrong number of inputs.
         assert!(arx.validate(Structure::Arx, 2).is_err());
-        assert!(Orders::arx(0, &[0], &[1]).validate(Structure::Arx, 1).is_err());
+        assert!(Orders::arx(0, &[0], &[1])
+            .validate(Structure::Arx, 1)
+            .is_err());
     }
 }

@@ -5,7 +5,9 @@
 
 use std::path::PathBuf;
 
-use rerun::blueprint::{Blueprint, Horizontal, Spatial3DView, TextDocumentView, TimeSeriesView, Vertical};
+use rerun::blueprint::{
+    Blueprint, Horizontal, Spatial3DView, TextDocumentView, TimeSeriesView, Vertical,
+};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
 use crate::data::{Dataset, Role};
@@ -47,8 +49,12 @@ fn blueprint() -> Blueprint {
             TimeSeriesView::new("Outputs and references")
                 .with_contents(["+ /outputs/**", "+ /references/**"])
                 .into(),
-            TimeSeriesView::new("Inputs").with_contents(["+ /inputs/**"]).into(),
-            TextDocumentView::new("Scenario").with_origin("/scenario").into(),
+            TimeSeriesView::new("Inputs")
+                .with_contents(["+ /inputs/**"])
+                .into(),
+            TextDocumentView::new("Scenario")
+                .with_origin("/scenario")
+                .into(),
         ])
         .into(),
     ]))
@@ -60,12 +66,23 @@ impl Recorder {
     /// Open a stream. `recording_id` should be derived from the scenario (name and seed) so
     /// that re-runs land in the same recording in the viewer.
     /// `z_up` says how to orient the 3D view: false shows +z pointing down (a hanging robot).
-    pub fn new(app: &'static str, recording_id: &str, sink: &Sink, scenario_text: &str, z_up: bool) -> Result<Self> {
+    pub fn new(
+        app: &'static str,
+        recording_id: &str,
+        sink: &Sink,
+        scenario_text: &str,
+        z_up: bool,
+    ) -> Result<Self> {
         let builder = RecordingStreamBuilder::new(app)
             .recording_id(recording_id)
             .with_blueprint(blueprint());
         let rec = match sink {
-            Sink::None => return Ok(Self { rec: None, offset_secs: 0.0 }),
+            Sink::None => {
+                return Ok(Self {
+                    rec: None,
+                    offset_secs: 0.0,
+                })
+            }
             Sink::File(path) => builder.save(path).map_err(rec_err)?,
             Sink::Spawn => builder.spawn().map_err(rec_err)?,
             Sink::Connect(url) => {
@@ -81,12 +98,20 @@ impl Recorder {
         rec.send_recording_name(recording_id).map_err(rec_err)?;
         rec.log_static(
             "scenario",
-            &rerun::TextDocument::new(format!("```toml\n{scenario_text}\n```")).with_media_type(rerun::MediaType::markdown()),
+            &rerun::TextDocument::new(format!("```toml\n{scenario_text}\n```"))
+                .with_media_type(rerun::MediaType::markdown()),
         )
         .map_err(rec_err)?;
-        let view = if z_up { rerun::ViewCoordinates::RIGHT_HAND_Z_UP() } else { rerun::ViewCoordinates::RIGHT_HAND_Z_DOWN() };
+        let view = if z_up {
+            rerun::ViewCoordinates::RIGHT_HAND_Z_UP()
+        } else {
+            rerun::ViewCoordinates::RIGHT_HAND_Z_DOWN()
+        };
         rec.log_static("world", &view).map_err(rec_err)?;
-        Ok(Self { rec: Some(rec), offset_secs: 0.0 })
+        Ok(Self {
+            rec: Some(rec),
+            offset_secs: 0.0,
+        })
     }
 
     /// Whether anything is recorded.
@@ -104,28 +129,52 @@ impl Recorder {
             let path = format!("world/{robot}/{link}");
             let mine = || shapes.iter().filter(|s| s.link == link);
             let quat = |r: [f32; 4]| rerun::Quaternion::from_xyzw(r);
-            let boxes: Vec<_> = mine().filter_map(|s| match s.shape { Shape::Box { half_extents } => Some((s, half_extents)), _ => None }).collect();
+            let boxes: Vec<_> = mine()
+                .filter_map(|s| match s.shape {
+                    Shape::Box { half_extents } => Some((s, half_extents)),
+                    _ => None,
+                })
+                .collect();
             if !boxes.is_empty() {
-                let arch = rerun::Boxes3D::from_centers_and_half_sizes(boxes.iter().map(|(s, _)| s.translation), boxes.iter().map(|(_, h)| *h))
-                    .with_quaternions(boxes.iter().map(|(s, _)| quat(s.rotation_xyzw)))
-                    .with_colors([rerun::Color::from_rgb(90, 140, 200)])
-                    .with_fill_mode(rerun::FillMode::Solid);
+                let arch = rerun::Boxes3D::from_centers_and_half_sizes(
+                    boxes.iter().map(|(s, _)| s.translation),
+                    boxes.iter().map(|(_, h)| *h),
+                )
+                .with_quaternions(boxes.iter().map(|(s, _)| quat(s.rotation_xyzw)))
+                .with_colors([rerun::Color::from_rgb(90, 140, 200)])
+                .with_fill_mode(rerun::FillMode::Solid);
                 rec.log_static(path.as_str(), &arch).map_err(rec_err)?;
             }
-            let cyl: Vec<_> = mine().filter_map(|s| match s.shape { Shape::Cylinder { radius, length } => Some((s, radius, length)), _ => None }).collect();
+            let cyl: Vec<_> = mine()
+                .filter_map(|s| match s.shape {
+                    Shape::Cylinder { radius, length } => Some((s, radius, length)),
+                    _ => None,
+                })
+                .collect();
             if !cyl.is_empty() {
-                let arch = rerun::Cylinders3D::from_lengths_and_radii(cyl.iter().map(|c| c.2), cyl.iter().map(|c| c.1))
-                    .with_centers(cyl.iter().map(|c| c.0.translation))
-                    .with_quaternions(cyl.iter().map(|c| quat(c.0.rotation_xyzw)))
-                    .with_colors([rerun::Color::from_rgb(200, 160, 90)])
-                    .with_fill_mode(rerun::FillMode::Solid);
+                let arch = rerun::Cylinders3D::from_lengths_and_radii(
+                    cyl.iter().map(|c| c.2),
+                    cyl.iter().map(|c| c.1),
+                )
+                .with_centers(cyl.iter().map(|c| c.0.translation))
+                .with_quaternions(cyl.iter().map(|c| quat(c.0.rotation_xyzw)))
+                .with_colors([rerun::Color::from_rgb(200, 160, 90)])
+                .with_fill_mode(rerun::FillMode::Solid);
                 rec.log_static(path.as_str(), &arch).map_err(rec_err)?;
             }
-            let sph: Vec<_> = mine().filter_map(|s| match s.shape { Shape::Sphere { radius } => Some((s, radius)), _ => None }).collect();
+            let sph: Vec<_> = mine()
+                .filter_map(|s| match s.shape {
+                    Shape::Sphere { radius } => Some((s, radius)),
+                    _ => None,
+                })
+                .collect();
             if !sph.is_empty() {
-                let arch = rerun::Ellipsoids3D::from_centers_and_radii(sph.iter().map(|c| c.0.translation), sph.iter().map(|c| c.1))
-                    .with_colors([rerun::Color::from_rgb(160, 200, 120)])
-                    .with_fill_mode(rerun::FillMode::Solid);
+                let arch = rerun::Ellipsoids3D::from_centers_and_radii(
+                    sph.iter().map(|c| c.0.translation),
+                    sph.iter().map(|c| c.1),
+                )
+                .with_colors([rerun::Color::from_rgb(160, 200, 120)])
+                .with_fill_mode(rerun::FillMode::Solid);
                 rec.log_static(path.as_str(), &arch).map_err(rec_err)?;
             }
         }
@@ -137,15 +186,20 @@ impl Recorder {
         let Some(rec) = &self.rec else { return Ok(()) };
         rec.set_duration_secs(TIMELINE, self.offset_secs + t_secs);
         for p in scene.link_poses() {
-            let tf = rerun::Transform3D::from_translation_rotation(p.translation, rerun::Quaternion::from_xyzw(p.rotation_xyzw));
-            rec.log(format!("world/{robot}/{}", p.link), &tf).map_err(rec_err)?;
+            let tf = rerun::Transform3D::from_translation_rotation(
+                p.translation,
+                rerun::Quaternion::from_xyzw(p.rotation_xyzw),
+            );
+            rec.log(format!("world/{robot}/{}", p.link), &tf)
+                .map_err(rec_err)?;
         }
         for o in scene.overlays() {
             let [r, g, b] = o.color_rgb;
             let strip = rerun::LineStrips3D::new([o.points])
                 .with_colors([rerun::Color::from_rgb(r, g, b)])
                 .with_radii([o.radius_m]);
-            rec.log(format!("world/{robot}/{}", o.name), &strip).map_err(rec_err)?;
+            rec.log(format!("world/{robot}/{}", o.name), &strip)
+                .map_err(rec_err)?;
         }
         Ok(())
     }
@@ -153,7 +207,9 @@ impl Recorder {
     /// Log a dataset's series as time series of the current experiment (one call per series).
     pub fn log_dataset(&self, dataset: &Dataset) -> Result<()> {
         let Some(rec) = &self.rec else { return Ok(()) };
-        let times: Vec<f64> = (0..dataset.len()).map(|k| self.offset_secs + k as f64 * dataset.sample_time_secs).collect();
+        let times: Vec<f64> = (0..dataset.len())
+            .map(|k| self.offset_secs + k as f64 * dataset.sample_time_secs)
+            .collect();
         for s in &dataset.series {
             let group = match s.role {
                 Role::Input => "inputs",
@@ -161,11 +217,20 @@ impl Recorder {
                 Role::Reference => "references",
             };
             let path = format!("{group}/{}/{}", dataset.name, s.channel.name);
-            let name = format!("{} {} [{}]", dataset.name, s.channel.name, s.channel.unit.symbol());
-            rec.log_static(path.as_str(), &rerun::SeriesLines::new().with_names([name])).map_err(rec_err)?;
+            let name = format!(
+                "{} {} [{}]",
+                dataset.name,
+                s.channel.name,
+                s.channel.unit.symbol()
+            );
+            rec.log_static(path.as_str(), &rerun::SeriesLines::new().with_names([name]))
+                .map_err(rec_err)?;
             let timeline = rerun::TimeColumn::new_duration_secs(TIMELINE, times.iter().copied());
-            let columns = rerun::Scalars::new(s.values.iter().copied()).columns_of_unit_batches().map_err(rec_err)?;
-            rec.send_columns(path.as_str(), [timeline], columns).map_err(rec_err)?;
+            let columns = rerun::Scalars::new(s.values.iter().copied())
+                .columns_of_unit_batches()
+                .map_err(rec_err)?;
+            rec.send_columns(path.as_str(), [timeline], columns)
+                .map_err(rec_err)?;
         }
         Ok(())
     }
@@ -188,15 +253,27 @@ impl Recorder {
 /// `rerun+http://127.0.0.1:9876/proxy`.
 fn check_viewer(url: &str) -> Result<()> {
     use std::net::{TcpStream, ToSocketAddrs};
-    let host_port = url.split("://").nth(1).unwrap_or(url).split('/').next().unwrap_or_default();
+    let host_port = url
+        .split("://")
+        .nth(1)
+        .unwrap_or(url)
+        .split('/')
+        .next()
+        .unwrap_or_default();
     let unreachable = |why: String| {
         Error::Recording(format!(
             "no Rerun viewer at {url} ({why}); start one with `rerun`, or use --spawn, --rrd FILE or --no-rrd"
         ))
     };
-    let addrs: Vec<_> = host_port.to_socket_addrs().map_err(|e| unreachable(e.to_string()))?.collect();
+    let addrs: Vec<_> = host_port
+        .to_socket_addrs()
+        .map_err(|e| unreachable(e.to_string()))?
+        .collect();
     let timeout = std::time::Duration::from_secs(2);
-    if addrs.iter().any(|a| TcpStream::connect_timeout(a, timeout).is_ok()) {
+    if addrs
+        .iter()
+        .any(|a| TcpStream::connect_timeout(a, timeout).is_ok())
+    {
         Ok(())
     } else {
         Err(unreachable("nothing accepts connections there".into()))
@@ -213,7 +290,12 @@ fn close(rec: RecordingStream) -> Result<()> {
     if flushed.is_err() {
         rec.disconnect();
     }
-    flushed.map_err(|e| Error::Recording(format!("{e} (no viewer took the data within {} s: is it running?)", FLUSH_TIMEOUT.as_secs())))
+    flushed.map_err(|e| {
+        Error::Recording(format!(
+            "{e} (no viewer took the data within {} s: is it running?)",
+            FLUSH_TIMEOUT.as_secs()
+        ))
+    })
 }
 
 impl Drop for Recorder {

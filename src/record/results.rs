@@ -8,7 +8,10 @@ use crate::error::{Error, Result};
 
 /// Write `bytes` to `path` through a temporary file in the same folder, then rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let file_name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = path.with_file_name(format!(".{file_name}.tmp"));
     std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, "writing", e))?;
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, "renaming into place", e))
@@ -23,11 +26,13 @@ pub struct ResultsDir {
 impl ResultsDir {
     /// Start writing `out/<name>/` (staged in `out/.<name>.staging/`).
     pub fn create(out: &Path, name: &str) -> Result<Self> {
-        std::fs::create_dir_all(out).map_err(|e| Error::io(out, "creating the output folder", e))?;
+        std::fs::create_dir_all(out)
+            .map_err(|e| Error::io(out, "creating the output folder", e))?;
         let target = out.join(name);
         let staging = out.join(format!(".{name}.staging"));
         if staging.exists() {
-            std::fs::remove_dir_all(&staging).map_err(|e| Error::io(&staging, "clearing a stale staging folder", e))?;
+            std::fs::remove_dir_all(&staging)
+                .map_err(|e| Error::io(&staging, "clearing a stale staging folder", e))?;
         }
         std::fs::create_dir_all(&staging).map_err(|e| Error::io(&staging, "creating", e))?;
         Ok(Self { target, staging })
@@ -56,17 +61,23 @@ impl ResultsDir {
     pub fn commit(self) -> Result<PathBuf> {
         let old = self.target.with_file_name(format!(
             ".{}.old",
-            self.target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+            self.target
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default()
         ));
         if old.exists() {
             std::fs::remove_dir_all(&old).map_err(|e| Error::io(&old, "removing", e))?;
         }
         if self.target.exists() {
-            std::fs::rename(&self.target, &old).map_err(|e| Error::io(&self.target, "moving the previous results aside", e))?;
+            std::fs::rename(&self.target, &old)
+                .map_err(|e| Error::io(&self.target, "moving the previous results aside", e))?;
         }
-        std::fs::rename(&self.staging, &self.target).map_err(|e| Error::io(&self.target, "moving the new results into place", e))?;
+        std::fs::rename(&self.staging, &self.target)
+            .map_err(|e| Error::io(&self.target, "moving the new results into place", e))?;
         if old.exists() {
-            std::fs::remove_dir_all(&old).map_err(|e| Error::io(&old, "removing the previous results", e))?;
+            std::fs::remove_dir_all(&old)
+                .map_err(|e| Error::io(&old, "removing the previous results", e))?;
         }
         Ok(self.target)
     }
@@ -82,7 +93,10 @@ impl ResultsDir {
     pub fn abandon(self) -> Option<PathBuf> {
         let failed = self.target.with_file_name(format!(
             "{}.failed",
-            self.target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+            self.target
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default()
         ));
         if failed.exists() && std::fs::remove_dir_all(&failed).is_err() {
             return None;

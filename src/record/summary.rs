@@ -230,7 +230,10 @@ fn identify_markdown(id: &IdentifySummary) -> String {
         m.label, m.method, m.estimation_fit_percent, m.loss_v, m.fpe, m.aic, m.bic, m.model_file
     ));
     for v in &m.validation {
-        md.push_str(&format!("| {} | {:.2} | {:.2} |\n", v.record, v.fit_percent, v.error_percent));
+        md.push_str(&format!(
+            "| {} | {:.2} | {:.2} |\n",
+            v.record, v.fit_percent, v.error_percent
+        ));
     }
     md.push_str(&format!("\n```\n{}\n```\n", m.polynomials.trim_end()));
     let fmt = |roots: &Vec<Vec<[f64; 2]>>| {
@@ -238,13 +241,28 @@ fn identify_markdown(id: &IdentifySummary) -> String {
             .iter()
             .enumerate()
             .map(|(i, r)| {
-                let list: Vec<String> = r.iter().map(|[re, im]| format!("{re:.4}{im:+.4}i")).collect();
-                format!("u{}: {}", i + 1, if list.is_empty() { "none".into() } else { list.join(", ") })
+                let list: Vec<String> = r
+                    .iter()
+                    .map(|[re, im]| format!("{re:.4}{im:+.4}i"))
+                    .collect();
+                format!(
+                    "u{}: {}",
+                    i + 1,
+                    if list.is_empty() {
+                        "none".into()
+                    } else {
+                        list.join(", ")
+                    }
+                )
             })
             .collect::<Vec<_>>()
             .join("; ")
     };
-    md.push_str(&format!("\nPoles per input: {}.\nZeros per input: {}.\n", fmt(&m.poles), fmt(&m.zeros)));
+    md.push_str(&format!(
+        "\nPoles per input: {}.\nZeros per input: {}.\n",
+        fmt(&m.poles),
+        fmt(&m.zeros)
+    ));
     md
 }
 
@@ -254,7 +272,10 @@ fn experiment_markdown(e: &ExperimentSummary) -> String {
         e.name, e.samples, e.duration_secs, e.source, e.dataset_csv
     );
     for c in &e.channels {
-        md.push_str(&format!("| {} | {:?} | {} | {:.5} | {:.5} | {:.5} |\n", c.name, c.role, c.unit, c.min, c.max, c.last));
+        md.push_str(&format!(
+            "| {} | {:?} | {} | {:.5} | {:.5} | {:.5} |\n",
+            c.name, c.role, c.unit, c.min, c.max, c.last
+        ));
     }
     if !e.tracking.is_empty() {
         md.push_str("\n| tracked output | unit | RMS error | max abs error | final error |\n|---|---|---|---|---|\n");

@@ -44,9 +44,14 @@ impl DcMotor {
     /// Joint torque for a voltage command at joint velocity `qd` [rad/s or m/s].
     pub fn joint_torque(&self, voltage_v: f64, qd: f64) -> f64 {
         let v = voltage_v.clamp(-self.supply_voltage_v, self.supply_voltage_v);
-        let current_a = (v - self.back_emf_v_s_per_rad * self.gear_ratio * qd) / self.resistance_ohm;
+        let current_a =
+            (v - self.back_emf_v_s_per_rad * self.gear_ratio * qd) / self.resistance_ohm;
         let motor_torque = self.torque_constant_nm_per_a * current_a;
-        let moving_positive = if qd != 0.0 { qd > 0.0 } else { motor_torque >= 0.0 };
+        let moving_positive = if qd != 0.0 {
+            qd > 0.0
+        } else {
+            motor_torque >= 0.0
+        };
         let eta = if moving_positive {
             self.efficiency_positive
         } else {
@@ -117,7 +122,14 @@ pub struct ServoState {
 
 impl Servo {
     /// Joint torque for `setpoint` at position `q` and velocity `qd`, advancing the slew by `dt_secs`.
-    pub fn joint_torque(&self, state: &mut ServoState, setpoint: f64, q: f64, qd: f64, dt_secs: f64) -> f64 {
+    pub fn joint_torque(
+        &self,
+        state: &mut ServoState,
+        setpoint: f64,
+        q: f64,
+        qd: f64,
+        dt_secs: f64,
+    ) -> f64 {
         let target = state.target.get_or_insert(q);
         let max_move = self.max_speed * dt_secs;
         *target += (setpoint - *target).clamp(-max_move, max_move);

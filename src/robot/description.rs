@@ -63,11 +63,17 @@ impl RobotDescription {
     /// Load the sidecar and its URDF.
     pub fn load(path: &Path) -> Result<Self> {
         let (file, text): (RobotFile, String) = read_toml(path)?;
-        let check = Check { path, text: Some(&text) };
+        let check = Check {
+            path,
+            text: Some(&text),
+        };
         let base = path.parent().unwrap_or(Path::new("."));
         let urdf_path = base.join(&file.urdf);
         if !urdf_path.is_file() {
-            return Err(check.error("urdf", format!("URDF file {} does not exist", urdf_path.display())));
+            return Err(check.error(
+                "urdf",
+                format!("URDF file {} does not exist", urdf_path.display()),
+            ));
         }
         let model = RobotModel::from_urdf_file(&urdf_path)?;
         let mut joint_index = Vec::with_capacity(file.joints.len());
@@ -85,7 +91,9 @@ impl RobotDescription {
             }
             for name in [&j.input, &j.output] {
                 if !names.insert(name.clone()) {
-                    return Err(check.error(&key("output"), format!("channel `{name}` is used twice")));
+                    return Err(
+                        check.error(&key("output"), format!("channel `{name}` is used twice"))
+                    );
                 }
             }
             validate_joint(&check, j, &key)?;
@@ -131,11 +139,16 @@ fn validate_joint(check: &Check, j: &JointSpec, key: &dyn Fn(&str) -> String) ->
         check.positive(&k("smoothing_velocity"), f.smoothing_velocity)?;
     }
     match j.sensor {
-        SensorSpec::Encoder { resolution, noise_std } => {
+        SensorSpec::Encoder {
+            resolution,
+            noise_std,
+        } => {
             check.positive(&key("sensor.resolution"), resolution)?;
             check.non_negative(&key("sensor.noise_std"), noise_std)?;
         }
-        SensorSpec::Ideal { noise_std } => check.non_negative(&key("sensor.noise_std"), noise_std)?,
+        SensorSpec::Ideal { noise_std } => {
+            check.non_negative(&key("sensor.noise_std"), noise_std)?
+        }
     }
     Ok(())
 }

@@ -40,15 +40,22 @@ impl Robot {
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
         let table: toml::Table = parse_toml(&text, path)?;
-        let kind: KindOnly = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| Error::Toml {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        let kind: KindOnly =
+            toml::Value::Table(table)
+                .try_into()
+                .map_err(|e: toml::de::Error| Error::Toml {
+                    path: path.to_path_buf(),
+                    message: e.to_string(),
+                })?;
         match kind.kind.as_deref() {
             None | Some("arm") => Ok(Self::Arm(RobotDescription::load(path)?)),
             Some("tendon") => Ok(Self::Tendon(TendonDescription::load(path)?)),
             Some("servomotor") => Ok(Self::Servomotor(ServomotorDescription::load(path)?)),
-            Some(other) => Err(Error::invalid(path, "kind", format!("unknown robot kind `{other}`; use \"arm\", \"tendon\" or \"servomotor\""))),
+            Some(other) => Err(Error::invalid(
+                path,
+                "kind",
+                format!("unknown robot kind `{other}`; use \"arm\", \"tendon\" or \"servomotor\""),
+            )),
         }
     }
 

@@ -71,7 +71,10 @@ pub struct ServomotorDescription {
 impl ServomotorDescription {
     pub fn load(path: &Path) -> Result<Self> {
         let (file, text): (ServomotorFile, String) = read_toml(path)?;
-        let c = Check { path, text: Some(&text) };
+        let c = Check {
+            path,
+            text: Some(&text),
+        };
         if file.kind != "servomotor" {
             return Err(c.error("kind", "must be \"servomotor\""));
         }
@@ -85,14 +88,26 @@ impl ServomotorDescription {
         c.finite("kp_v_per_rad", file.kp_v_per_rad)?;
         c.non_negative("ki_per_s", file.ki_per_s)?;
         c.non_negative("noise_std_rad", file.noise_std_rad)?;
-        Ok(Self { path: path.to_path_buf(), file })
+        Ok(Self {
+            path: path.to_path_buf(),
+            file,
+        })
     }
 
     /// Continuous-time (A, B) of the state x = [theta_m, omega_m, i, xi] with input r or V.
     pub fn state_space(&self) -> (Matrix4<f64>, Vector4<f64>) {
         let p = &self.file;
-        let (j, f, l, r) = (p.inertia_kg_m2, p.viscous_nm_s_per_rad, p.inductance_h, p.resistance_ohm);
-        let (km, ke, n) = (p.torque_constant_nm_per_a, p.back_emf_v_s_per_rad, p.gear_ratio);
+        let (j, f, l, r) = (
+            p.inertia_kg_m2,
+            p.viscous_nm_s_per_rad,
+            p.inductance_h,
+            p.resistance_ohm,
+        );
+        let (km, ke, n) = (
+            p.torque_constant_nm_per_a,
+            p.back_emf_v_s_per_rad,
+            p.gear_ratio,
+        );
         let mut a = Matrix4::zeros();
         let mut b = Vector4::zeros();
         a[(0, 1)] = 1.0;
@@ -117,7 +132,12 @@ impl ServomotorDescription {
     /// Coefficients r1..r5 of the closed-loop transfer function (9).
     pub fn closed_loop_coefficients(&self) -> [f64; 5] {
         let p = &self.file;
-        let (j, f, l, r) = (p.inertia_kg_m2, p.viscous_nm_s_per_rad, p.inductance_h, p.resistance_ohm);
+        let (j, f, l, r) = (
+            p.inertia_kg_m2,
+            p.viscous_nm_s_per_rad,
+            p.inductance_h,
+            p.resistance_ohm,
+        );
         let nk = p.gear_ratio * p.torque_constant_nm_per_a;
         [
             j * l / nk,
@@ -128,4 +148,3 @@ impl ServomotorDescription {
         ]
     }
 }
-

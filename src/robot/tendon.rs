@@ -45,7 +45,9 @@ pub struct TendonFile {
 }
 
 fn default_outputs() -> Vec<String> {
-    ["theta", "phi", "tension1", "tension2", "tension3"].map(String::from).to_vec()
+    ["theta", "phi", "tension1", "tension2", "tension3"]
+        .map(String::from)
+        .to_vec()
 }
 
 /// One coil spring: geometry and material, or stiffnesses given directly.
@@ -110,7 +112,8 @@ impl SpringSpec {
     /// Axial stiffness of the whole spring [N/m].
     pub fn axial_stiffness(&self) -> f64 {
         self.axial_stiffness_n_per_m.unwrap_or_else(|| {
-            self.shear_modulus_pa * self.d4() / (8.0 * self.coil_diameter_m.powi(3) * self.active_coils)
+            self.shear_modulus_pa * self.d4()
+                / (8.0 * self.coil_diameter_m.powi(3) * self.active_coils)
         })
     }
 
@@ -118,14 +121,16 @@ impl SpringSpec {
     pub fn bending_stiffness(&self) -> f64 {
         self.bending_stiffness_nm_per_rad.unwrap_or_else(|| {
             let (e, g) = (self.youngs_modulus_pa, self.shear_modulus_pa);
-            e * self.d4() / (32.0 * self.coil_diameter_m * self.active_coils * (1.0 + e / (2.0 * g)))
+            e * self.d4()
+                / (32.0 * self.coil_diameter_m * self.active_coils * (1.0 + e / (2.0 * g)))
         })
     }
 
     /// Torsional stiffness of the whole spring [N m/rad].
     pub fn torsional_stiffness(&self) -> f64 {
-        self.torsional_stiffness_nm_per_rad
-            .unwrap_or_else(|| self.youngs_modulus_pa * self.d4() / (64.0 * self.coil_diameter_m * self.active_coils))
+        self.torsional_stiffness_nm_per_rad.unwrap_or_else(|| {
+            self.youngs_modulus_pa * self.d4() / (64.0 * self.coil_diameter_m * self.active_coils)
+        })
     }
 
     /// Wire mass [kg]: length pi D n (plus two dead end coils) times the wire section.
@@ -235,20 +240,40 @@ pub struct TendonDescription {
 /// Output names the plant understands, for `springs` springs.
 pub fn known_output(name: &str, springs: usize) -> bool {
     const FIXED: [&str; 15] = [
-        "theta", "phi", "curvature", "arc_length", "theta_true", "phi_true", "tip_x", "tip_y", "tip_z", "length1",
-        "length2", "length3", "tension1", "tension2", "tension3",
+        "theta",
+        "phi",
+        "curvature",
+        "arc_length",
+        "theta_true",
+        "phi_true",
+        "tip_x",
+        "tip_y",
+        "tip_z",
+        "length1",
+        "length2",
+        "length3",
+        "tension1",
+        "tension2",
+        "tension3",
     ];
     if FIXED.contains(&name) {
         return true;
     }
-    let spring = name.strip_prefix("theta_s").or_else(|| name.strip_prefix("phi_s"));
-    spring.and_then(|i| i.parse::<usize>().ok()).is_some_and(|i| (1..=springs).contains(&i))
+    let spring = name
+        .strip_prefix("theta_s")
+        .or_else(|| name.strip_prefix("phi_s"));
+    spring
+        .and_then(|i| i.parse::<usize>().ok())
+        .is_some_and(|i| (1..=springs).contains(&i))
 }
 
 impl TendonDescription {
     pub fn load(path: &Path) -> Result<Self> {
         let (file, text): (TendonFile, String) = read_toml(path)?;
-        let c = Check { path, text: Some(&text) };
+        let c = Check {
+            path,
+            text: Some(&text),
+        };
         if file.kind != "tendon" {
             return Err(c.error("kind", "must be \"tendon\""));
         }
@@ -267,18 +292,30 @@ impl TendonDescription {
         c.positive("spring.shear_modulus_pa", s.shear_modulus_pa)?;
         c.positive("spring.density_kg_m3", s.density_kg_m3)?;
         for (k, v) in [
-            ("spring.bending_stiffness_nm_per_rad", s.bending_stiffness_nm_per_rad),
-            ("spring.torsional_stiffness_nm_per_rad", s.torsional_stiffness_nm_per_rad),
+            (
+                "spring.bending_stiffness_nm_per_rad",
+                s.bending_stiffness_nm_per_rad,
+            ),
+            (
+                "spring.torsional_stiffness_nm_per_rad",
+                s.torsional_stiffness_nm_per_rad,
+            ),
             ("spring.axial_stiffness_n_per_m", s.axial_stiffness_n_per_m),
         ] {
             if let Some(v) = v {
                 c.positive(k, v)?;
             }
         }
-        c.non_negative("spring.angular_damping_nm_s_per_rad", s.angular_damping_nm_s_per_rad)?;
+        c.non_negative(
+            "spring.angular_damping_nm_s_per_rad",
+            s.angular_damping_nm_s_per_rad,
+        )?;
         c.non_negative("spring.axial_damping_n_s_per_m", s.axial_damping_n_s_per_m)?;
         if s.solid_length_m() >= s.free_length_m {
-            return Err(c.error("spring.free_length_m", "must exceed the solid length (active_coils + 2) * wire_diameter_m"));
+            return Err(c.error(
+                "spring.free_length_m",
+                "must exceed the solid length (active_coils + 2) * wire_diameter_m",
+            ));
         }
         c.positive("disk.mass_kg", file.disk.mass_kg)?;
         c.positive("disk.radius_m", file.disk.radius_m)?;
@@ -287,7 +324,10 @@ impl TendonDescription {
         c.positive("tendons.radius_m", t.radius_m)?;
         c.positive("tendons.stiffness_n_per_m", t.stiffness_n_per_m)?;
         if t.azimuths_deg.len() != 3 {
-            return Err(c.error("tendons.azimuths_deg", "give three azimuths (three tendons, three motors)"));
+            return Err(c.error(
+                "tendons.azimuths_deg",
+                "give three azimuths (three tendons, three motors)",
+            ));
         }
         for (i, a) in t.azimuths_deg.iter().enumerate() {
             c.finite(&format!("tendons.azimuths_deg[{i}]"), *a)?;
@@ -305,10 +345,16 @@ impl TendonDescription {
         c.in_range("camera.drop_probability", cam.drop_probability, 0.0, 1.0)?;
         for (i, o) in file.outputs.iter().enumerate() {
             if !known_output(o, file.springs) {
-                return Err(c.error(&format!("outputs[{i}]"), format!("unknown output `{o}`; see the robot file docs for the list")));
+                return Err(c.error(
+                    &format!("outputs[{i}]"),
+                    format!("unknown output `{o}`; see the robot file docs for the list"),
+                ));
             }
         }
-        Ok(Self { path: path.to_path_buf(), file })
+        Ok(Self {
+            path: path.to_path_buf(),
+            file,
+        })
     }
 
     /// Section length at rest [m].
@@ -338,7 +384,9 @@ mod tests {
             axial_damping_n_s_per_m: 0.0,
         };
         // Hand-computed: d^4 = 5.0625e-12 m^4.
-        assert!((s.axial_stiffness() - 79e9 * 5.0625e-12 / (8.0 * 0.016f64.powi(3) * 8.0)).abs() < 1e-9);
+        assert!(
+            (s.axial_stiffness() - 79e9 * 5.0625e-12 / (8.0 * 0.016f64.powi(3) * 8.0)).abs() < 1e-9
+        );
         assert!((s.axial_stiffness() - 1525.64).abs() < 0.01);
         assert!((s.bending_stiffness() - 0.10908).abs() < 1e-4);
         assert!((s.torsional_stiffness() - 0.12358).abs() < 1e-4);

@@ -98,7 +98,11 @@ impl RobotModel {
                 .links
                 .iter()
                 .position(|l| l.name == name)
-                .ok_or_else(|| bad(format!("joint `{joint}`: {what} link `{name}` is not defined")))
+                .ok_or_else(|| {
+                    bad(format!(
+                        "joint `{joint}`: {what} link `{name}` is not defined"
+                    ))
+                })
         };
         let mut links = Vec::with_capacity(robot.links.len());
         for l in &robot.links {
@@ -109,13 +113,17 @@ impl RobotModel {
             let parent = index_of(&j.parent.link, "parent", &j.name)?;
             let child = index_of(&j.child.link, "child", &j.name)?;
             joints.push(
-                convert_joint(j, parent, child).map_err(|m| bad(format!("joint `{}`: {m}", j.name)))?,
+                convert_joint(j, parent, child)
+                    .map_err(|m| bad(format!("joint `{}`: {m}", j.name)))?,
             );
         }
         let mut has_parent = vec![false; links.len()];
         for j in &joints {
             if has_parent[j.child] {
-                return Err(bad(format!("link `{}` has two parent joints", links[j.child].name)));
+                return Err(bad(format!(
+                    "link `{}` has two parent joints",
+                    links[j.child].name
+                )));
             }
             has_parent[j.child] = true;
         }
@@ -144,13 +152,19 @@ impl RobotModel {
     /// World pose of every link at the given joint positions (one per joint, fixed ignored).
     pub fn forward_kinematics(&self, q: &[f64]) -> Vec<Isometry3<f64>> {
         let mut poses = vec![Isometry3::identity(); self.links.len()];
-        for (j, &qj) in self.joints.iter().zip(q.iter().chain(std::iter::repeat(&0.0))) {
+        for (j, &qj) in self
+            .joints
+            .iter()
+            .zip(q.iter().chain(std::iter::repeat(&0.0)))
+        {
             let motion = match j.kind {
                 JointKind::Revolute | JointKind::Continuous => Isometry3::from_parts(
                     Translation3::identity(),
                     UnitQuaternion::from_scaled_axis(j.axis * qj),
                 ),
-                JointKind::Prismatic => Isometry3::translation(j.axis.x * qj, j.axis.y * qj, j.axis.z * qj),
+                JointKind::Prismatic => {
+                    Isometry3::translation(j.axis.x * qj, j.axis.y * qj, j.axis.z * qj)
+                }
                 JointKind::Fixed => Isometry3::identity(),
             };
             poses[j.child] = poses[j.parent] * j.origin * motion;
@@ -182,7 +196,9 @@ fn convert_link(l: &urdf_rs::Link) -> Result<Link, String> {
     }
     let origin = pose(&i.origin, "inertial origin")?;
     let t = &i.inertia;
-    let m = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
+    let m = Matrix3::new(
+        t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
+    );
     if m.iter().any(|x| !x.is_finite()) {
         return Err("inertia has a non-finite entry".into());
     }
@@ -238,7 +254,11 @@ fn convert_joint(j: &urdf_rs::Joint, parent: usize, child: usize) -> Result<Join
         urdf_rs::JointType::Continuous => JointKind::Continuous,
         urdf_rs::JointType::Prismatic => JointKind::Prismatic,
         urdf_rs::JointType::Fixed => JointKind::Fixed,
-        ref other => return Err(format!("type {other:?} is not supported (use revolute, continuous, prismatic or fixed)")),
+        ref other => {
+            return Err(format!(
+                "type {other:?} is not supported (use revolute, continuous, prismatic or fixed)"
+            ))
+        }
     };
     let axis = finite3(&j.axis.xyz.0, "axis")?;
     let norm = axis.norm();
@@ -249,7 +269,9 @@ fn convert_joint(j: &urdf_rs::Joint, parent: usize, child: usize) -> Result<Join
         JointKind::Revolute | JointKind::Prismatic => {
             let (lo, hi) = (j.limit.lower, j.limit.upper);
             if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-                return Err(format!("limit lower {lo} / upper {hi} must be finite with lower <= upper"));
+                return Err(format!(
+                    "limit lower {lo} / upper {hi} must be finite with lower <= upper"
+                ));
             }
             Some([lo, hi])
         }
@@ -261,7 +283,11 @@ fn convert_joint(j: &urdf_rs::Joint, parent: usize, child: usize) -> Result<Join
         parent,
         child,
         origin: pose(&j.origin, "origin")?,
-        axis: if norm > 0.0 { axis / norm } else { Vector3::z() },
+        axis: if norm > 0.0 {
+            axis / norm
+        } else {
+            Vector3::z()
+        },
         limits,
     })
 }

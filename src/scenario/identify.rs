@@ -80,16 +80,29 @@ impl IdentifySpec {
     /// datasets.
     pub fn validate(&self, check: &Check, key: &str, records: &[&str]) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
-        if self.name.is_empty() || !self.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
-            return Err(check.error(&k("name"), "use letters, digits, `-` and `_` only (it names a file)"));
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+        {
+            return Err(check.error(
+                &k("name"),
+                "use letters, digits, `-` and `_` only (it names a file)",
+            ));
         }
-        for (field, name) in std::iter::once(("dataset", &self.dataset)).chain(self.validation.iter().map(|v| ("validation", v))) {
+        for (field, name) in std::iter::once(("dataset", &self.dataset))
+            .chain(self.validation.iter().map(|v| ("validation", v)))
+        {
             if !records.contains(&name.as_str()) {
                 return Err(check.error(&k(field), format!("`{name}` is no experiment or dataset of this scenario; they are {records:?}")));
             }
         }
         if self.prediction_steps == Some(0) {
-            return Err(check.error(&k("prediction_steps"), "must be >= 1 (1 is the one-step predictor); leave it out for simulation"));
+            return Err(check.error(
+                &k("prediction_steps"),
+                "must be >= 1 (1 is the one-step predictor); leave it out for simulation",
+            ));
         }
         if let Some(f) = self.estimation_fraction {
             check.in_range(&k("estimation_fraction"), f, 1e-6, 1.0 - 1e-6)?;
@@ -104,29 +117,52 @@ impl IdentifySpec {
             return Err(check.error(&k("inputs"), "name at least one input channel"));
         }
         if self.structures.is_empty() {
-            return Err(check.error(&k("structures"), "name at least one structure, e.g. [\"arx\"]"));
+            return Err(check.error(
+                &k("structures"),
+                "name at least one structure, e.g. [\"arx\"]",
+            ));
         }
-        for (field, [lo, hi]) in [("na", self.na), ("nb", self.nb), ("nc", self.nc), ("nd", self.nd), ("nf", self.nf), ("nk", self.nk)] {
+        for (field, [lo, hi]) in [
+            ("na", self.na),
+            ("nb", self.nb),
+            ("nc", self.nc),
+            ("nd", self.nd),
+            ("nf", self.nf),
+            ("nk", self.nk),
+        ] {
             if lo > hi {
-                return Err(check.error(&k(field), format!("[{lo}, {hi}] is an empty range: write [min, max]")));
+                return Err(check.error(
+                    &k(field),
+                    format!("[{lo}, {hi}] is an empty range: write [min, max]"),
+                ));
             }
         }
         if self.nb[0] == 0 {
-            return Err(check.error(&k("nb"), "nb must be >= 1 (an input without B has no effect)"));
+            return Err(check.error(
+                &k("nb"),
+                "nb must be >= 1 (an input without B has no effect)",
+            ));
         }
-        if self.select == Selection::ValidationFit && self.validation.is_empty() && self.estimation_fraction.is_none() {
+        if self.select == Selection::ValidationFit
+            && self.validation.is_empty()
+            && self.estimation_fraction.is_none()
+        {
             return Err(check.error(&k("select"), "selection by validation fit needs `validation = [\"<record>\"]` or `estimation_fraction`, or choose select = \"aic\", \"bic\" or \"fpe\""));
         }
         let n = self.space().candidate_count(self.inputs.len());
         if n > MAX_CANDIDATES {
-            return Err(check.error(&k("structures"), format!("{n} candidates; narrow the ranges (at most {MAX_CANDIDATES})")));
+            return Err(check.error(
+                &k("structures"),
+                format!("{n} candidates; narrow the ranges (at most {MAX_CANDIDATES})"),
+            ));
         }
         Ok(())
     }
 
     /// How fits are computed.
     pub fn horizon(&self) -> Horizon {
-        self.prediction_steps.map_or(Horizon::Simulation, Horizon::Prediction)
+        self.prediction_steps
+            .map_or(Horizon::Simulation, Horizon::Prediction)
     }
 
     /// The orders searched.

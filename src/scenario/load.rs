@@ -55,48 +55,87 @@ pub struct InputDrive {
 }
 
 fn valid_name(s: &str) -> bool {
-    !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
 }
 
 impl Scenario {
     /// Load and validate a scenario file.
     pub fn load(path: &Path) -> Result<Self> {
         let (file, text): (ScenarioFile, String) = read_toml(path)?;
-        let check = Check { path, text: Some(&text) };
+        let check = Check {
+            path,
+            text: Some(&text),
+        };
         if !valid_name(&file.name) {
-            return Err(check.error("name", "use letters, digits, `-` and `_` only (it names a folder)"));
+            return Err(check.error(
+                "name",
+                "use letters, digits, `-` and `_` only (it names a folder)",
+            ));
         }
         let base = path.parent().unwrap_or(Path::new("."));
         if file.experiments.is_empty() && file.datasets.is_empty() {
-            return Err(check.error("experiments", "add at least one [[experiments]] or [[datasets]] table"));
+            return Err(check.error(
+                "experiments",
+                "add at least one [[experiments]] or [[datasets]] table",
+            ));
         }
         let mut datasets: Vec<Dataset> = Vec::with_capacity(file.datasets.len());
         for (i, spec) in file.datasets.iter().enumerate() {
             let key = format!("datasets[{i}]");
             spec.validate(&check, &key)?;
-            if datasets.iter().any(|d| d.name == spec.name) || file.experiments.iter().any(|e| e.name == spec.name) {
-                return Err(check.error(&format!("{key}.name"), format!("`{}` names another dataset or experiment", spec.name)));
+            if datasets.iter().any(|d| d.name == spec.name)
+                || file.experiments.iter().any(|e| e.name == spec.name)
+            {
+                return Err(check.error(
+                    &format!("{key}.name"),
+                    format!("`{}` names another dataset or experiment", spec.name),
+                ));
             }
             datasets.push(load_dataset(spec, base)?);
         }
-        let records: Vec<&str> = file.experiments.iter().map(|e| e.name.as_str()).chain(file.datasets.iter().map(|d| d.name.as_str())).collect();
+        let records: Vec<&str> = file
+            .experiments
+            .iter()
+            .map(|e| e.name.as_str())
+            .chain(file.datasets.iter().map(|d| d.name.as_str()))
+            .collect();
         for (i, spec) in file.identify.iter().enumerate() {
             spec.validate(&check, &format!("identify[{i}]"), &records)?;
             if file.identify[..i].iter().any(|o| o.name == spec.name) {
-                return Err(check.error(&format!("identify[{i}].name"), format!("`{}` is used twice", spec.name)));
+                return Err(check.error(
+                    &format!("identify[{i}].name"),
+                    format!("`{}` is used twice", spec.name),
+                ));
             }
         }
         let Some(robot_file) = &file.robot else {
             if !file.experiments.is_empty() {
-                return Err(check.error("experiments", "experiments need `robot = \"<robot file>\"` at the top of the scenario"));
+                return Err(check.error(
+                    "experiments",
+                    "experiments need `robot = \"<robot file>\"` at the top of the scenario",
+                ));
             }
-            return Ok(Self { path: path.to_path_buf(), text, file, robot: None, experiments: Vec::new(), datasets, inputs: Vec::new(), outputs: Vec::new() });
+            return Ok(Self {
+                path: path.to_path_buf(),
+                text,
+                file,
+                robot: None,
+                experiments: Vec::new(),
+                datasets,
+                inputs: Vec::new(),
+                outputs: Vec::new(),
+            });
         };
         let robot_path = base.join(robot_file);
         if !robot_path.is_file() {
             return Err(check.error(
                 "robot",
-                format!("robot description {} does not exist (paths are relative to the scenario file)", robot_path.display()),
+                format!(
+                    "robot description {} does not exist (paths are relative to the scenario file)",
+                    robot_path.display()
+                ),
             ));
         }
         let robot = Robot::load(&robot_path)?;
@@ -108,7 +147,10 @@ impl Scenario {
         if ratio < 0.999 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
             return Err(check.error(
                 "simulation.sample_time_secs",
-                format!("must be a whole multiple of physics_dt_secs ({}), got {} (ratio {ratio})", sim.physics_dt_secs, sim.sample_time_secs),
+                format!(
+                    "must be a whole multiple of physics_dt_secs ({}), got {} (ratio {ratio})",
+                    sim.physics_dt_secs, sim.sample_time_secs
+                ),
             ));
         }
         if !(1..=64).contains(&sim.solver_iterations) {
@@ -121,7 +163,10 @@ impl Scenario {
             Robot::Arm(arm) => {
                 for (i, j) in sim.locked_joints.iter().enumerate() {
                     if arm.model.joint_index(j).is_none() {
-                        return Err(check.error(&format!("simulation.locked_joints[{i}]"), format!("`{j}` is not a joint of the robot")));
+                        return Err(check.error(
+                            &format!("simulation.locked_joints[{i}]"),
+                            format!("`{j}` is not a joint of the robot"),
+                        ));
                     }
                 }
             }
@@ -142,9 +187,18 @@ impl Scenario {
         let (inputs, outputs) = (probe.inputs().to_vec(), probe.outputs().to_vec());
         let mut experiments = Vec::with_capacity(file.experiments.len());
         for (ei, e) in file.experiments.iter().enumerate() {
-            experiments.push(resolve_experiment(&check, &file, &robot, (&inputs, &outputs), ei)?);
+            experiments.push(resolve_experiment(
+                &check,
+                &file,
+                &robot,
+                (&inputs, &outputs),
+                ei,
+            )?);
             if file.experiments[..ei].iter().any(|o| o.name == e.name) {
-                return Err(check.error(&format!("experiments[{ei}].name"), format!("`{}` is used twice", e.name)));
+                return Err(check.error(
+                    &format!("experiments[{ei}].name"),
+                    format!("`{}` is used twice", e.name),
+                ));
             }
         }
         Ok(Self {
@@ -161,15 +215,25 @@ impl Scenario {
 
     /// A fresh plant for one experiment.
     pub fn build_plant(&self, experiment: &Experiment) -> Result<Box<dyn Plant>> {
-        let robot = self.robot.as_ref().ok_or_else(|| Error::invalid(&self.path, "robot", "the scenario names no robot"))?;
+        let robot = self
+            .robot
+            .as_ref()
+            .ok_or_else(|| Error::invalid(&self.path, "robot", "the scenario names no robot"))?;
         build(robot, &self.file, &experiment.initial_positions)
     }
 }
 
-fn build(robot: &Robot, file: &ScenarioFile, initial_positions: &[(String, f64)]) -> Result<Box<dyn Plant>> {
+fn build(
+    robot: &Robot,
+    file: &ScenarioFile,
+    initial_positions: &[(String, f64)],
+) -> Result<Box<dyn Plant>> {
     let sim = &file.simulation;
     Ok(match robot {
-        Robot::Arm(arm) => Box::new(ArmPlant::new(arm.clone(), arm_options(file, initial_positions))?),
+        Robot::Arm(arm) => Box::new(ArmPlant::new(
+            arm.clone(),
+            arm_options(file, initial_positions),
+        )?),
         Robot::Tendon(t) => Box::new(TendonPlant::new(
             t.clone(),
             TendonOptions {
@@ -180,7 +244,11 @@ fn build(robot: &Robot, file: &ScenarioFile, initial_positions: &[(String, f64)]
                 seed: file.seed,
             },
         )?),
-        Robot::Servomotor(s) => Box::new(ServomotorPlant::new(s.clone(), sim.sample_time_secs, file.seed)?),
+        Robot::Servomotor(s) => Box::new(ServomotorPlant::new(
+            s.clone(),
+            sim.sample_time_secs,
+            file.seed,
+        )?),
     })
 }
 
@@ -216,7 +284,10 @@ fn resolve_experiment(
     let e = &file.experiments[ei];
     let key = |k: &str| format!("experiments[{ei}].{k}");
     if !valid_name(&e.name) {
-        return Err(check.error(&key("name"), "use letters, digits, `-` and `_` only (it names a file)"));
+        return Err(check.error(
+            &key("name"),
+            "use letters, digits, `-` and `_` only (it names a file)",
+        ));
     }
     check.positive(&key("duration_secs"), e.duration_secs)?;
     let samples = (e.duration_secs / file.simulation.sample_time_secs).round() as usize;
@@ -226,7 +297,11 @@ fn resolve_experiment(
     let mut initial_positions = Vec::new();
     for (map, scale, field) in [
         (&e.initial_positions, 1.0, "initial_positions"),
-        (&e.initial_positions_deg, std::f64::consts::PI / 180.0, "initial_positions_deg"),
+        (
+            &e.initial_positions_deg,
+            std::f64::consts::PI / 180.0,
+            "initial_positions_deg",
+        ),
     ] {
         for (name, v) in map {
             let k = key(&format!("{field}.{name}"));
@@ -234,10 +309,18 @@ fn resolve_experiment(
             let Robot::Arm(arm) = robot else {
                 return Err(check.error(&k, "initial positions apply to arm robots only"));
             };
-            match arm.model.joint_index(name).map(|i| arm.model.joints[i].kind) {
-                None => return Err(check.error(&k, format!("`{name}` is not a joint of the robot"))),
+            match arm
+                .model
+                .joint_index(name)
+                .map(|i| arm.model.joints[i].kind)
+            {
+                None => {
+                    return Err(check.error(&k, format!("`{name}` is not a joint of the robot")))
+                }
                 Some(JointKind::Prismatic) if scale != 1.0 => {
-                    return Err(check.error(&k, "a prismatic joint takes metres: use initial_positions"))
+                    return Err(
+                        check.error(&k, "a prismatic joint takes metres: use initial_positions")
+                    )
                 }
                 _ => initial_positions.push((name.clone(), v * scale)),
             }
@@ -248,7 +331,14 @@ fn resolve_experiment(
     for (ci, c) in e.channels.iter().enumerate() {
         let ck = |k: &str| key(&format!("channels[{ci}].{k}"));
         let Some(input) = inputs.iter().position(|ch| ch.name == c.input) else {
-            return Err(check.error(&ck("input"), format!("`{}` is not an input of the robot; inputs are {:?}", c.input, names(inputs))));
+            return Err(check.error(
+                &ck("input"),
+                format!(
+                    "`{}` is not an input of the robot; inputs are {:?}",
+                    c.input,
+                    names(inputs)
+                ),
+            ));
         };
         if drives.iter().any(|d| d.input == input) {
             return Err(check.error(&ck("input"), format!("`{}` is driven twice", c.input)));
@@ -257,13 +347,26 @@ fn resolve_experiment(
         let track = match (&c.track, &c.pid) {
             (Some(out), Some(pid)) => {
                 let Some(o) = outputs.iter().position(|ch| &ch.name == out) else {
-                    return Err(check.error(&ck("track"), format!("`{out}` is not an output of the robot; outputs are {:?}", names(outputs))));
+                    return Err(check.error(
+                        &ck("track"),
+                        format!(
+                            "`{out}` is not an output of the robot; outputs are {:?}",
+                            names(outputs)
+                        ),
+                    ));
                 };
                 pid.validate(check, &ck("pid"))?;
                 Some((o, pid.clone()))
             }
-            (Some(_), None) => return Err(check.error(&ck("track"), "closed loop needs a `pid = { kp = ..., output_limit = ... }`")),
-            (None, Some(_)) => return Err(check.error(&ck("pid"), "a pid needs `track = \"<output>\"`")),
+            (Some(_), None) => {
+                return Err(check.error(
+                    &ck("track"),
+                    "closed loop needs a `pid = { kp = ..., output_limit = ... }`",
+                ))
+            }
+            (None, Some(_)) => {
+                return Err(check.error(&ck("pid"), "a pid needs `track = \"<output>\"`"))
+            }
             (None, None) => None,
         };
         // The signal's values are in the unit of the tracked output, or of the input itself.
@@ -271,11 +374,15 @@ fn resolve_experiment(
             Some((o, _)) => outputs[*o].unit,
             None => inputs[input].unit,
         };
-        let scale = match c.unit {
-            ValueUnit::Si => 1.0,
-            ValueUnit::Deg if unit == Unit::Rad => std::f64::consts::PI / 180.0,
-            ValueUnit::Deg => return Err(check.error(&ck("unit"), "degrees apply only to angle channels (revolute outputs or servo set-points)")),
-        };
+        let scale =
+            match c.unit {
+                ValueUnit::Si => 1.0,
+                ValueUnit::Deg if unit == Unit::Rad => std::f64::consts::PI / 180.0,
+                ValueUnit::Deg => return Err(check.error(
+                    &ck("unit"),
+                    "degrees apply only to angle channels (revolute outputs or servo set-points)",
+                )),
+            };
         drives.push(InputDrive {
             input,
             track,

@@ -7,9 +7,9 @@ use std::path::PathBuf;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::identify::IdentifySpec;
 use crate::control::PidSpec;
 use crate::data::DatasetFileSpec;
-use super::identify::IdentifySpec;
 use crate::excite::SignalSpec;
 
 /// A scenario: one robot, its simulation settings and a list of experiments.

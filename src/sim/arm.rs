@@ -119,13 +119,21 @@ impl ArmPlant {
         let mut q0 = vec![0.0; model.joints.len()];
         for (name, q) in &options.initial_positions {
             let i = model.joint_index(name).ok_or_else(|| {
-                Error::invalid(&robot.path, "initial_positions", format!("no joint named `{name}`"))
+                Error::invalid(
+                    &robot.path,
+                    "initial_positions",
+                    format!("no joint named `{name}`"),
+                )
             })?;
             q0[i] = *q;
         }
         for name in &options.locked_joints {
             if model.joint_index(name).is_none() {
-                return Err(Error::invalid(&robot.path, "locked_joints", format!("no joint named `{name}`")));
+                return Err(Error::invalid(
+                    &robot.path,
+                    "locked_joints",
+                    format!("no joint named `{name}`"),
+                ));
             }
         }
         let mut world = PhysicsWorld::new();
@@ -166,15 +174,21 @@ impl ArmPlant {
 
         let mut handle = None;
         for (ji, joint) in model.joints.iter().enumerate() {
-            let locked = joint.kind == JointKind::Fixed || options.locked_joints.contains(&joint.name);
+            let locked =
+                joint.kind == JointKind::Fixed || options.locked_joints.contains(&joint.name);
             let align = Rotation::from_rotation_arc(Vector::X, vec_of(&joint.axis));
             let mut origin = pose_of(&joint.origin);
             let motion_offset = if locked { q0[ji] } else { 0.0 };
             if locked {
                 // Bake the initial position into the fixed frame.
                 let m = match joint.kind {
-                    JointKind::Prismatic => Pose::from_translation(vec_of(&joint.axis) * motion_offset as f32),
-                    _ => Pose::from_rotation(Rotation::from_axis_angle(vec_of(&joint.axis), motion_offset as f32)),
+                    JointKind::Prismatic => {
+                        Pose::from_translation(vec_of(&joint.axis) * motion_offset as f32)
+                    }
+                    _ => Pose::from_rotation(Rotation::from_axis_angle(
+                        vec_of(&joint.axis),
+                        motion_offset as f32,
+                    )),
                 };
                 origin = origin * m;
             }
@@ -184,15 +198,27 @@ impl ArmPlant {
                 _ => JointAxesMask::LOCKED_REVOLUTE_AXES,
             };
             let mut builder = GenericJointBuilder::new(axes)
-                .local_frame1(Pose::from_parts(origin.translation, origin.rotation * align))
+                .local_frame1(Pose::from_parts(
+                    origin.translation,
+                    origin.rotation * align,
+                ))
                 .local_frame2(Pose::from_rotation(align));
             if let (false, Some([lo, hi])) = (locked, joint.limits) {
-                let axis = if joint.kind == JointKind::Prismatic { JointAxis::LinX } else { JointAxis::AngX };
+                let axis = if joint.kind == JointKind::Prismatic {
+                    JointAxis::LinX
+                } else {
+                    JointAxis::AngX
+                };
                 builder = builder.limits(axis, [lo as f32, hi as f32]);
             }
             let h = world
                 .multibody_joints
-                .insert(bodies[joint.parent], bodies[joint.child], builder.build(), true)
+                .insert(
+                    bodies[joint.parent],
+                    bodies[joint.child],
+                    builder.build(),
+                    true,
+                )
                 .ok_or_else(|| Error::Urdf {
                     path: robot.path.clone(),
                     message: format!("joint `{}` closes a kinematic loop", joint.name),
@@ -215,7 +241,10 @@ impl ArmPlant {
             let (mb, _) = world
                 .multibody_joints
                 .get_mut(multibody_handle)
-                .ok_or_else(|| Error::Urdf { path: robot.path.clone(), message: "the joints did not form one multibody".into() })?;
+                .ok_or_else(|| Error::Urdf {
+                    path: robot.path.clone(),
+                    message: "the joints did not form one multibody".into(),
+                })?;
             mb.damping_mut().fill(0.0);
             let mut displacement = vec![0.0f32; mb.ndofs()];
             for (spec_i, spec) in robot.file.joints.iter().enumerate() {
@@ -261,7 +290,11 @@ impl ArmPlant {
         let mut outputs = Vec::new();
         for j in &joints {
             let spec = &robot.file.joints[j.spec];
-            let pos_unit = if j.kind == JointKind::Prismatic { Unit::M } else { Unit::Rad };
+            let pos_unit = if j.kind == JointKind::Prismatic {
+                Unit::M
+            } else {
+                Unit::Rad
+            };
             let input_unit = match (options.drive, &spec.actuator) {
                 (Drive::Torque, _) if j.kind == JointKind::Prismatic => Unit::N,
                 (Drive::Torque, _) => Unit::Nm,
@@ -307,7 +340,10 @@ impl ArmPlant {
     /// True positions and velocities of the actuated joints (locked ones read 0).
     pub fn joint_state(&self) -> (Vec<f64>, Vec<f64>) {
         let Some((mb, _)) = self.world.multibody_joints.get(self.multibody_handle) else {
-            return (vec![f64::NAN; self.joints.len()], vec![f64::NAN; self.joints.len()]);
+            return (
+                vec![f64::NAN; self.joints.len()],
+                vec![f64::NAN; self.joints.len()],
+            );
         };
         self.joints
             .iter()
@@ -319,7 +355,11 @@ impl ArmPlant {
                     return (f64::NAN, f64::NAN);
                 };
                 let coords = link.joint().coords();
-                let q = if j.kind == JointKind::Prismatic { coords[0] } else { coords[3] };
+                let q = if j.kind == JointKind::Prismatic {
+                    coords[0]
+                } else {
+                    coords[3]
+                };
                 let qd = mb.joint_velocity(link)[0];
                 (q as f64, qd as f64)
             })
@@ -327,18 +367,26 @@ impl ArmPlant {
     }
 
     fn dynamic_bodies(&self) -> impl Iterator<Item = &RigidBody> {
-        self.bodies.iter().filter_map(|&h| self.world.bodies.get(h)).filter(|b| b.is_dynamic())
+        self.bodies
+            .iter()
+            .filter_map(|&h| self.world.bodies.get(h))
+            .filter(|b| b.is_dynamic())
     }
 
     /// Kinetic energy of all links (rotor inertia not included) [J].
     pub fn kinetic_energy(&self) -> f64 {
-        self.dynamic_bodies().map(|b| b.kinetic_energy() as f64).sum()
+        self.dynamic_bodies()
+            .map(|b| b.kinetic_energy() as f64)
+            .sum()
     }
 
     /// Kinetic plus gravitational potential energy of all links [J].
     pub fn mechanical_energy(&self) -> f64 {
         let g = self.world.gravity;
-        let potential: f64 = self.dynamic_bodies().map(|b| -(b.mass() * g.dot(b.center_of_mass())) as f64).sum();
+        let potential: f64 = self
+            .dynamic_bodies()
+            .map(|b| -(b.mass() * g.dot(b.center_of_mass())) as f64)
+            .sum();
         self.kinetic_energy() + potential
     }
 
@@ -362,13 +410,17 @@ impl ArmPlant {
                 Drive::Actuators => {
                     let drive = match &spec.actuator {
                         ActuatorSpec::DcMotor(m) => m.joint_torque(u[i], qd[i]),
-                        ActuatorSpec::Servo(s) => s.joint_torque(&mut j.servo, u[i], q[i], qd[i], dt),
+                        ActuatorSpec::Servo(s) => {
+                            s.joint_torque(&mut j.servo, u[i], q[i], qd[i], dt)
+                        }
                     };
                     drive + spec.friction.as_ref().map_or(0.0, |f| f.torque(qd[i]))
                 }
             } as f32;
             let bodies = &mut self.world.bodies;
-            let Some(child) = bodies.get(j.child) else { continue };
+            let Some(child) = bodies.get(j.child) else {
+                continue;
+            };
             let axis = child.rotation() * j.axis_local;
             let point = child.center_of_mass();
             if j.kind == JointKind::Prismatic {
@@ -430,7 +482,11 @@ impl Plant for ArmPlant {
             .joints
             .iter()
             .zip(&q)
-            .map(|(j, &q)| self.robot.file.joints[j.spec].sensor.measure(q, &mut self.rng))
+            .map(|(j, &q)| {
+                self.robot.file.joints[j.spec]
+                    .sensor
+                    .measure(q, &mut self.rng)
+            })
             .collect();
         if self.options.output_velocities {
             y.extend(qd);

@@ -66,7 +66,11 @@ pub fn angles_from_rotation(r: &Rotation3<f64>) -> (f64, f64) {
     let (r13, r23, r33) = (m[(0, 2)], m[(1, 2)], m[(2, 2)]);
     let s = r13.hypot(r23);
     let theta = s.atan2(r33);
-    let phi = if theta < STRAIGHT_RAD { f64::NAN } else { r23.atan2(r13) };
+    let phi = if theta < STRAIGHT_RAD {
+        f64::NAN
+    } else {
+        r23.atan2(r13)
+    };
     (theta, phi)
 }
 
@@ -74,7 +78,11 @@ pub fn angles_from_rotation(r: &Rotation3<f64>) -> (f64, f64) {
 pub fn angles_from_position(p: &Vector3<f64>) -> (f64, f64) {
     let radial = p.x.hypot(p.y);
     let theta = 2.0 * radial.atan2(p.z);
-    let phi = if theta < STRAIGHT_RAD { f64::NAN } else { p.y.atan2(p.x) };
+    let phi = if theta < STRAIGHT_RAD {
+        f64::NAN
+    } else {
+        p.y.atan2(p.x)
+    };
     (theta, phi)
 }
 
@@ -127,7 +135,10 @@ mod tests {
             let back = Pcc::from_tip(&r, &p);
             assert!((back.theta - pcc.theta).abs() < 1e-9, "{pcc:?} -> {back:?}");
             assert!((back.phi - pcc.phi).abs() < 1e-9, "{pcc:?} -> {back:?}");
-            assert!((back.length - pcc.length).abs() < 1e-9 * pcc.length.max(1.0), "{pcc:?} -> {back:?}");
+            assert!(
+                (back.length - pcc.length).abs() < 1e-9 * pcc.length.max(1.0),
+                "{pcc:?} -> {back:?}"
+            );
             let (tp, pp) = angles_from_position(&p);
             assert!((tp - pcc.theta).abs() < 1e-9 && (pp - pcc.phi).abs() < 1e-9);
         }
@@ -135,7 +146,11 @@ mod tests {
 
     #[test]
     fn straight_section_has_undefined_phi_and_full_length() {
-        let pcc = Pcc { theta: 0.0, phi: 0.3, length: 0.2 };
+        let pcc = Pcc {
+            theta: 0.0,
+            phi: 0.3,
+            length: 0.2,
+        };
         let (r, p) = pcc.tip();
         let back = Pcc::from_tip(&r, &p);
         assert!(back.theta.abs() < 1e-12 && back.phi.is_nan() && (back.length - 0.2).abs() < 1e-12);

@@ -30,13 +30,19 @@ impl ServomotorPlant {
         let (a, b) = desc.state_space();
         // exp([[A, B], [0, 0]] T) = [[Phi, Gamma], [0, 1]].
         let mut m = Matrix5::zeros();
-        m.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * sample_time_secs));
-        m.fixed_view_mut::<4, 1>(0, 4).copy_from(&(b * sample_time_secs));
+        m.fixed_view_mut::<4, 4>(0, 0)
+            .copy_from(&(a * sample_time_secs));
+        m.fixed_view_mut::<4, 1>(0, 4)
+            .copy_from(&(b * sample_time_secs));
         let e = m.exp();
         let phi = e.fixed_view::<4, 4>(0, 0).into_owned();
         let gamma = e.fixed_view::<4, 1>(0, 4).into_owned();
         if !phi.iter().chain(gamma.iter()).all(|v| v.is_finite()) {
-            return Err(Error::invalid(&desc.path, "sample_time_secs", "the discretised servomotor is not finite"));
+            return Err(Error::invalid(
+                &desc.path,
+                "sample_time_secs",
+                "the discretised servomotor is not finite",
+            ));
         }
         let input = match desc.file.input {
             ServoInput::ClosedLoop => Channel::new("r", Unit::Rad),
@@ -80,7 +86,11 @@ impl Plant for ServomotorPlant {
 
     fn observe(&mut self) -> Vec<f64> {
         let std = self.desc.file.noise_std_rad;
-        let noise = if std > 0.0 { Normal::new(0.0, std).map_or(0.0, |n| n.sample(&mut self.rng)) } else { 0.0 };
+        let noise = if std > 0.0 {
+            Normal::new(0.0, std).map_or(0.0, |n| n.sample(&mut self.rng))
+        } else {
+            0.0
+        };
         vec![self.angle() + noise]
     }
 
@@ -89,7 +99,10 @@ impl Plant for ServomotorPlant {
         self.x = self.phi * self.x + self.gamma * u[0];
         self.time_secs += self.sample_time_secs;
         if !self.x.iter().all(|v| v.is_finite()) {
-            return Err(Error::Diverged { time_secs: self.time_secs, what: format!("servomotor state {:?}", self.x.as_slice()) });
+            return Err(Error::Diverged {
+                time_secs: self.time_secs,
+                what: format!("servomotor state {:?}", self.x.as_slice()),
+            });
         }
         Ok(self.observe())
     }

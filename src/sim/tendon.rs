@@ -21,7 +21,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rapier3d::math::{Pose, Vector};
 use rapier3d::prelude::*;
 
-use super::pcc::{PhiHold, Pcc};
+use super::pcc::{Pcc, PhiHold};
 use crate::channel::{Channel, Unit};
 use crate::error::{Error, Result};
 use crate::plant::{check_inputs, LinkPose, Overlay, Plant, Scene, Shape, VisualShape};
@@ -135,7 +135,11 @@ impl TendonPlant {
             let len = end_z - origin_z;
             let has_disk = b == 0 || b % m == 0;
             let disk_z = if b == 0 { 0.0 } else { 0.5 * h };
-            let name = if b == 0 { "base".to_string() } else { format!("link{b}") };
+            let name = if b == 0 {
+                "base".to_string()
+            } else {
+                format!("link{b}")
+            };
             let builder = if b == 0 {
                 RigidBodyBuilder::fixed()
             } else {
@@ -150,16 +154,25 @@ impl TendonPlant {
                     + md * (disk_z - com).powi(2);
                 let izz = ms * coil_r * coil_r + md * disk_r * disk_r / 2.0;
                 let mp = MassProperties::new(v(0.0, 0.0, com), mass as f32, v(ixx, ixx, izz));
-                RigidBodyBuilder::dynamic().additional_mass_properties(mp).can_sleep(false)
+                RigidBodyBuilder::dynamic()
+                    .additional_mass_properties(mp)
+                    .can_sleep(false)
             };
-            let handle = world.insert_body(builder.pose(Pose::from_translation(v(0.0, 0.0, origin_z))));
+            let handle =
+                world.insert_body(builder.pose(Pose::from_translation(v(0.0, 0.0, origin_z))));
             if has_disk {
-                disks.push(Disk { body: handle, center_local: v(0.0, 0.0, disk_z) });
+                disks.push(Disk {
+                    body: handle,
+                    center_local: v(0.0, 0.0, disk_z),
+                });
                 shapes.push(VisualShape {
                     link: name.clone(),
                     translation: [0.0, 0.0, disk_z as f32],
                     rotation_xyzw: [0.0, 0.0, 0.0, 1.0],
-                    shape: Shape::Cylinder { radius: disk_r as f32, length: disk_t as f32 },
+                    shape: Shape::Cylinder {
+                        radius: disk_r as f32,
+                        length: disk_t as f32,
+                    },
                 });
             }
             bodies.push(Body { name, handle });
@@ -173,7 +186,11 @@ impl TendonPlant {
         let mut springs: Vec<(RigidBodyHandle, usize, f32)> = Vec::new();
         let speck = || {
             RigidBodyBuilder::dynamic()
-                .additional_mass_properties(MassProperties::new(Vector::ZERO, SPECK_KG, Vector::splat(1e-9)))
+                .additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    SPECK_KG,
+                    Vector::splat(1e-9),
+                ))
                 .can_sleep(false)
         };
         let lock_all_but = |free: JointAxesMask| JointAxesMask::all() & !free;
@@ -191,30 +208,51 @@ impl TendonPlant {
             }
             let mut first = GenericJointBuilder::new(lock_all_but(free)).local_frame1(at);
             if axial {
-                first = first.limits(JointAxis::LinZ, [-(ls - spring.solid_length_m()) as f32, ls as f32]);
+                first = first.limits(
+                    JointAxis::LinZ,
+                    [-(ls - spring.solid_length_m()) as f32, ls as f32],
+                );
                 springs.push((inter_x, 2, k_axial));
             }
             springs.push((inter_x, 3, k_bend));
             let mut chain = vec![(parent, inter_x, first.build())];
             if axial {
                 let inter_y = world.insert_body(speck().pose(world_pose));
-                chain.push((inter_x, inter_y, GenericJointBuilder::new(lock_all_but(JointAxesMask::ANG_Y)).build()));
-                chain.push((inter_y, child, GenericJointBuilder::new(lock_all_but(JointAxesMask::ANG_Z)).build()));
+                chain.push((
+                    inter_x,
+                    inter_y,
+                    GenericJointBuilder::new(lock_all_but(JointAxesMask::ANG_Y)).build(),
+                ));
+                chain.push((
+                    inter_y,
+                    child,
+                    GenericJointBuilder::new(lock_all_but(JointAxesMask::ANG_Z)).build(),
+                ));
                 springs.push((inter_y, 4, k_bend));
                 springs.push((child, 5, k_twist));
             } else {
-                chain.push((inter_x, child, GenericJointBuilder::new(lock_all_but(JointAxesMask::ANG_Y)).build()));
+                chain.push((
+                    inter_x,
+                    child,
+                    GenericJointBuilder::new(lock_all_but(JointAxesMask::ANG_Y)).build(),
+                ));
                 springs.push((child, 4, k_bend));
             }
             for (p, c, joint) in chain {
-                let handle = world.multibody_joints.insert(p, c, joint, true).ok_or_else(|| Error::Urdf {
-                    path: desc.path.clone(),
-                    message: "the chain could not be built as one multibody".into(),
-                })?;
+                let handle = world
+                    .multibody_joints
+                    .insert(p, c, joint, true)
+                    .ok_or_else(|| Error::Urdf {
+                        path: desc.path.clone(),
+                        message: "the chain could not be built as one multibody".into(),
+                    })?;
                 multibody = Some(handle);
             }
         }
-        let multibody = multibody.ok_or_else(|| Error::Urdf { path: desc.path.clone(), message: "no joints".into() })?;
+        let multibody = multibody.ok_or_else(|| Error::Urdf {
+            path: desc.path.clone(),
+            message: "no joints".into(),
+        })?;
 
         // Collapse the fixed root's free joint before addressing DoFs (see ArmPlant::new).
         world.integration_parameters.dt = 0.0;
@@ -225,7 +263,13 @@ impl TendonPlant {
             let axial_c = spring.axial_damping_n_s_per_m as f32;
             let mut damping = vec![angular_c; mb.ndofs()];
             for (body, axis, k) in &springs {
-                let Some(id) = mb.links().find(|l| l.rigid_body_handle() == *body).map(|l| l.link_id()) else { continue };
+                let Some(id) = mb
+                    .links()
+                    .find(|l| l.rigid_body_handle() == *body)
+                    .map(|l| l.link_id())
+                else {
+                    continue;
+                };
                 if let Some(link) = mb.link_mut(id) {
                     link.joint.set_spring(*axis, *k, 0.0);
                     if *axis == 2 {
@@ -237,14 +281,28 @@ impl TendonPlant {
         }
 
         let r = f.tendons.radius_m;
-        let az: Vec<f64> = f.tendons.azimuths_deg.iter().map(|a| a.to_radians()).collect();
+        let az: Vec<f64> = f
+            .tendons
+            .azimuths_deg
+            .iter()
+            .map(|a| a.to_radians())
+            .collect();
         let eyelets = [0, 1, 2].map(|i| v(r * az[i].cos(), r * az[i].sin(), 0.0));
         let inputs = match f.motor.input {
-            TendonInput::Length => (1..=3).map(|i| Channel::new(format!("l{i}"), Unit::M)).collect(),
-            TendonInput::Torque => (1..=3).map(|i| Channel::new(format!("tau{i}"), Unit::Nm)).collect(),
+            TendonInput::Length => (1..=3)
+                .map(|i| Channel::new(format!("l{i}"), Unit::M))
+                .collect(),
+            TendonInput::Torque => (1..=3)
+                .map(|i| Channel::new(format!("tau{i}"), Unit::Nm))
+                .collect(),
         };
-        let outputs = f.outputs.iter().map(|o| Channel::new(o.clone(), output_unit(o))).collect();
-        let substeps = ((options.sample_time_secs / options.physics_dt_secs).round() as usize).max(1);
+        let outputs = f
+            .outputs
+            .iter()
+            .map(|o| Channel::new(o.clone(), output_unit(o)))
+            .collect();
+        let substeps =
+            ((options.sample_time_secs / options.physics_dt_secs).round() as usize).max(1);
         let rng = ChaCha8Rng::seed_from_u64(options.seed);
         let mut plant = Self {
             phi_springs: vec![PhiHold::default(); n_springs],
@@ -271,7 +329,11 @@ impl TendonPlant {
             last_frame: None,
             shapes,
         };
-        plant.rest_path_m = plant.eyelet_positions().iter().map(|p| path_length(p)).fold(0.0, f64::max);
+        plant.rest_path_m = plant
+            .eyelet_positions()
+            .iter()
+            .map(|p| path_length(p))
+            .fold(0.0, f64::max);
         plant.update_cables();
         Ok(plant)
     }
@@ -304,13 +366,17 @@ impl TendonPlant {
     /// World pose of disk `k` (0 = base, N = tip) [m].
     pub fn disk_pose(&self, k: usize) -> Isometry3<f64> {
         let d = &self.disks[k];
-        let Some(body) = self.world.bodies.get(d.body) else { return Isometry3::identity() };
+        let Some(body) = self.world.bodies.get(d.body) else {
+            return Isometry3::identity();
+        };
         let p = body.position();
         let c = p.transform_point(d.center_local);
         let q = p.rotation;
         Isometry3::from_parts(
             Vector3::new(c.x as f64, c.y as f64, c.z as f64).into(),
-            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w as f64, q.x as f64, q.y as f64, q.z as f64)),
+            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                q.w as f64, q.x as f64, q.y as f64, q.z as f64,
+            )),
         )
     }
 
@@ -325,7 +391,12 @@ impl TendonPlant {
         let poses: Vec<Pose> = self
             .disks
             .iter()
-            .map(|d| self.world.bodies.get(d.body).map_or(Pose::IDENTITY, |b| *b.position()))
+            .map(|d| {
+                self.world
+                    .bodies
+                    .get(d.body)
+                    .map_or(Pose::IDENTITY, |b| *b.position())
+            })
             .collect();
         [0, 1, 2].map(|i| {
             self.disks
@@ -388,7 +459,8 @@ impl TendonPlant {
             match m.input {
                 TendonInput::Length => {
                     let target = (self.rest_path_m - u[i]) / m.pulley_radius_m;
-                    let mut w = ((target - self.motor_angle_rad[i]) / m.time_constant_secs).clamp(-m.max_speed_rad_s, m.max_speed_rad_s);
+                    let mut w = ((target - self.motor_angle_rad[i]) / m.time_constant_secs)
+                        .clamp(-m.max_speed_rad_s, m.max_speed_rad_s);
                     // A motor at its torque limit cannot wind further.
                     if w > 0.0 && holding >= m.max_torque_nm {
                         w = 0.0;
@@ -399,7 +471,8 @@ impl TendonPlant {
                     let tau = u[i].clamp(-m.max_torque_nm, m.max_torque_nm);
                     let w = self.motor_speed_rad_s[i];
                     let acc = (tau - holding - m.viscous_nm_s_per_rad * w) / m.inertia_kg_m2;
-                    self.motor_speed_rad_s[i] = (w + acc * dt).clamp(-m.max_speed_rad_s, m.max_speed_rad_s);
+                    self.motor_speed_rad_s[i] =
+                        (w + acc * dt).clamp(-m.max_speed_rad_s, m.max_speed_rad_s);
                 }
             }
             self.motor_angle_rad[i] += self.motor_speed_rad_s[i] * dt;
@@ -416,7 +489,11 @@ impl TendonPlant {
             .multibody_joints
             .get(self.multibody)
             .map_or(0.0, |(mb, _)| mb.generalized_velocity().amax() as f64);
-        if !tip.iter().all(|x| x.is_finite()) || tip.norm() > 10.0 * section || !speed.is_finite() || speed > 1e4 {
+        if !tip.iter().all(|x| x.is_finite())
+            || tip.norm() > 10.0 * section
+            || !speed.is_finite()
+            || speed > 1e4
+        {
             return Err(Error::Diverged {
                 time_secs: self.time_secs,
                 what: format!(
@@ -442,12 +519,15 @@ impl TendonPlant {
         for k in 1..self.disks.len() {
             let mut pose = base_inv * self.disk_pose(k);
             if cam.position_noise_m > 0.0 {
-                let n: [f64; 3] = std::array::from_fn(|_| self.rng.sample::<f64, _>(StandardNormal));
+                let n: [f64; 3] =
+                    std::array::from_fn(|_| self.rng.sample::<f64, _>(StandardNormal));
                 pose.translation.vector += Vector3::from(n) * cam.position_noise_m;
             }
             if cam.orientation_noise_rad > 0.0 {
                 let n: [f64; 3] = std::array::from_fn(|_| StandardNormal.sample(&mut self.rng));
-                pose.rotation = UnitQuaternion::from_scaled_axis(Vector3::from(n) * cam.orientation_noise_rad) * pose.rotation;
+                pose.rotation =
+                    UnitQuaternion::from_scaled_axis(Vector3::from(n) * cam.orientation_noise_rad)
+                        * pose.rotation;
             }
             frame.push(pose);
         }
@@ -561,7 +641,11 @@ impl Scene for TendonPlant {
             .filter_map(|b| {
                 let p = self.world.bodies.get(b.handle)?.position();
                 let (t, r) = (p.translation, p.rotation);
-                Some(LinkPose { link: b.name.clone(), translation: [t.x, t.y, t.z], rotation_xyzw: [r.x, r.y, r.z, r.w] })
+                Some(LinkPose {
+                    link: b.name.clone(),
+                    translation: [t.x, t.y, t.z],
+                    rotation_xyzw: [r.x, r.y, r.z, r.w],
+                })
             })
             .collect()
     }
@@ -579,14 +663,30 @@ impl Scene for TendonPlant {
                 [t.x, t.y, t.z]
             })
             .collect();
-        backbone.push(f32s(&self.disk_pose(self.disks.len() - 1).translation.vector));
-        out.push(Overlay { name: "springs".into(), points: backbone, color_rgb: [170, 170, 180], radius_m: 0.002 });
+        backbone.push(f32s(
+            &self.disk_pose(self.disks.len() - 1).translation.vector,
+        ));
+        out.push(Overlay {
+            name: "springs".into(),
+            points: backbone,
+            color_rgb: [170, 170, 180],
+            radius_m: 0.002,
+        });
         // Tendons coloured from grey (slack) to red (at the motor's torque limit).
         let full = self.desc.file.motor.max_torque_nm / self.desc.file.motor.pulley_radius_m;
         for (i, points) in self.eyelet_positions().iter().enumerate() {
             let s = (self.tension_n[i] / full).clamp(0.0, 1.0);
-            let color = [(120.0 + 135.0 * s) as u8, (120.0 * (1.0 - s)) as u8, (120.0 * (1.0 - s)) as u8];
-            out.push(Overlay { name: format!("tendon{}", i + 1), points: points.iter().map(f32s).collect(), color_rgb: color, radius_m: 0.001 });
+            let color = [
+                (120.0 + 135.0 * s) as u8,
+                (120.0 * (1.0 - s)) as u8,
+                (120.0 * (1.0 - s)) as u8,
+            ];
+            out.push(Overlay {
+                name: format!("tendon{}", i + 1),
+                points: points.iter().map(f32s).collect(),
+                color_rgb: color,
+                radius_m: 0.001,
+            });
         }
         // The PCC arc fitted to the true tip pose.
         let mut pcc = self.true_pcc();
@@ -594,9 +694,15 @@ impl Scene for TendonPlant {
             pcc.phi = 0.0;
         }
         let base = self.disk_pose(0);
-        let arc = (0..=24).map(|k| f32s(&(base * nalgebra::Point3::from(pcc.point_at(k as f64 / 24.0))).coords)).collect();
-        out.push(Overlay { name: "pcc_arc".into(), points: arc, color_rgb: [80, 200, 120], radius_m: 0.0015 });
+        let arc = (0..=24)
+            .map(|k| f32s(&(base * nalgebra::Point3::from(pcc.point_at(k as f64 / 24.0))).coords))
+            .collect();
+        out.push(Overlay {
+            name: "pcc_arc".into(),
+            points: arc,
+            color_rgb: [80, 200, 120],
+            radius_m: 0.0015,
+        });
         out
     }
 }
-

@@ -13,7 +13,8 @@ pub fn root() -> PathBuf {
 }
 
 pub fn scara() -> RobotDescription {
-    RobotDescription::load(&root().join("robots/scara/scara.toml")).expect("SCARA description loads")
+    RobotDescription::load(&root().join("robots/scara/scara.toml"))
+        .expect("SCARA description loads")
 }
 
 /// The SCARA in torque drive with joints 3-6 locked: a planar two-link arm.
@@ -29,7 +30,9 @@ pub fn planar_scara_with(solver_iterations: usize, gravity_m_s2: [f64; 3]) -> Ar
         sample_time_secs: 1e-3,
         solver_iterations,
         drive: Drive::Torque,
-        locked_joints: ["joint3", "joint4", "joint5", "joint6"].map(String::from).to_vec(),
+        locked_joints: ["joint3", "joint4", "joint5", "joint6"]
+            .map(String::from)
+            .to_vec(),
         ..ArmOptions::default()
     };
     ArmPlant::new(scara(), options).expect("plant builds")

@@ -28,8 +28,13 @@ impl TwoLink {
         let c1 = l1.inertial.com_m;
         // Every link downstream of joint 2 (everything except base and link 1).
         let frame2 = poses[j2.child];
-        let distal: Vec<usize> = (0..model.links.len()).filter(|&i| i != model.root && i != j1.child).collect();
-        let m2: f64 = distal.iter().map(|&i| model.links[i].inertial.mass_kg).sum();
+        let distal: Vec<usize> = (0..model.links.len())
+            .filter(|&i| i != model.root && i != j1.child)
+            .collect();
+        let m2: f64 = distal
+            .iter()
+            .map(|&i| model.links[i].inertial.mass_kg)
+            .sum();
         let mut com = nalgebra::Vector3::zeros();
         for &i in &distal {
             let l = &model.links[i];
@@ -89,7 +94,10 @@ impl TwoLink {
         let c2 = -self.m2 * dh * w1 * w1;
         let (b1, b2) = (tau[0] - c1, tau[1] - c2);
         let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-        [(m[1][1] * b1 - m[0][1] * b2) / det, (m[0][0] * b2 - m[1][0] * b1) / det]
+        [
+            (m[1][1] * b1 - m[0][1] * b2) / det,
+            (m[0][0] * b2 - m[1][0] * b1) / det,
+        ]
     }
 
     /// Kinetic energy 1/2 qd' M qd [J].
@@ -104,7 +112,14 @@ impl TwoLink {
             let a = self.accel(x, tau(t));
             [x[2], x[3], a[0], a[1]]
         };
-        let add = |x: [f64; 4], k: [f64; 4], s: f64| [x[0] + s * k[0], x[1] + s * k[1], x[2] + s * k[2], x[3] + s * k[3]];
+        let add = |x: [f64; 4], k: [f64; 4], s: f64| {
+            [
+                x[0] + s * k[0],
+                x[1] + s * k[1],
+                x[2] + s * k[2],
+                x[3] + s * k[3],
+            ]
+        };
         let k1 = f(x, t);
         let k2 = f(add(x, k1, h / 2.0), t + h / 2.0);
         let k3 = f(add(x, k2, h / 2.0), t + h / 2.0);

@@ -62,7 +62,10 @@ pub struct EarlyStopping {
 impl Default for HwOptions {
     fn default() -> Self {
         Self {
-            lm: LmOptions { max_iterations: 200, ..LmOptions::default() },
+            lm: LmOptions {
+                max_iterations: 200,
+                ..LmOptions::default()
+            },
             regularisation: 1e-8,
             restarts: 0,
             restart_spread: 0.2,
@@ -139,7 +142,10 @@ impl Layout {
     }
 
     fn len(&self) -> usize {
-        self.b_idx.iter().map(Vec::len).sum::<usize>() + self.nf.iter().sum::<usize>() + self.n_in.iter().sum::<usize>() + self.n_out
+        self.b_idx.iter().map(Vec::len).sum::<usize>()
+            + self.nf.iter().sum::<usize>()
+            + self.n_in.iter().sum::<usize>()
+            + self.n_out
     }
 
     fn pack(&self, m: &HwModel) -> Vec<f64> {
@@ -187,7 +193,14 @@ impl<'a> HwProblem<'a> {
         let n = data.output.len() as f64;
         let mean = data.output.iter().sum::<f64>() / n.max(1.0);
         let var = data.output.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / n.max(1.0);
-        Self { model: start.clone(), layout, y: &data.output, u: &data.inputs, theta0, ridge: (regularisation.max(0.0) * n * var).sqrt() }
+        Self {
+            model: start.clone(),
+            layout,
+            y: &data.output,
+            u: &data.inputs,
+            theta0,
+            ridge: (regularisation.max(0.0) * n * var).sqrt(),
+        }
     }
 
     /// The start's parameter vector.
@@ -202,7 +215,12 @@ impl<'a> HwProblem<'a> {
     }
 
     fn ridge_cost(&self, theta: &[f64]) -> f64 {
-        self.ridge.powi(2) * theta.iter().zip(&self.theta0).map(|(a, b)| (a - b).powi(2)).sum::<f64>()
+        self.ridge.powi(2)
+            * theta
+                .iter()
+                .zip(&self.theta0)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
     }
 }
 
@@ -210,7 +228,11 @@ impl<'a> HwProblem<'a> {
 /// column `col` of `j`.
 fn put_shifted(j: &mut DMatrix<f64>, col: usize, sig: &[f64], k: usize, gp: &[f64], sign: f64) {
     for t in 0..sig.len() {
-        j[(t, col)] = if t >= k { -sign * gp[t] * sig[t - k] } else { 0.0 };
+        j[(t, col)] = if t >= k {
+            -sign * gp[t] * sig[t - k]
+        } else {
+            0.0
+        };
     }
 }
 
@@ -225,18 +247,34 @@ impl LsProblem for HwProblem<'_> {
 
     fn cost(&mut self, theta: &[f64]) -> f64 {
         let (y, u) = (self.y, self.u);
-        let Ok(yhat) = self.at(theta).simulate(u) else { return f64::INFINITY };
+        let Ok(yhat) = self.at(theta).simulate(u) else {
+            return f64::INFINITY;
+        };
         let sse: f64 = y.iter().zip(&yhat).map(|(a, b)| (a - b).powi(2)).sum();
         let c = (sse + self.ridge_cost(theta)) / self.n_rows() as f64;
-        if c.is_finite() { c } else { f64::INFINITY }
+        if c.is_finite() {
+            c
+        } else {
+            f64::INFINITY
+        }
     }
 
-    fn residuals_and_jacobian(&mut self, theta: &[f64], e: &mut DVector<f64>, j: &mut DMatrix<f64>) -> f64 {
+    fn residuals_and_jacobian(
+        &mut self,
+        theta: &[f64],
+        e: &mut DVector<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> f64 {
         let (y, u) = (self.y, self.u);
         let n = y.len();
         let model = self.at(theta).clone();
-        let Ok(tr) = model.trace(u) else { return f64::INFINITY };
-        let gp: Vec<f64> = tr.x.iter().map(|x| model.output_nl.eval_with_slope(*x).1).collect();
+        let Ok(tr) = model.trace(u) else {
+            return f64::INFINITY;
+        };
+        let gp: Vec<f64> =
+            tr.x.iter()
+                .map(|x| model.output_nl.eval_with_slope(*x).1)
+                .collect();
         j.fill(0.0);
         let mut col = 0;
         for i in 0..model.n_inputs() {
@@ -282,7 +320,11 @@ impl LsProblem for HwProblem<'_> {
             j[(n + k, k)] = self.ridge;
         }
         let c = e.norm_squared() / self.n_rows() as f64;
-        if c.is_finite() && j.iter().all(|x| x.is_finite()) { c } else { f64::INFINITY }
+        if c.is_finite() && j.iter().all(|x| x.is_finite()) {
+            c
+        } else {
+            f64::INFINITY
+        }
     }
 
     fn project(&mut self, theta: &mut [f64]) -> bool {
@@ -306,10 +348,18 @@ fn checked_data(m: &HwModel, d: &IdData, what: &str) -> Result<()> {
     if d.inputs.len() != m.n_inputs() || d.inputs.iter().any(|u| u.len() != n) {
         return Err(Error::ident(
             m.label(),
-            format!("{what} data must have {} inputs as long as the output ({n} samples)", m.n_inputs()),
+            format!(
+                "{what} data must have {} inputs as long as the output ({n} samples)",
+                m.n_inputs()
+            ),
         ));
     }
-    if n < 2 * Layout::of(m).len() + 10 || d.output.iter().chain(d.inputs.iter().flatten()).any(|x| !x.is_finite()) {
+    if n < 2 * Layout::of(m).len() + 10
+        || d.output
+            .iter()
+            .chain(d.inputs.iter().flatten())
+            .any(|x| !x.is_finite())
+    {
         return Err(Error::ident(m.label(), format!("{what} data must be finite and much longer than the parameter count, got {n} samples")));
     }
     Ok(())
@@ -325,10 +375,23 @@ struct Run {
     history: Vec<f64>,
 }
 
-fn run(problem: &mut HwProblem<'_>, start: &HwModel, theta: &[f64], options: &HwOptions, validation: Option<&IdData>) -> Result<Run> {
+fn run(
+    problem: &mut HwProblem<'_>,
+    start: &HwModel,
+    theta: &[f64],
+    options: &HwOptions,
+    validation: Option<&IdData>,
+) -> Result<Run> {
     let (Some(es), Some(val)) = (options.early_stopping, validation) else {
         let r = lm::minimise(problem, theta, &options.lm);
-        return Ok(Run { theta: r.theta, cost: r.cost, iterations: r.iterations, converged: r.converged, reason: r.reason, history: r.history });
+        return Ok(Run {
+            theta: r.theta,
+            cost: r.cost,
+            iterations: r.iterations,
+            converged: r.converged,
+            reason: r.reason,
+            history: r.history,
+        });
     };
     let score = |p: &HwProblem<'_>, th: &[f64]| -> Result<f64> {
         let mut m = start.clone();
@@ -336,15 +399,33 @@ fn run(problem: &mut HwProblem<'_>, start: &HwModel, theta: &[f64], options: &Hw
         fit_of(&m, val)
     };
     let mut best_fit = score(problem, theta)?;
-    let mut best = Run { theta: theta.to_vec(), cost: problem.cost(theta), iterations: 0, converged: false, reason: String::new(), history: Vec::new() };
+    let mut best = Run {
+        theta: theta.to_vec(),
+        cost: problem.cost(theta),
+        iterations: 0,
+        converged: false,
+        reason: String::new(),
+        history: Vec::new(),
+    };
     best.history.push(best.cost);
-    let (mut current, mut history, mut iterations, mut bad) = (theta.to_vec(), best.history.clone(), 0, 0);
+    let (mut current, mut history, mut iterations, mut bad) =
+        (theta.to_vec(), best.history.clone(), 0, 0);
     let reason = loop {
-        let chunk = es.check_every.max(1).min(options.lm.max_iterations.saturating_sub(iterations));
+        let chunk = es
+            .check_every
+            .max(1)
+            .min(options.lm.max_iterations.saturating_sub(iterations));
         if chunk == 0 {
             break format!("maximum iterations ({}) reached", options.lm.max_iterations);
         }
-        let r = lm::minimise(problem, &current, &LmOptions { max_iterations: chunk, ..options.lm });
+        let r = lm::minimise(
+            problem,
+            &current,
+            &LmOptions {
+                max_iterations: chunk,
+                ..options.lm
+            },
+        );
         iterations += r.iterations;
         history.extend_from_slice(&r.history[1..]);
         current = r.theta;
@@ -352,7 +433,14 @@ fn run(problem: &mut HwProblem<'_>, start: &HwModel, theta: &[f64], options: &Hw
         if fit > best_fit {
             best_fit = fit;
             bad = 0;
-            best = Run { theta: current.clone(), cost: r.cost, iterations, converged: false, reason: String::new(), history: history.clone() };
+            best = Run {
+                theta: current.clone(),
+                cost: r.cost,
+                iterations,
+                converged: false,
+                reason: String::new(),
+                history: history.clone(),
+            };
         } else {
             bad += 1;
         }
@@ -377,7 +465,12 @@ fn fit_of(m: &HwModel, d: &IdData) -> Result<f64> {
 
 /// Estimates all parameters of `start` (its structure, nonlinearity types and linear orders
 /// are kept) on `data`, scoring starts on `validation` when given.
-pub fn estimate(start: &HwModel, data: &IdData, validation: Option<&IdData>, options: &HwOptions) -> Result<HwReport> {
+pub fn estimate(
+    start: &HwModel,
+    data: &IdData,
+    validation: Option<&IdData>,
+    options: &HwOptions,
+) -> Result<HwReport> {
     start.check()?;
     checked_data(start, data, "estimation")?;
     if let Some(v) = validation {
@@ -398,7 +491,13 @@ pub fn estimate(start: &HwModel, data: &IdData, validation: Option<&IdData>, opt
                 *x *= 1.0 + options.restart_spread * z;
             }
             if !problem.project(&mut th) {
-                starts.push(StartSummary { iterations: 0, final_cost: f64::INFINITY, fit_percent: f64::NAN, validation_fit_percent: None, reason: "perturbed start not admissible".into() });
+                starts.push(StartSummary {
+                    iterations: 0,
+                    final_cost: f64::INFINITY,
+                    fit_percent: f64::NAN,
+                    validation_fit_percent: None,
+                    reason: "perturbed start not admissible".into(),
+                });
                 continue;
             }
         }
@@ -409,13 +508,22 @@ pub fn estimate(start: &HwModel, data: &IdData, validation: Option<&IdData>, opt
         let vfit = validation.map(|v| fit_of(&m, v)).transpose()?;
         // Higher is better: validation fit, else minus the cost.
         let merit = vfit.unwrap_or(-r.cost);
-        starts.push(StartSummary { iterations: r.iterations, final_cost: r.cost, fit_percent: fit, validation_fit_percent: vfit, reason: r.reason.clone() });
+        starts.push(StartSummary {
+            iterations: r.iterations,
+            final_cost: r.cost,
+            fit_percent: fit,
+            validation_fit_percent: vfit,
+            reason: r.reason.clone(),
+        });
         if merit.is_finite() && best.as_ref().is_none_or(|b| merit > b.0) {
             best = Some((merit, s, r, m));
         }
     }
     let Some((_, chosen_start, r, model)) = best else {
-        return Err(Error::ident(start.label(), "no start gave a finite cost; check that the start model simulates the data stably"));
+        return Err(Error::ident(
+            start.label(),
+            "no start gave a finite cost; check that the start model simulates the data stably",
+        ));
     };
     Ok(HwReport {
         fit_after: fit_of(&model, data)?,

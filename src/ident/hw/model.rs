@@ -49,7 +49,11 @@ impl HwModel {
                 "a Hammerstein-Wiener linear block is B/F or B/A; this model has both A and F; estimate an OE or ARX model first",
             ));
         }
-        let f = if a.len() > 1 { vec![a.to_vec(); lin.n_inputs()] } else { lin.f().to_vec() };
+        let f = if a.len() > 1 {
+            vec![a.to_vec(); lin.n_inputs()]
+        } else {
+            lin.f().to_vec()
+        };
         let m = Self {
             input_nl: vec![Nonlinearity::Identity; lin.n_inputs()],
             b: lin.b().to_vec(),
@@ -65,7 +69,11 @@ impl HwModel {
     }
 
     /// Same model with other nonlinearities (checked).
-    pub fn with_nonlinearities(mut self, input_nl: Vec<Nonlinearity>, output_nl: Nonlinearity) -> Result<Self> {
+    pub fn with_nonlinearities(
+        mut self,
+        input_nl: Vec<Nonlinearity>,
+        output_nl: Nonlinearity,
+    ) -> Result<Self> {
         self.input_nl = input_nl;
         self.output_nl = output_nl;
         self.check()?;
@@ -78,7 +86,12 @@ impl HwModel {
 
     /// E.g. `HW nb=[2] nf=[2] nk=[1] in=[saturation] out=dead_zone`.
     pub fn label(&self) -> String {
-        let nb: Vec<usize> = self.b.iter().zip(&self.nk).map(|(b, k)| b.len().saturating_sub(*k)).collect();
+        let nb: Vec<usize> = self
+            .b
+            .iter()
+            .zip(&self.nk)
+            .map(|(b, k)| b.len().saturating_sub(*k))
+            .collect();
         let nf: Vec<usize> = self.f.iter().map(|f| f.len().saturating_sub(1)).collect();
         let name = |n: &Nonlinearity| match n {
             Nonlinearity::Identity => "identity",
@@ -89,14 +102,23 @@ impl HwModel {
             Nonlinearity::Network(_) => "network",
         };
         let ins: Vec<&str> = self.input_nl.iter().map(name).collect();
-        format!("HW nb={nb:?} nf={nf:?} nk={:?} in=[{}] out={}", self.nk, ins.join(", "), name(&self.output_nl))
+        format!(
+            "HW nb={nb:?} nf={nf:?} nk={:?} in=[{}] out={}",
+            self.nk,
+            ins.join(", "),
+            name(&self.output_nl)
+        )
     }
 
     /// Shapes, monic F_i, delay zeros, finite values, valid nonlinearities.
     pub fn check(&self) -> Result<()> {
         let fail = |m: String| Err(Error::ident(self.label(), m));
         let m = self.b.len();
-        if self.f.len() != m || self.nk.len() != m || self.input_nl.len() != m || self.input_names.len() != m {
+        if self.f.len() != m
+            || self.nk.len() != m
+            || self.input_nl.len() != m
+            || self.input_names.len() != m
+        {
             return fail(format!(
                 "B has {m} inputs but F, nk, input nonlinearities and names have {}, {}, {} and {}; give one per input",
                 self.f.len(),
@@ -106,7 +128,10 @@ impl HwModel {
             ));
         }
         if !(self.sample_time_secs.is_finite() && self.sample_time_secs > 0.0) {
-            return fail(format!("sample time must be positive, got {}", self.sample_time_secs));
+            return fail(format!(
+                "sample time must be positive, got {}",
+                self.sample_time_secs
+            ));
         }
         for i in 0..m {
             let (b, f, nk) = (&self.b[i], &self.f[i], self.nk[i]);
@@ -114,7 +139,10 @@ impl HwModel {
                 return fail(format!("F{} must be monic, got {f:?}", i + 1));
             }
             if b.len() <= nk || b[..nk].iter().any(|x| *x != 0.0) {
-                return fail(format!("B{} must hold nk = {nk} leading zeros and at least one coefficient, got {b:?}", i + 1));
+                return fail(format!(
+                    "B{} must hold nk = {nk} leading zeros and at least one coefficient, got {b:?}",
+                    i + 1
+                ));
             }
             if b.iter().chain(f).any(|x| !x.is_finite()) {
                 return fail(format!("B{0} and F{0} must be finite", i + 1));
@@ -136,14 +164,32 @@ impl HwModel {
 
     pub(crate) fn trace(&self, u: &[Vec<f64>]) -> Result<Trace> {
         if u.len() != self.n_inputs() {
-            return Err(Error::ident(self.label(), format!("the model has {} inputs, got {} signals", self.n_inputs(), u.len())));
+            return Err(Error::ident(
+                self.label(),
+                format!(
+                    "the model has {} inputs, got {} signals",
+                    self.n_inputs(),
+                    u.len()
+                ),
+            ));
         }
         let n = u.first().map_or(0, Vec::len);
         if u.iter().any(|s| s.len() != n) {
-            return Err(Error::ident(self.label(), "input signals differ in length; give equally long inputs"));
+            return Err(Error::ident(
+                self.label(),
+                "input signals differ in length; give equally long inputs",
+            ));
         }
-        let w: Vec<Vec<f64>> = u.iter().zip(&self.input_nl).map(|(s, nl)| s.iter().map(|x| nl.eval(*x)).collect()).collect();
-        let v: Vec<Vec<f64>> = w.iter().enumerate().map(|(i, wi)| poly::filter(&self.b[i], &self.f[i], wi)).collect();
+        let w: Vec<Vec<f64>> = u
+            .iter()
+            .zip(&self.input_nl)
+            .map(|(s, nl)| s.iter().map(|x| nl.eval(*x)).collect())
+            .collect();
+        let v: Vec<Vec<f64>> = w
+            .iter()
+            .enumerate()
+            .map(|(i, wi)| poly::filter(&self.b[i], &self.f[i], wi))
+            .collect();
         let mut x = vec![0.0; n];
         for vi in &v {
             x.iter_mut().zip(vi).for_each(|(a, b)| *a += b);
@@ -153,12 +199,17 @@ impl HwModel {
     }
 
     pub fn to_json(&self) -> Result<String> {
-        serde_json::to_string_pretty(self).map_err(|e| Error::ident(self.label(), format!("JSON encoding failed: {e}")))
+        serde_json::to_string_pretty(self)
+            .map_err(|e| Error::ident(self.label(), format!("JSON encoding failed: {e}")))
     }
 
     pub fn from_json(text: &str) -> Result<Self> {
-        let m: Self = serde_json::from_str(text)
-            .map_err(|e| Error::ident("Hammerstein-Wiener model", format!("not a valid model JSON: {e}")))?;
+        let m: Self = serde_json::from_str(text).map_err(|e| {
+            Error::ident(
+                "Hammerstein-Wiener model",
+                format!("not a valid model JSON: {e}"),
+            )
+        })?;
         m.check()?;
         Ok(m)
     }

@@ -48,7 +48,11 @@ impl OneHiddenLayer {
     /// range; only the output layer is fitted, which is linear in its parameters.
     pub fn near_identity(units: usize, lo: f64, hi: f64, activation: Activation) -> Self {
         let units = units.max(1);
-        let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 1.0, lo + 1.0) };
+        let (lo, hi) = if hi > lo {
+            (lo, hi)
+        } else {
+            (lo - 1.0, lo + 1.0)
+        };
         let width = (hi - lo) / units as f64;
         let centres: Vec<f64> = (0..units).map(|j| lo + width * (j as f64 + 0.5)).collect();
         // Slope so that each unit's active region spans several unit widths (smooth sum).
@@ -58,14 +62,22 @@ impl OneHiddenLayer {
         } / width.max(1e-12);
         let weights_in = vec![scale; units];
         let biases: Vec<f64> = centres.iter().map(|c| -scale * c).collect();
-        let mut net = Self { weights_in, biases, weights_out: vec![0.0; units], bias_out: 0.0, activation };
+        let mut net = Self {
+            weights_in,
+            biases,
+            weights_out: vec![0.0; units],
+            bias_out: 0.0,
+            activation,
+        };
         let grid = 20 * units + 20;
         let mut a = DMatrix::zeros(grid, units + 1);
         let mut y = DVector::zeros(grid);
         for r in 0..grid {
             let x = lo + (hi - lo) * r as f64 / (grid - 1) as f64;
             for j in 0..units {
-                a[(r, j)] = activation.value_and_slope(net.weights_in[j] * x + net.biases[j]).0;
+                a[(r, j)] = activation
+                    .value_and_slope(net.weights_in[j] * x + net.biases[j])
+                    .0;
             }
             a[(r, units)] = 1.0;
             y[r] = x;
@@ -92,14 +104,25 @@ pub enum Nonlinearity {
     /// `y = x`; no parameters.
     Identity,
     /// `y = clamp(x, lower, upper)`; slope 1 inside.
-    Saturation { lower: f64, upper: f64 },
+    Saturation {
+        lower: f64,
+        upper: f64,
+    },
     /// `y = 0` on `[lower, upper]`, `x - upper` above, `x - lower` below.
-    DeadZone { lower: f64, upper: f64 },
+    DeadZone {
+        lower: f64,
+        upper: f64,
+    },
     /// Linear interpolation of `values` at fixed increasing `breakpoints`, extended linearly
     /// beyond the ends; the parameters are the values.
-    PiecewiseLinear { breakpoints: Vec<f64>, values: Vec<f64> },
+    PiecewiseLinear {
+        breakpoints: Vec<f64>,
+        values: Vec<f64>,
+    },
     /// `y = sum_k coefficients_k x^k` (constant term first).
-    Polynomial { coefficients: Vec<f64> },
+    Polynomial {
+        coefficients: Vec<f64>,
+    },
     Network(OneHiddenLayer),
 }
 
@@ -121,7 +144,9 @@ impl Nonlinearity {
     pub fn has_free_gain(&self) -> bool {
         matches!(
             self,
-            Nonlinearity::PiecewiseLinear { .. } | Nonlinearity::Polynomial { .. } | Nonlinearity::Network(_)
+            Nonlinearity::PiecewiseLinear { .. }
+                | Nonlinearity::Polynomial { .. }
+                | Nonlinearity::Network(_)
         )
     }
 
@@ -130,7 +155,9 @@ impl Nonlinearity {
     pub fn params(&self) -> Vec<f64> {
         match self {
             Nonlinearity::Identity => Vec::new(),
-            Nonlinearity::Saturation { lower, upper } | Nonlinearity::DeadZone { lower, upper } => vec![*lower, *upper],
+            Nonlinearity::Saturation { lower, upper } | Nonlinearity::DeadZone { lower, upper } => {
+                vec![*lower, *upper]
+            }
             Nonlinearity::PiecewiseLinear { values, .. } => values.clone(),
             Nonlinearity::Polynomial { coefficients } => coefficients.clone(),
             Nonlinearity::Network(n) => {
@@ -174,23 +201,34 @@ impl Nonlinearity {
             return Err("parameters must be finite".into());
         }
         match self {
-            Nonlinearity::Saturation { lower, upper } | Nonlinearity::DeadZone { lower, upper } if lower > upper => {
+            Nonlinearity::Saturation { lower, upper } | Nonlinearity::DeadZone { lower, upper }
+                if lower > upper =>
+            {
                 Err(format!("lower {lower} must not exceed upper {upper}"))
             }
-            Nonlinearity::PiecewiseLinear { breakpoints, values } => {
+            Nonlinearity::PiecewiseLinear {
+                breakpoints,
+                values,
+            } => {
                 if breakpoints.len() < 2 || breakpoints.len() != values.len() {
                     Err(format!(
                         "give at least 2 breakpoints and one value per breakpoint, got {} and {}",
                         breakpoints.len(),
                         values.len()
                     ))
-                } else if breakpoints.windows(2).any(|w| !(w[1] > w[0])) || breakpoints.iter().any(|b| !b.is_finite()) {
-                    Err(format!("breakpoints must be finite and strictly increasing, got {breakpoints:?}"))
+                } else if breakpoints.windows(2).any(|w| !(w[1] > w[0]))
+                    || breakpoints.iter().any(|b| !b.is_finite())
+                {
+                    Err(format!(
+                        "breakpoints must be finite and strictly increasing, got {breakpoints:?}"
+                    ))
                 } else {
                     Ok(())
                 }
             }
-            Nonlinearity::Polynomial { coefficients } if coefficients.is_empty() => Err("a polynomial needs at least one coefficient".into()),
+            Nonlinearity::Polynomial { coefficients } if coefficients.is_empty() => {
+                Err("a polynomial needs at least one coefficient".into())
+            }
             Nonlinearity::Network(n) => {
                 let h = n.weights_in.len();
                 if h == 0 || n.biases.len() != h || n.weights_out.len() != h {
@@ -211,8 +249,13 @@ impl Nonlinearity {
     /// Lengths consistent enough to evaluate without indexing out of range.
     fn shape_ok(&self) -> bool {
         match self {
-            Nonlinearity::PiecewiseLinear { breakpoints, values } => breakpoints.len() >= 2 && values.len() == breakpoints.len(),
-            Nonlinearity::Network(n) => n.biases.len() == n.weights_in.len() && n.weights_out.len() == n.weights_in.len(),
+            Nonlinearity::PiecewiseLinear {
+                breakpoints,
+                values,
+            } => breakpoints.len() >= 2 && values.len() == breakpoints.len(),
+            Nonlinearity::Network(n) => {
+                n.biases.len() == n.weights_in.len() && n.weights_out.len() == n.weights_in.len()
+            }
             _ => true,
         }
     }
@@ -247,7 +290,10 @@ impl Nonlinearity {
                     (0.0, 0.0)
                 }
             }
-            Nonlinearity::PiecewiseLinear { breakpoints, values } => {
+            Nonlinearity::PiecewiseLinear {
+                breakpoints,
+                values,
+            } => {
                 let (k, _) = segment(breakpoints, x);
                 let h = breakpoints[k + 1] - breakpoints[k];
                 let slope = (values[k + 1] - values[k]) / h;
@@ -265,7 +311,9 @@ impl Nonlinearity {
             Nonlinearity::Network(n) => {
                 let (mut y, mut dy) = (n.bias_out, 0.0);
                 for j in 0..n.weights_in.len() {
-                    let (a, s) = n.activation.value_and_slope(n.weights_in[j] * x + n.biases[j]);
+                    let (a, s) = n
+                        .activation
+                        .value_and_slope(n.weights_in[j] * x + n.biases[j]);
                     y += n.weights_out[j] * a;
                     dy += n.weights_out[j] * s * n.weights_in[j];
                 }
@@ -307,7 +355,9 @@ impl Nonlinearity {
             Nonlinearity::Network(n) => {
                 let h = n.weights_in.len();
                 for j in 0..h {
-                    let (a, s) = n.activation.value_and_slope(n.weights_in[j] * x + n.biases[j]);
+                    let (a, s) = n
+                        .activation
+                        .value_and_slope(n.weights_in[j] * x + n.biases[j]);
                     grad[j] = n.weights_out[j] * s * x;
                     grad[h + j] = n.weights_out[j] * s;
                     grad[2 * h + j] = a;
@@ -322,7 +372,11 @@ impl Nonlinearity {
 /// end segments extended (`t` outside [0, 1] there).
 fn segment(bp: &[f64], x: f64) -> (usize, f64) {
     let last = bp.len() - 2;
-    let k = bp[1..bp.len() - 1].iter().take_while(|b| x >= **b).count().min(last);
+    let k = bp[1..bp.len() - 1]
+        .iter()
+        .take_while(|b| x >= **b)
+        .count()
+        .min(last);
     (k, (x - bp[k]) / (bp[k + 1] - bp[k]))
 }
 
@@ -333,12 +387,33 @@ mod tests {
     fn all() -> Vec<Nonlinearity> {
         vec![
             Nonlinearity::Identity,
-            Nonlinearity::Saturation { lower: -0.7, upper: 0.9 },
-            Nonlinearity::DeadZone { lower: -0.3, upper: 0.2 },
-            Nonlinearity::PiecewiseLinear { breakpoints: vec![-1.0, -0.2, 0.5, 1.3], values: vec![-0.8, 0.1, 0.4, 2.0] },
-            Nonlinearity::Polynomial { coefficients: vec![0.1, 1.0, -0.3, 0.2] },
-            Nonlinearity::Network(OneHiddenLayer::near_identity(4, -2.0, 2.0, Activation::Tanh)),
-            Nonlinearity::Network(OneHiddenLayer::near_identity(3, -2.0, 2.0, Activation::Sigmoid)),
+            Nonlinearity::Saturation {
+                lower: -0.7,
+                upper: 0.9,
+            },
+            Nonlinearity::DeadZone {
+                lower: -0.3,
+                upper: 0.2,
+            },
+            Nonlinearity::PiecewiseLinear {
+                breakpoints: vec![-1.0, -0.2, 0.5, 1.3],
+                values: vec![-0.8, 0.1, 0.4, 2.0],
+            },
+            Nonlinearity::Polynomial {
+                coefficients: vec![0.1, 1.0, -0.3, 0.2],
+            },
+            Nonlinearity::Network(OneHiddenLayer::near_identity(
+                4,
+                -2.0,
+                2.0,
+                Activation::Tanh,
+            )),
+            Nonlinearity::Network(OneHiddenLayer::near_identity(
+                3,
+                -2.0,
+                2.0,
+                Activation::Sigmoid,
+            )),
         ]
     }
 
@@ -349,7 +424,10 @@ mod tests {
             for &x in &[-1.73, -0.91, -0.45, -0.05, 0.13, 0.37, 0.81, 1.66] {
                 let (_, slope) = nl.eval_with_slope(x);
                 let fd = (nl.eval(x + h) - nl.eval(x - h)) / (2.0 * h);
-                assert!((slope - fd).abs() < 1e-6 * (1.0 + fd.abs()), "{nl:?} at {x}: {slope} vs {fd}");
+                assert!(
+                    (slope - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "{nl:?} at {x}: {slope} vs {fd}"
+                );
                 let p = nl.params();
                 let mut g = vec![0.0; p.len()];
                 nl.param_gradient(x, &mut g);
@@ -362,7 +440,11 @@ mod tests {
                     plus.set_params(&pp);
                     minus.set_params(&pm);
                     let fd = (plus.eval(x) - minus.eval(x)) / (2.0 * h);
-                    assert!((g[k] - fd).abs() < 1e-6 * (1.0 + fd.abs()), "{nl:?} param {k} at {x}: {} vs {fd}", g[k]);
+                    assert!(
+                        (g[k] - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+                        "{nl:?} param {k} at {x}: {} vs {fd}",
+                        g[k]
+                    );
                 }
             }
         }
@@ -372,13 +454,20 @@ mod tests {
     fn network_starts_near_identity_and_round_trips_json() {
         for act in [Activation::Tanh, Activation::Sigmoid] {
             let nl = Nonlinearity::Network(OneHiddenLayer::near_identity(6, -2.0, 2.0, act));
-            let worst = (0..=40).map(|i| -2.0 + 0.1 * i as f64).map(|x| (nl.eval(x) - x).abs()).fold(0.0, f64::max);
+            let worst = (0..=40)
+                .map(|i| -2.0 + 0.1 * i as f64)
+                .map(|x| (nl.eval(x) - x).abs())
+                .fold(0.0, f64::max);
             println!("{act:?}: worst |f(x) - x| on [-2, 2] = {worst:.2e}");
             assert!(worst < 1e-2, "{act:?}: {worst}");
         }
         for nl in all() {
             let text = serde_json::to_string(&nl).unwrap();
-            assert_eq!(serde_json::from_str::<Nonlinearity>(&text).unwrap(), nl, "{text}");
+            assert_eq!(
+                serde_json::from_str::<Nonlinearity>(&text).unwrap(),
+                nl,
+                "{text}"
+            );
             assert!(nl.check().is_ok());
         }
     }
