@@ -12,9 +12,7 @@ use plantbench::data::{read_columns, DataFormat};
 use plantbench::ident::hw::{
     estimate, Activation, HwModel, HwOptions, Nonlinearity, OneHiddenLayer,
 };
-use plantbench::ident::{
-    fit_percent, rmse, Arx, Estimator, IdData, LmOptions, Orders, Pem, Structure,
-};
+use plantbench::ident::{rmse, Arx, Estimator, IdData, LmOptions, Orders, Pem, Structure};
 
 fn range_of(v: &[f64]) -> (f64, f64) {
     v.iter()
