@@ -132,34 +132,58 @@ fn stable(mut p: Vec<f64>) -> Option<Vec<f64>> {
     Some(p)
 }
 
+/// ARX regressors: `-y(t-1..na)` then `u_i(t-nk_i ..)` for `nb_i` lags of each input.
+fn arx_lags<'a>(
+    y: &'a [f64],
+    inputs: &'a [Vec<f64>],
+    na: usize,
+    nb: &[usize],
+    nk: &[usize],
+) -> Vec<Lags<'a>> {
+    let mut regs = vec![Lags {
+        s: y,
+        sign: -1.0,
+        first: 1,
+        count: na,
+    }];
+    for ((u, &count), &first) in inputs.iter().zip(nb).zip(nk) {
+        regs.push(Lags {
+            s: u,
+            sign: 1.0,
+            first,
+            count,
+        });
+    }
+    regs
+}
+
+/// Split ARX parameters into monic A, each B_i (with its delay zeros) and the rest.
+fn split_ab<'t>(
+    theta: &'t [f64],
+    na: usize,
+    nb: &[usize],
+    nk: &[usize],
+) -> (Vec<f64>, Vec<Vec<f64>>, &'t [f64]) {
+    let (a, mut rest) = monic(theta, na);
+    let mut b = Vec::with_capacity(nb.len());
+    for (&n, &k) in nb.iter().zip(nk) {
+        b.push(with_delay(&rest[..n], k));
+        rest = &rest[n..];
+    }
+    (a, b, rest)
+}
+
 /// High-order ARX `A_h y = sum B_h,i u_i + e` of order `nh`, and its residuals.
 fn high_order_arx(
     data: &IdData,
     nk: &[usize],
     nh: usize,
 ) -> Option<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>)> {
-    let mut regs = vec![Lags {
-        s: &data.output,
-        sign: -1.0,
-        first: 1,
-        count: nh,
-    }];
-    for (u, k) in data.inputs.iter().zip(nk) {
-        regs.push(Lags {
-            s: u,
-            sign: 1.0,
-            first: *k,
-            count: nh,
-        });
-    }
+    let nb = vec![nh; nk.len()];
+    let regs = arx_lags(&data.output, &data.inputs, nh, &nb, nk);
     let theta = ls(&data.output, &regs)?;
     let e = residual(&data.output, &regs, &theta);
-    let (a, mut rest) = monic(&theta, nh);
-    let mut b = Vec::new();
-    for k in nk {
-        b.push(with_delay(&rest[..nh], *k));
-        rest = &rest[nh..];
-    }
+    let (a, b, _) = split_ab(&theta, nh, &nb, nk);
     Some((a, b, e))
 }
 
@@ -219,20 +243,13 @@ pub(crate) fn initial(
     match structure {
         Structure::Armax | Structure::Arma => {
             let (_, _, e) = high_order_arx(data, &orders.nk, nh)?;
-            let mut regs = vec![Lags {
-                s: &data.output,
-                sign: -1.0,
-                first: 1,
-                count: orders.na,
-            }];
-            for (i, u) in data.inputs.iter().enumerate() {
-                regs.push(Lags {
-                    s: u,
-                    sign: 1.0,
-                    first: orders.nk[i],
-                    count: orders.nb[i],
-                });
-            }
+            let mut regs = arx_lags(
+                &data.output,
+                &data.inputs,
+                orders.na,
+                &orders.nb,
+                &orders.nk,
+            );
             regs.push(Lags {
                 s: &e,
                 sign: 1.0,
@@ -240,12 +257,7 @@ pub(crate) fn initial(
                 count: orders.nc,
             });
             let theta = ls(&data.output, &regs)?;
-            let (a, mut rest) = monic(&theta, orders.na);
-            let mut b = Vec::new();
-            for i in 0..m {
-                b.push(with_delay(&rest[..orders.nb[i]], orders.nk[i]));
-                rest = &rest[orders.nb[i]..];
-            }
+            let (a, b, rest) = split_ab(&theta, orders.na, &orders.nb, &orders.nk);
             let c = stable(monic(rest, orders.nc).0)?;
             let p = Polys {
                 a,
@@ -260,54 +272,27 @@ pub(crate) fn initial(
             ))
         }
         Structure::Ararx | Structure::Ararmax => {
-            let mut regs = vec![Lags {
-                s: &data.output,
-                sign: -1.0,
-                first: 1,
-                count: orders.na,
-            }];
-            for (i, u) in data.inputs.iter().enumerate() {
-                regs.push(Lags {
-                    s: u,
-                    sign: 1.0,
-                    first: orders.nk[i],
-                    count: orders.nb[i],
-                });
-            }
+            let regs = arx_lags(
+                &data.output,
+                &data.inputs,
+                orders.na,
+                &orders.nb,
+                &orders.nk,
+            );
             let theta = ls(&data.output, &regs)?;
             // Noise-free output of the ARX model (denominator kept stable for the simulation).
-            let (a0, mut rest) = monic(&theta, orders.na);
+            let (a0, b0, _) = split_ab(&theta, orders.na, &orders.nb, &orders.nk);
             let a0 = stable(a0)?;
             let mut x = vec![0.0; data.len()];
-            for (i, u) in data.inputs.iter().enumerate() {
-                let bi = with_delay(&rest[..orders.nb[i]], orders.nk[i]);
-                rest = &rest[orders.nb[i]..];
-                for (xt, v) in x.iter_mut().zip(poly::filter(&bi, &a0, u)) {
+            for (bi, u) in b0.iter().zip(&data.inputs) {
+                for (xt, v) in x.iter_mut().zip(poly::filter(bi, &a0, u)) {
                     *xt += v;
                 }
             }
-            let mut inst = vec![Lags {
-                s: &x,
-                sign: -1.0,
-                first: 1,
-                count: orders.na,
-            }];
-            for (i, u) in data.inputs.iter().enumerate() {
-                inst.push(Lags {
-                    s: u,
-                    sign: 1.0,
-                    first: orders.nk[i],
-                    count: orders.nb[i],
-                });
-            }
+            let inst = arx_lags(&x, &data.inputs, orders.na, &orders.nb, &orders.nk);
             let theta = iv(&data.output, &regs, &inst)?;
             let v = residual(&data.output, &regs, &theta);
-            let (a, mut rest) = monic(&theta, orders.na);
-            let mut b = Vec::new();
-            for i in 0..m {
-                b.push(with_delay(&rest[..orders.nb[i]], orders.nk[i]));
-                rest = &rest[orders.nb[i]..];
-            }
+            let (a, b, _) = split_ab(&theta, orders.na, &orders.nb, &orders.nk);
             let (c, d) = arma(&v, orders.nc, orders.nd, nh)?;
             let p = Polys {
                 a,
