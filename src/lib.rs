@@ -6,9 +6,11 @@
 //! and, in later stages, identified models.
 
 pub mod channel;
+pub mod compare;
 pub mod config;
 pub mod control;
 pub mod data;
+pub mod engine;
 pub mod error;
 pub mod excite;
 pub mod ident;
@@ -18,5 +20,6 @@ pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod sim;
+pub mod sweep;
 
 pub use error::{Error, Result};

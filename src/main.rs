@@ -43,6 +43,59 @@ enum Command {
     },
     /// Print the JSON Schema of scenario files (for editors with TOML schema support).
     Schema,
+    /// Run every case of each scenario's `[sweep]` (seeds x overrides), in parallel or as
+    /// one shard of a batch array job, and merge the cases into sweep.csv and sweep.md.
+    Sweep {
+        /// Scenario files (TOML) with a `[sweep]` table (without one: a single case).
+        #[arg(required = true)]
+        scenarios: Vec<PathBuf>,
+        /// Folder that receives <scenario>/cases/<case>/, sweep.csv and sweep.md.
+        #[arg(long, default_value = "results/sweeps")]
+        out: PathBuf,
+        /// Cases run at once (default: all cores); each case runs on one thread.
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run only shard K of N (0-based), e.g. `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`.
+        #[arg(long, default_value = "0/1")]
+        shard: plantbench::sweep::Shard,
+        /// Skip cases whose folder is already complete.
+        #[arg(long)]
+        resume: bool,
+        /// Write each case's Rerun recording into its folder.
+        #[arg(long)]
+        rrd: bool,
+        /// Only merge the case folders present into the tables (e.g. after all shards).
+        #[arg(long)]
+        merge_only: bool,
+        /// Then compare all the scenarios' cases into this Markdown file (and a .csv beside it).
+        #[arg(long)]
+        compare: Option<PathBuf>,
+    },
+    /// One table of model structures across robots (and one of controllers), with means,
+    /// 95 % intervals over cases and paired differences; or, with --baseline, a regression
+    /// check of fresh results against committed ones.
+    Compare {
+        /// Result folders: runs (results/<name>), sweeps, shards, in any mix.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        #[arg(long, value_enum, default_value = "md")]
+        format: plantbench::compare::Format,
+        /// Write the report here instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Committed results to check the fresh ones (DIRS) against, figure by figure.
+        #[arg(long)]
+        baseline: Option<PathBuf>,
+        /// TOML file of tolerances per figure kind (with --baseline).
+        #[arg(long, requires = "baseline")]
+        tolerance: Option<PathBuf>,
+        /// Write the baseline check as JUnit XML here.
+        #[arg(long, requires = "baseline")]
+        junit: Option<PathBuf>,
+        /// Write the baseline check as a Markdown summary here (e.g. $GITHUB_STEP_SUMMARY).
+        #[arg(long, requires = "baseline")]
+        summary: Option<PathBuf>,
+    },
 }
 
 #[derive(Args)]
@@ -236,12 +289,153 @@ fn execute(command: Command) -> anyhow::Result<()> {
             Ok(())
         }
         Command::List { root } => list(&root),
+        Command::Sweep {
+            scenarios,
+            out,
+            jobs,
+            shard,
+            resume,
+            rrd,
+            merge_only,
+            compare,
+        } => {
+            let jobs = jobs.unwrap_or_else(|| {
+                std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+            });
+            if jobs == 0 {
+                anyhow::bail!("--jobs must be at least 1");
+            }
+            let mut plans = Vec::with_capacity(scenarios.len());
+            for path in &scenarios {
+                plans.push(plantbench::sweep::SweepPlan::load(path)?);
+            }
+            let mut failed = 0;
+            for plan in &plans {
+                for w in plan.warnings() {
+                    eprintln!("warning: {w}");
+                }
+                let dir = out.join(&plan.name);
+                if merge_only {
+                    let t = plantbench::sweep::write_tables(plan, &dir)?;
+                    println!(
+                        "{}: merged {} cases -> {}",
+                        plan.name,
+                        t.rows.len(),
+                        dir.display()
+                    );
+                    continue;
+                }
+                let started = std::time::Instant::now();
+                let o = plantbench::sweep::run_sweep(
+                    plan,
+                    &plantbench::sweep::SweepOptions {
+                        out_dir: out.clone(),
+                        jobs,
+                        shard,
+                        resume,
+                        record: rrd,
+                        progress: true,
+                        limit: None,
+                    },
+                )?;
+                failed += o.failed;
+                println!(
+                    "{}: {} of {} cases in shard {}/{} ({} ran, {} already complete, {} failed) in {:.1} s -> {}",
+                    plan.name,
+                    o.selected,
+                    plan.cases.len(),
+                    shard.index,
+                    shard.count,
+                    o.ran,
+                    o.skipped,
+                    o.failed,
+                    started.elapsed().as_secs_f64(),
+                    o.dir.join("sweep.md").display()
+                );
+            }
+            if let Some(file) = compare {
+                let dirs: Vec<PathBuf> = plans.iter().map(|p| out.join(&p.name)).collect();
+                let c = plantbench::compare::Comparison::from_dirs(&dirs)?;
+                write_report(&file, &c.render(plantbench::compare::Format::Md)?)?;
+                write_report(
+                    &file.with_extension("csv"),
+                    &c.render(plantbench::compare::Format::Csv)?,
+                )?;
+                println!(
+                    "comparison of {} result folders -> {}",
+                    c.cases,
+                    file.display()
+                );
+            }
+            if failed > 0 {
+                println!("{failed} cases failed: their errors are in sweep.csv and sweep.md");
+            }
+            Ok(())
+        }
+        Command::Compare {
+            dirs,
+            format,
+            out,
+            baseline,
+            tolerance,
+            junit,
+            summary,
+        } => {
+            let Some(baseline) = baseline else {
+                let c = plantbench::compare::Comparison::from_dirs(&dirs)?;
+                let text = c.render(format)?;
+                match out {
+                    Some(file) => write_report(&file, &text)?,
+                    None => print!("{text}"),
+                }
+                return Ok(());
+            };
+            use plantbench::compare::baseline::{check_baseline, Tolerances};
+            let tolerances = match &tolerance {
+                Some(f) => Tolerances::load(f)?,
+                None => Tolerances::default(),
+            };
+            let report = check_baseline(&dirs, &baseline, &tolerances)?;
+            let md = report.to_markdown();
+            if let Some(f) = &junit {
+                write_report(f, &report.to_junit()?)?;
+            }
+            if let Some(f) = &summary {
+                write_report(f, &md)?;
+            }
+            match out {
+                Some(file) => write_report(&file, &md)?,
+                None => print!("{md}"),
+            }
+            let regressions = report.regressions();
+            if !regressions.is_empty() {
+                let first = regressions[0];
+                anyhow::bail!(
+                    "{} figures moved past their tolerance or went missing, first {} {} (baseline {:?}, fresh {:?})",
+                    regressions.len(),
+                    first.folder,
+                    first.figure,
+                    first.baseline,
+                    first.fresh
+                );
+            }
+            Ok(())
+        }
         Command::Schema => {
             let schema = schemars::schema_for!(ScenarioFile);
             println!("{}", serde_json::to_string_pretty(&schema)?);
             Ok(())
         }
     }
+}
+
+/// Write a report file (atomically, creating its folder).
+fn write_report(path: &Path, text: &str) -> anyhow::Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("{}: creating", dir.display()))?;
+    }
+    plantbench::record::write_atomic(path, text.as_bytes())?;
+    Ok(())
 }
 
 /// The signal's kind as written in the file.

@@ -10,8 +10,8 @@ use serde::{Deserialize, Serialize};
 use super::actuator::{ActuatorSpec, Friction};
 use super::sensor::SensorSpec;
 use super::urdf::RobotModel;
-use crate::config::{read_toml, Check};
-use crate::error::Result;
+use crate::config::{parse_toml, Check};
+use crate::error::{Error, Result};
 
 /// The sidecar file (`robots/<name>/<name>.toml`).
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
@@ -62,7 +62,13 @@ pub struct RobotDescription {
 impl RobotDescription {
     /// Load the sidecar and its URDF.
     pub fn load(path: &Path) -> Result<Self> {
-        let (file, text): (RobotFile, String) = read_toml(path)?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
+        Self::from_text(path, text)
+    }
+
+    /// Validate a robot file's text; `path` names it in errors and anchors relative paths.
+    pub fn from_text(path: &Path, text: String) -> Result<Self> {
+        let file: RobotFile = parse_toml(&text, path)?;
         let check = Check {
             path,
             text: Some(&text),
@@ -115,11 +121,26 @@ fn validate_joint(check: &Check, j: &JointSpec, key: &dyn Fn(&str) -> String) ->
             check.positive(&k("supply_voltage_v"), m.supply_voltage_v)?;
             check.positive(&k("resistance_ohm"), m.resistance_ohm)?;
             check.positive(&k("torque_constant_nm_per_a"), m.torque_constant_nm_per_a)?;
-            check.non_negative(&k("back_emf_v_s_per_rad"), m.back_emf_v_s_per_rad)?;
+            // The back-drive and stick branches brake through the back-EMF.
+            check.positive(&k("back_emf_v_s_per_rad"), m.back_emf_v_s_per_rad)?;
             check.non_negative(&k("rotor_inertia_kg_m2"), m.rotor_inertia_kg_m2)?;
             check.positive(&k("gear_ratio"), m.gear_ratio)?;
             check.in_range(&k("efficiency_positive"), m.efficiency_positive, 1e-3, 1.0)?;
             check.in_range(&k("efficiency_negative"), m.efficiency_negative, 1e-3, 1.0)?;
+            for (name, eta_b) in [
+                (
+                    "backdrive_efficiency_positive",
+                    m.backdrive_efficiency_positive,
+                ),
+                (
+                    "backdrive_efficiency_negative",
+                    m.backdrive_efficiency_negative,
+                ),
+            ] {
+                if let Some(eta_b) = eta_b {
+                    check.in_range(&k(name), eta_b, 0.0, 1.0)?;
+                }
+            }
         }
         ActuatorSpec::Servo(s) => {
             let k = |f: &str| key(&format!("actuator.{f}"));

@@ -39,6 +39,12 @@ impl Robot {
     /// Load a robot file, dispatching on its `kind` key.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
+        Self::from_text(path, text)
+    }
+
+    /// Load a robot file's text (e.g. with sweep overrides applied); `path` names it in
+    /// errors and anchors the paths it holds.
+    pub fn from_text(path: &Path, text: String) -> Result<Self> {
         let table: toml::Table = parse_toml(&text, path)?;
         let kind: KindOnly =
             toml::Value::Table(table)
@@ -48,9 +54,11 @@ impl Robot {
                     message: e.to_string(),
                 })?;
         match kind.kind.as_deref() {
-            None | Some("arm") => Ok(Self::Arm(RobotDescription::load(path)?)),
-            Some("tendon") => Ok(Self::Tendon(TendonDescription::load(path)?)),
-            Some("servomotor") => Ok(Self::Servomotor(ServomotorDescription::load(path)?)),
+            None | Some("arm") => Ok(Self::Arm(RobotDescription::from_text(path, text)?)),
+            Some("tendon") => Ok(Self::Tendon(TendonDescription::from_text(path, text)?)),
+            Some("servomotor") => Ok(Self::Servomotor(ServomotorDescription::from_text(
+                path, text,
+            )?)),
             Some(other) => Err(Error::invalid(
                 path,
                 "kind",

@@ -13,8 +13,8 @@ use nalgebra::{Matrix4, Vector4};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{read_toml, Check};
-use crate::error::Result;
+use crate::config::{parse_toml, Check};
+use crate::error::{Error, Result};
 
 /// What the input is.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
@@ -70,7 +70,13 @@ pub struct ServomotorDescription {
 
 impl ServomotorDescription {
     pub fn load(path: &Path) -> Result<Self> {
-        let (file, text): (ServomotorFile, String) = read_toml(path)?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
+        Self::from_text(path, text)
+    }
+
+    /// Validate a robot file's text; `path` names it in errors and anchors relative paths.
+    pub fn from_text(path: &Path, text: String) -> Result<Self> {
+        let file: ServomotorFile = parse_toml(&text, path)?;
         let c = Check {
             path,
             text: Some(&text),

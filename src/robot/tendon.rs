@@ -16,8 +16,8 @@ use std::path::{Path, PathBuf};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{read_toml, Check};
-use crate::error::Result;
+use crate::config::{parse_toml, Check};
+use crate::error::{Error, Result};
 
 /// The tendon robot file (`robots/tendon/<name>.toml`).
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
@@ -269,7 +269,13 @@ pub fn known_output(name: &str, springs: usize) -> bool {
 
 impl TendonDescription {
     pub fn load(path: &Path) -> Result<Self> {
-        let (file, text): (TendonFile, String) = read_toml(path)?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
+        Self::from_text(path, text)
+    }
+
+    /// Validate a robot file's text; `path` names it in errors and anchors relative paths.
+    pub fn from_text(path: &Path, text: String) -> Result<Self> {
+        let file: TendonFile = parse_toml(&text, path)?;
         let c = Check {
             path,
             text: Some(&text),

@@ -1,10 +1,12 @@
 //! Scenario files: schema, loading and validation into typed configuration.
 
 pub mod control;
+mod excitation;
 pub mod hammerstein_wiener;
 pub mod identify;
 pub mod load;
 pub mod schema;
+pub mod sweep;
 
 pub use load::{Experiment, InputDrive, Scenario};
 pub use schema::ScenarioFile;

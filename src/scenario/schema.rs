@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::control::{ControlSpec, ControllerSetSpec};
 use super::identify::IdentifySpec;
+use super::sweep::SweepSpec;
 use crate::control::PidSpec;
 use crate::data::DatasetFileSpec;
 use crate::excite::SignalSpec;
@@ -44,6 +45,9 @@ pub struct ScenarioFile {
     /// Controller evaluations on the robot or on identified models.
     #[serde(default)]
     pub control: Vec<ControlSpec>,
+    /// Cases for `plantbench sweep`: seeds and overrides by key path.
+    #[serde(default)]
+    pub sweep: Option<SweepSpec>,
 }
 
 /// Physics and sampling settings (defaults: 1 ms physics step, 10 ms samples).

@@ -1,0 +1,272 @@
+//! Writing a comparison as Markdown (for people and GitHub) and as long-format CSV (one line
+//! per statistic, for scripts).
+
+use super::structures::{Figure, StructureTable};
+use super::{Comparison, Stats};
+use crate::error::{Error, Result};
+
+fn interval(s: &Stats) -> String {
+    match s.half_width {
+        Some(_) => format!("{:.2} [{:.2}, {:.2}]", s.mean, s.low(), s.high()),
+        None => format!("{:.2}", s.mean),
+    }
+}
+
+/// `[low, high]`, or a dash for a single case.
+fn bracket(s: &Stats, digits: usize) -> String {
+    match s.half_width {
+        Some(_) => format!("[{:.digits$}, {:.digits$}]", s.low(), s.high()),
+        None => "—".to_string(),
+    }
+}
+
+fn md_escape(s: &str) -> String {
+    s.replace('|', "\\|").replace(['\n', '\r'], " ")
+}
+
+fn structure_md(t: &StructureTable, md: &mut String) {
+    if t.cells.is_empty() {
+        md.push_str("(no identification results)\n\n");
+        return;
+    }
+    md.push_str(&format!("| robot / output | {} |\n", t.columns.join(" | ")));
+    md.push_str(&format!("|---|{}\n", "---|".repeat(t.columns.len())));
+    for row in &t.rows {
+        let cells: Vec<String> = t
+            .columns
+            .iter()
+            .map(|col| {
+                t.cells
+                    .iter()
+                    .find(|c| &c.row == row && &c.column == col)
+                    .map_or(String::new(), |c| {
+                        format!(
+                            "{} n={}<br>`{}` ({}/{})<br>best {}/{}",
+                            interval(&c.stats),
+                            c.stats.n,
+                            c.orders,
+                            c.orders_count,
+                            c.stats.n,
+                            c.best_count,
+                            c.row_cases
+                        )
+                    })
+            })
+            .collect();
+        md.push_str(&format!("| {} | {} |\n", md_escape(row), cells.join(" | ")));
+    }
+    md.push('\n');
+}
+
+fn pairs_md(t: &StructureTable, md: &mut String) {
+    if t.pairs.is_empty() {
+        return;
+    }
+    md.push_str("| robot / output | difference | n | mean | 95 % interval | verdict |\n|---|---|---|---|---|---|\n");
+    for p in &t.pairs {
+        md.push_str(&format!(
+            "| {} | {} − {} | {} | {:.2} | {} | {} |\n",
+            md_escape(&p.row),
+            p.minuend,
+            p.subtrahend,
+            p.stats.n,
+            p.stats.mean,
+            bracket(&p.stats, 2),
+            p.verdict.text()
+        ));
+    }
+    md.push('\n');
+}
+
+/// The comparison as Markdown.
+pub fn markdown(c: &Comparison) -> String {
+    let mut md = format!(
+        "# Model structures and controllers across robots\n\n{} result folders. Cells give the mean over cases, the Student-t 95 % interval of the mean in brackets and the number of cases n; then the orders chosen most often (in how many cases) and how often the column was its row's best. A case's figure is the mean over its validation records. Paired differences are taken case by case between models fitted to the same records (one result folder), so the spread between cases cancels.\n\n",
+        c.cases
+    );
+    md.push_str("## Validation fit % (free-run simulation; higher is better)\n\n");
+    structure_md(&c.fit, &mut md);
+    md.push_str("### Paired differences of fit % (points)\n\n");
+    pairs_md(&c.fit, &mut md);
+    if !c.error.cells.is_empty() {
+        md.push_str("## Validation error % (sqrt(sum (o - p)^2 / sum o^2); lower is better; linear models)\n\n");
+        structure_md(&c.error, &mut md);
+        md.push_str("### Paired differences of error % (points)\n\n");
+        pairs_md(&c.error, &mut md);
+    }
+    if !c.controllers.is_empty() {
+        md.push_str("## Controllers (lower is better for every metric)\n\n| scenario | run | output | controller | n |");
+        for (_, head) in super::controllers::METRICS {
+            md.push_str(&format!(" {head} |"));
+        }
+        md.push_str(&format!(
+            "\n|---|---|---|---|---|{}\n",
+            "---|".repeat(super::controllers::METRICS.len())
+        ));
+        for r in &c.controllers {
+            let n = r.metrics.values().map(|s| s.n).max().unwrap_or(0);
+            md.push_str(&format!(
+                "| {} | {} | {} | {} ({}) | {n} |",
+                md_escape(&r.scenario),
+                r.control,
+                r.output,
+                r.set,
+                r.controller
+            ));
+            for (name, _) in super::controllers::METRICS {
+                md.push_str(&format!(
+                    " {} |",
+                    r.metrics.get(name).map_or(String::new(), interval)
+                ));
+            }
+            md.push('\n');
+        }
+        md.push_str("\n### Paired differences between controllers on the same run\n\n| scenario | run | output | metric | difference | n | mean | 95 % interval | verdict |\n|---|---|---|---|---|---|---|---|---|\n");
+        for p in &c.controller_pairs {
+            md.push_str(&format!(
+                "| {} | {} | {} | {} | {} − {} | {} | {:.4} | {} | {} |\n",
+                md_escape(&p.scenario),
+                p.control,
+                p.output,
+                p.metric,
+                p.minuend,
+                p.subtrahend,
+                p.stats.n,
+                p.stats.mean,
+                bracket(&p.stats, 4),
+                p.verdict.text()
+            ));
+        }
+        md.push('\n');
+    }
+    if !c.failed.is_empty() {
+        md.push_str("## Failed cases\n\n| scenario | case | error |\n|---|---|---|\n");
+        for f in &c.failed {
+            md.push_str(&format!(
+                "| {} | {} | {} |\n",
+                f.scenario,
+                f.case,
+                md_escape(&f.error)
+            ));
+        }
+        md.push('\n');
+    }
+    md
+}
+
+/// The comparison as long-format CSV: `table,row,column,figure,n,mean,std,low,high,...`.
+pub fn csv(c: &Comparison) -> Result<String> {
+    let encode = |e: csv::Error| Error::Encode {
+        path: "comparison.csv".into(),
+        message: e.to_string(),
+    };
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "table",
+        "row",
+        "column",
+        "figure",
+        "n",
+        "mean",
+        "std",
+        "ci95_low",
+        "ci95_high",
+        "orders",
+        "orders_count",
+        "best_count",
+        "verdict",
+    ])
+    .map_err(encode)?;
+    let num = |x: f64| x.to_string();
+    let fig = |f: Figure| match f {
+        Figure::FitPercent => "fit_percent",
+        Figure::ErrorPercent => "error_percent",
+    };
+    for t in [&c.fit, &c.error] {
+        for cell in &t.cells {
+            let s = &cell.stats;
+            w.write_record([
+                "structures",
+                &cell.row,
+                &cell.column,
+                fig(cell.figure),
+                &s.n.to_string(),
+                &num(s.mean),
+                &num(s.std),
+                &num(s.low()),
+                &num(s.high()),
+                &cell.orders,
+                &cell.orders_count.to_string(),
+                &cell.best_count.to_string(),
+                "",
+            ])
+            .map_err(encode)?;
+        }
+        for p in &t.pairs {
+            let s = &p.stats;
+            w.write_record([
+                "structure_pairs",
+                &p.row,
+                &format!("{} - {}", p.minuend, p.subtrahend),
+                fig(p.figure),
+                &s.n.to_string(),
+                &num(s.mean),
+                &num(s.std),
+                &num(s.low()),
+                &num(s.high()),
+                "",
+                "",
+                "",
+                p.verdict.text(),
+            ])
+            .map_err(encode)?;
+        }
+    }
+    for r in &c.controllers {
+        for (name, s) in &r.metrics {
+            w.write_record([
+                "controllers",
+                &format!("{} {} {}", r.scenario, r.control, r.output),
+                &r.set,
+                name,
+                &s.n.to_string(),
+                &num(s.mean),
+                &num(s.std),
+                &num(s.low()),
+                &num(s.high()),
+                "",
+                "",
+                "",
+                "",
+            ])
+            .map_err(encode)?;
+        }
+    }
+    for p in &c.controller_pairs {
+        let s = &p.stats;
+        w.write_record([
+            "controller_pairs",
+            &format!("{} {} {}", p.scenario, p.control, p.output),
+            &format!("{} - {}", p.minuend, p.subtrahend),
+            &p.metric,
+            &s.n.to_string(),
+            &num(s.mean),
+            &num(s.std),
+            &num(s.low()),
+            &num(s.high()),
+            "",
+            "",
+            "",
+            p.verdict.text(),
+        ])
+        .map_err(encode)?;
+    }
+    let bytes = w.into_inner().map_err(|e| Error::Encode {
+        path: "comparison.csv".into(),
+        message: e.to_string(),
+    })?;
+    String::from_utf8(bytes).map_err(|e| Error::Encode {
+        path: "comparison.csv".into(),
+        message: e.to_string(),
+    })
+}
