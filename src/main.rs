@@ -285,6 +285,21 @@ fn execute(command: Command) -> anyhow::Result<()> {
                     channels(&chs)
                 );
             }
+            let plan = plantbench::sweep::SweepPlan::load(&scenario)?;
+            if plan.cases.len() > 1 || !plan.axes.is_empty() || plan.seeds.is_some() {
+                println!(
+                    "  sweep: {} cases ({} axes{}), e.g. {}",
+                    plan.cases.len(),
+                    plan.axes.len(),
+                    plan.seeds
+                        .as_ref()
+                        .map_or(String::new(), |v| format!(" x {} seeds", v.len())),
+                    plan.cases.first().map_or("", |c| c.id.as_str())
+                );
+            }
+            for w in s.warnings().into_iter().chain(plan.warnings()) {
+                println!("  warning: {w}");
+            }
             println!("ok");
             Ok(())
         }
