@@ -339,3 +339,18 @@ fn cluster_scripts_run_the_shard_of_their_array_index() {
         assert!(format!("{k}/{completions}").parse::<Shard>().is_ok());
     }
 }
+
+#[test]
+fn the_json_schema_describes_the_sweep_table() {
+    let o = plantbench(&["schema"]);
+    assert!(o.status.success());
+    let schema: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let defs = &schema["$defs"];
+    let sweep = &defs["SweepSpec"];
+    assert_eq!(sweep["additionalProperties"], false, "{sweep}");
+    for key in ["seeds", "mode", "overrides"] {
+        assert!(sweep["properties"][key].is_object(), "{key} missing: {sweep}");
+    }
+    assert!(schema["properties"]["sweep"].is_object());
+}
+
