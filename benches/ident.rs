@@ -237,10 +237,9 @@ fn hw_silverbox() {
     const TS: f64 = 1.0 / 610.35;
     const UNSCORED: usize = 50;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data/silverbox/SNLS80mV.csv");
-    if !path.exists() {
-        println!("(d) HW Silverbox: skipped, {} is absent", path.display());
-        return;
+        .join("scenarios/data/silverbox/SNLS80mV.csv");
+    if !path.is_file() {
+        panic!("measured data file {} is missing", path.display());
     }
     let (names, cols) = match read_columns(&path, DataFormat::Csv) {
         Ok(x) => x,

@@ -58,6 +58,10 @@ impl Unit {
 pub struct Channel {
     pub name: String,
     pub unit: Unit,
+    /// What a reader of the data must know about the values beyond name and unit, such as
+    /// how an undefined value is filled; carried into the dataset metadata.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
 }
 
 impl Channel {
@@ -65,6 +69,15 @@ impl Channel {
         Self {
             name: name.into(),
             unit,
+            note: None,
+        }
+    }
+
+    /// This channel with `note` attached.
+    pub fn with_note(self, note: impl Into<String>) -> Self {
+        Self {
+            note: Some(note.into()),
+            ..self
         }
     }
 }

@@ -43,11 +43,8 @@ const UNSCORED: usize = 50;
 
 #[test]
 fn silverbox_hw_beats_the_best_linear_model() {
-    let path = common::root().join("../shared/data/silverbox/SNLS80mV.csv");
-    if !path.exists() {
-        println!("skipped: {} is absent", path.display());
-        return;
-    }
+    let path = common::root().join("scenarios/data/silverbox/SNLS80mV.csv");
+    assert!(path.is_file(), "measured data file {} is missing", path.display());
     let (names, cols) = read_columns(&path, DataFormat::Csv).expect("Silverbox CSV reads");
     let col = |n: &str| {
         cols[names

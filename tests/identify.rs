@@ -8,14 +8,11 @@ use plantbench::record::Sink;
 use plantbench::run::{run_scenario, RunOptions};
 use plantbench::scenario::Scenario;
 
-fn dryer() -> Option<std::path::PathBuf> {
-    let p = common::root().join("../shared/data/daisy/dryer.dat");
-    if p.is_file() {
-        Some(p)
-    } else {
-        println!("skipping: {} is absent", p.display());
-        None
-    }
+/// The shipped hair-dryer record; its absence is a failure, never a skip.
+fn dryer() -> std::path::PathBuf {
+    let p = common::root().join("scenarios/data/dryer/dryer.dat");
+    assert!(p.is_file(), "measured data file {} is missing", p.display());
+    p
 }
 
 fn run(dir: &std::path::Path, text: &str) -> plantbench::run::RunOutcome {
@@ -58,7 +55,7 @@ rows = [799, 900]
 
 #[test]
 fn dryer_arx_through_a_scenario_reproduces_the_golden_value_and_armax_is_not_worse() {
-    let Some(file) = dryer() else { return };
+    let file = dryer();
     let dir = common::tempdir();
     let ident = r#"
 [[identify]]
@@ -266,7 +263,7 @@ nk = [1, 6]
 
 #[test]
 fn k_step_prediction_scoring_is_available_and_stated() {
-    let Some(file) = dryer() else { return };
+    let file = dryer();
     let dir = common::tempdir();
     let ident = "[[identify]]\nname = \"arx\"\ndataset = \"est\"\nvalidation = [\"val\"]\noutput = \"y\"\ninputs = [\"u\"]\nstructures = [\"arx\"]\nna = [2, 2]\nnb = [2, 2]\nnk = [3, 3]\nprediction_steps = 1\n";
     let outcome = run(dir.path(), &scenario(&file, ident));

@@ -347,3 +347,141 @@ fn torque_input_holds_tension_equal_to_torque_over_pulley_radius() {
     );
     assert!(pcc.theta.to_degrees() > 5.0 && wrap_deg(pcc.phi.to_degrees()).abs() < 5.0);
 }
+
+/// A 3-spring chain with the shipped camera noise (0.5 mm, 0.005 rad per axis) and the phi
+/// outputs of the section, its truth and every spring.
+fn noisy_chain(seed: u64) -> TendonPlant {
+    let mut d = TendonDescription::load(&common::root().join("robots/tendon/tendon3.toml"))
+        .expect("loads");
+    d.file.camera.position_noise_m = 0.0005;
+    d.file.camera.orientation_noise_rad = 0.005;
+    d.file.outputs = [
+        "theta",
+        "phi",
+        "theta_true",
+        "phi_true",
+        "phi_s1",
+        "phi_s2",
+        "phi_s3",
+    ]
+    .map(String::from)
+    .to_vec();
+    TendonPlant::new(
+        d,
+        TendonOptions {
+            gravity_m_s2: ZERO_G,
+            seed,
+            ..TendonOptions::default()
+        },
+    )
+    .expect("builds")
+}
+
+#[test]
+fn noisy_camera_reads_no_phi_on_a_straight_chain() {
+    for seed in [1, 2, 3] {
+        let mut p = noisy_chain(seed);
+        let rest = p.rest_length();
+        let first = p.observe();
+        let mut worst = [first[1], first[4], first[5], first[6]].map(f64::abs);
+        let mut max_theta: f64 = first[0];
+        for _ in 0..1000 {
+            let y = p.step(&[rest; 3]).expect("step");
+            for (w, v) in worst.iter_mut().zip([y[1], y[4], y[5], y[6]]) {
+                *w = w.max(v.abs());
+            }
+            max_theta = max_theta.max(y[0]);
+        }
+        println!(
+            "seed {seed}, straight for 40 s: measured theta up to {:.3} deg (threshold 1.43 deg), |phi| up to {worst:?} rad (section, springs 1-3)",
+            max_theta.to_degrees()
+        );
+        // Without the threshold the first sample alone reads phi anywhere in +-pi.
+        assert!(max_theta > 0.005, "the camera is noisy: {max_theta}");
+        assert_eq!(worst, [0.0; 4], "phi moved on a straight chain");
+    }
+}
+
+#[test]
+fn noisy_camera_phi_tracks_phi_true_once_bent() {
+    let mut p = noisy_chain(4);
+    let rest = p.rest_length();
+    let sigma = 0.005;
+    // Ramp tendon 2 (azimuth 120 deg) in over 4 s, hold 2 s: the bend passes the threshold.
+    let (n_ramp, n_hold) = (100, 50);
+    let mut defined_at = None;
+    let mut worst_ratio: f64 = 0.0;
+    let mut worst_deg: f64 = 0.0;
+    let mut worst_step_deg: f64 = 0.0;
+    let mut last = p.observe();
+    for k in 0..n_ramp + n_hold {
+        let pull = 0.006 * ((k + 1).min(n_ramp) as f64 / n_ramp as f64);
+        let y = p.step(&[rest, rest - pull, rest]).expect("step");
+        let (phi, theta_true, phi_true) = (y[1], y[2], y[3]);
+        if defined_at.is_none() && phi != 0.0 {
+            defined_at = Some((k, y[0]));
+        }
+        // Beyond 10 sigma the camera's phi is the bend's direction to within its noise,
+        // about sigma / theta.
+        if theta_true > 10.0 * sigma {
+            let err = wrap_deg((phi - phi_true).to_degrees()).abs();
+            worst_ratio = worst_ratio.max(err.to_radians() * theta_true / sigma);
+            worst_deg = worst_deg.max(err);
+        }
+        // Once defined, phi moves only with the bend and its noise: no jumps.
+        if defined_at.is_some_and(|(at, _)| at < k) {
+            worst_step_deg = worst_step_deg.max((phi - last[1]).to_degrees().abs());
+        }
+        last = y;
+    }
+    let (k, theta_at) = defined_at.expect("phi becomes defined once bent");
+    println!(
+        "phi defined from sample {k} (measured theta {:.3} deg), then steps of at most {worst_step_deg:.2} deg; beyond 10 sigma |phi - phi_true| <= {worst_deg:.2} deg = {worst_ratio:.2} sigma / theta_true; final theta_true {:.1} deg, phi {:.2} deg, phi_true {:.2} deg",
+        theta_at.to_degrees(),
+        last[2].to_degrees(),
+        last[1].to_degrees(),
+        last[3].to_degrees()
+    );
+    assert!(theta_at >= 0.025, "defined only above 5 sigma: {theta_at}");
+    assert!(last[2].to_degrees() > 10.0, "a real bend");
+    assert!(worst_ratio < 5.0, "phi off phi_true by {worst_ratio} sigma / theta");
+    assert!(worst_step_deg < 30.0, "phi jumped by {worst_step_deg} deg");
+    assert!(wrap_deg(last[3].to_degrees() - 120.0).abs() < 1.0);
+}
+
+#[test]
+fn dataset_metadata_says_how_undefined_phi_is_handled() {
+    use plantbench::data::{Dataset, Role, Series};
+    let p = noisy_chain(0);
+    let series = p
+        .outputs()
+        .iter()
+        .map(|c| Series {
+            channel: c.clone(),
+            role: Role::Output,
+            values: vec![0.0],
+        })
+        .collect();
+    let meta = Dataset {
+        name: "straight".into(),
+        sample_time_secs: 0.04,
+        series,
+    }
+    .meta();
+    let note = |name: &str| {
+        meta.columns
+            .iter()
+            .find(|c| c.name == name)
+            .and_then(|c| c.note.clone())
+            .unwrap_or_default()
+    };
+    println!("phi: {}\nphi_s2: {}\nphi_true: {}", note("phi"), note("phi_s2"), note("phi_true"));
+    assert!(note("phi").starts_with("undefined while theta < 2.500e-2 rad (5 x theta's"));
+    assert!(note("phi").contains("last defined value is held, 0 before any"));
+    assert!(note("phi_s1").contains("theta_s1 < 2.500e-2 rad"));
+    assert!(note("phi_s2").contains("theta_s2 < 3.536e-2 rad"));
+    assert!(note("phi_true").contains("theta_true < 1.000e-9 rad"));
+    assert!(note("theta").is_empty());
+    let json = serde_json::to_string(&meta).expect("serialises");
+    assert_eq!(json.matches("\"note\"").count(), 5, "{json}");
+}

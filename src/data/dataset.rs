@@ -43,6 +43,9 @@ pub struct ColumnMeta {
     pub name: String,
     pub unit: Unit,
     pub role: Role,
+    /// The channel's note, e.g. how undefined values are filled (tendon phi).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
 }
 
 /// The JSON sidecar of a dataset CSV.
@@ -128,6 +131,7 @@ impl Dataset {
                     name: Self::column_name(s),
                     unit: s.channel.unit,
                     role: s.role,
+                    note: s.channel.note.clone(),
                 })
                 .collect(),
         }

@@ -6,7 +6,7 @@
 //! ```toml
 //! [[datasets]]
 //! name = "dryer"
-//! file = "../../shared/data/daisy/dryer.dat"   # relative to the scenario file
+//! file = "data/dryer/dryer.dat"                  # relative to the scenario file
 //! format = "whitespace"                          # or "csv"; default: by extension
 //! columns = ["u", "y"]                           # names for header-less files
 //! inputs = ["u"]
@@ -1218,7 +1218,7 @@ mod tests {
     const EXAMPLE: &str = r#"
 [[datasets]]
 name = "dryer"
-file = "../../shared/data/daisy/dryer.dat"
+file = "data/dryer/dryer.dat"
 format = "whitespace"
 columns = ["u", "y"]
 inputs = ["u"]
@@ -1320,24 +1320,21 @@ rows = [0, 300]
         }
     }
 
-    /// A file of the shared benchmark data, or `None` (with a note) when the folder is absent.
-    fn shared(rel: &str) -> Option<PathBuf> {
+    /// A file of the measured data shipped in `scenarios/data/`; a missing file fails the test.
+    fn shipped(rel: &str) -> PathBuf {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../shared/data")
+            .join("scenarios/data")
             .join(rel);
-        if path.is_file() {
-            Some(path)
-        } else {
-            eprintln!(
-                "skipping: {} not found (the shared benchmark data folder is absent)",
-                path.display()
-            );
-            None
-        }
+        assert!(
+            path.is_file(),
+            "measured data file {} is missing",
+            path.display()
+        );
+        path
     }
 
-    /// A spec for a shared file given by absolute path (base dir `/`-independent).
-    fn shared_spec(path: &Path, inputs: &[&str], outputs: &[&str]) -> DatasetFileSpec {
+    /// A spec for a shipped file given by absolute path (base dir `/`-independent).
+    fn shipped_spec(path: &Path, inputs: &[&str], outputs: &[&str]) -> DatasetFileSpec {
         let mut s = spec("", inputs, outputs);
         s.file = path.to_path_buf();
         s
@@ -1345,10 +1342,8 @@ rows = [0, 300]
 
     #[test]
     fn real_dryer_dat() {
-        let Some(path) = shared("daisy/dryer.dat") else {
-            return;
-        };
-        let mut s = shared_spec(&path, &["u"], &["y"]);
+        let path = shipped("dryer/dryer.dat");
+        let mut s = shipped_spec(&path, &["u"], &["y"]);
         s.columns = names(&["u", "y"]);
         s.sample_time_secs = Some(0.08);
         s.units.insert("u".into(), Unit::V);
@@ -1365,10 +1360,8 @@ rows = [0, 300]
 
     #[test]
     fn real_cascaded_tanks_csv() {
-        let Some(path) = shared("cascaded_tanks/dataBenchmark.csv") else {
-            return;
-        };
-        let mut s = shared_spec(&path, &["uEst"], &["yEst"]);
+        let path = shipped("cascaded_tanks/dataBenchmark.csv");
+        let mut s = shipped_spec(&path, &["uEst"], &["yEst"]);
         s.sample_time_secs = None;
         s.sample_time_column = Some("Ts".into());
         let d = load_dataset(&s, Path::new(".")).unwrap();
@@ -1394,10 +1387,8 @@ rows = [0, 300]
 
     #[test]
     fn real_silverbox_csv() {
-        let Some(path) = shared("silverbox/SNLS80mV.csv") else {
-            return;
-        };
-        let mut s = shared_spec(&path, &["V1"], &["V2"]);
+        let path = shipped("silverbox/SNLS80mV.csv");
+        let mut s = shipped_spec(&path, &["V1"], &["V2"]);
         s.sample_time_secs = Some(1.0 / 610.35);
         s.units = [("V1".to_string(), Unit::V), ("V2".to_string(), Unit::V)]
             .into_iter()

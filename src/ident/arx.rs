@@ -296,19 +296,14 @@ pub(crate) mod tests {
     use rand::SeedableRng;
     use rand_distr::{Distribution, StandardNormal};
 
-    /// The hair-dryer record (u, y columns), or None when the shared data is absent.
-    pub(crate) fn dryer() -> Option<IdData> {
+    /// The shipped hair-dryer record (u, y columns); a missing file fails the test.
+    pub(crate) fn dryer() -> IdData {
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../shared/data/daisy/dryer.dat"
+            "/scenarios/data/dryer/dryer.dat"
         );
-        let text = match std::fs::read_to_string(path) {
-            Ok(t) => t,
-            Err(e) => {
-                eprintln!("skipping dryer test: cannot read {path}: {e}");
-                return None;
-            }
-        };
+        let text = std::fs::read_to_string(path)
+            .unwrap_or_else(|e| panic!("measured data file {path} is missing: {e}"));
         let nums: Vec<f64> = text
             .split_whitespace()
             .filter_map(|s| s.parse().ok())
@@ -316,7 +311,7 @@ pub(crate) mod tests {
         let u: Vec<f64> = nums.iter().step_by(2).copied().collect();
         let y: Vec<f64> = nums.iter().skip(1).step_by(2).copied().collect();
         assert_eq!(u.len(), 1000);
-        Some(IdData::new("y", y, vec![("u".into(), u)], 0.08))
+        IdData::new("y", y, vec![("u".into(), u)], 0.08)
     }
 
     pub(crate) fn white(n: usize, seed: u64) -> Vec<f64> {
@@ -326,7 +321,7 @@ pub(crate) mod tests {
 
     #[test]
     fn dryer_arx_223_matches_matlab() {
-        let Some(data) = dryer() else { return };
+        let data = dryer();
         let ze = data.range(0..300).remove_means();
         let e = Arx::default()
             .estimate(&ze, &Orders::arx(2, &[2], &[3]))

@@ -829,7 +829,7 @@ mod tests {
 
     #[test]
     fn dryer_armax_is_never_worse_than_arx_in_validation_simulation() {
-        let Some(data) = dryer() else { return };
+        let data = dryer();
         let est = data.range(0..300);
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
         let (my, mu) = (mean(&est.output), mean(&est.inputs[0]));

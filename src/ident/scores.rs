@@ -252,7 +252,7 @@ mod tests {
 
     #[test]
     fn one_step_past_data_score_reproduces_the_estimation_loss() {
-        let Some(data) = dryer() else { return };
+        let data = dryer();
         let ze = data.range(0..300).remove_means();
         let e = Arx::default()
             .estimate(&ze, &Orders::arx(2, &[2], &[3]))

@@ -21,7 +21,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rapier3d::math::{Pose, Vector};
 use rapier3d::prelude::*;
 
-use super::pcc::{Pcc, PhiHold};
+use super::pcc::{phi_undefined_below_rad, Pcc, PhiHold, PHI_NOISE_MULTIPLE};
 use crate::channel::{Channel, Unit};
 use crate::error::{Error, Result};
 use crate::plant::{check_inputs, LinkPose, Overlay, Plant, Scene, Shape, VisualShape};
@@ -296,16 +296,52 @@ impl TendonPlant {
                 .map(|i| Channel::new(format!("tau{i}"), Unit::Nm))
                 .collect(),
         };
+        // A camera phi is noise while theta is within the camera's noise: spring 1 and the
+        // whole section are read against the noise-free base, springs 2.. between two noisy tags.
+        let sigma = f.camera.orientation_noise_rad;
+        let phi_measured = PhiHold::new(phi_undefined_below_rad(sigma, 1));
+        let phi_springs: Vec<PhiHold> = (0..n_springs)
+            .map(|i| PhiHold::new(phi_undefined_below_rad(sigma, if i == 0 { 1 } else { 2 })))
+            .collect();
+        let phi_true = PhiHold::default();
+        let phi_note = |o: &str| -> Option<String> {
+            let camera = |hold: &PhiHold, theta: &str, tags: usize| {
+                let why = if sigma > 0.0 {
+                    format!(
+                        "{PHI_NOISE_MULTIPLE} x {theta}'s noise scale when straight: the camera's \
+                         {sigma} rad orientation noise x sqrt({tags}) for {tags} noisy tag(s)"
+                    )
+                } else {
+                    "straight; the camera has no orientation noise".to_string()
+                };
+                hold.note(theta, &why)
+            };
+            match o {
+                "phi" => Some(camera(&phi_measured, "theta", 1)),
+                "phi_true" => Some(phi_true.note("theta_true", "straight; noise-free")),
+                _ => {
+                    let i = o.strip_prefix("phi_s")?.parse::<usize>().ok()?;
+                    let hold = phi_springs.get(i.checked_sub(1)?)?;
+                    Some(camera(hold, &format!("theta_s{i}"), if i == 1 { 1 } else { 2 }))
+                }
+            }
+        };
         let outputs = f
             .outputs
             .iter()
-            .map(|o| Channel::new(o.clone(), output_unit(o)))
+            .map(|o| {
+                let c = Channel::new(o.clone(), output_unit(o));
+                match phi_note(o) {
+                    Some(note) => c.with_note(note),
+                    None => c,
+                }
+            })
             .collect();
         let substeps =
             ((options.sample_time_secs / options.physics_dt_secs).round() as usize).max(1);
         let rng = ChaCha8Rng::seed_from_u64(options.seed);
         let mut plant = Self {
-            phi_springs: vec![PhiHold::default(); n_springs],
+            phi_springs,
             desc,
             options,
             world,
@@ -324,8 +360,8 @@ impl TendonPlant {
             substeps,
             time_secs: 0.0,
             rng,
-            phi_measured: PhiHold::default(),
-            phi_true: PhiHold::default(),
+            phi_measured,
+            phi_true,
             last_frame: None,
             shapes,
         };
@@ -575,14 +611,14 @@ impl Plant for TendonPlant {
         let frame = self.camera_frame();
         let tip = frame[frame.len() - 1];
         let measured = pcc_of(&tip);
-        let phi = self.phi_measured.update(measured.phi);
+        let phi = self.phi_measured.update(measured.theta, measured.phi);
         let truth = self.true_pcc();
-        let phi_true = self.phi_true.update(truth.phi);
+        let phi_true = self.phi_true.update(truth.theta, truth.phi);
         let mut per_spring = Vec::with_capacity(frame.len());
         let mut prev = Isometry3::identity();
         for (i, pose) in frame.iter().enumerate() {
             let p = pcc_of(&(prev.inverse() * pose));
-            per_spring.push((p.theta, self.phi_springs[i].update(p.phi)));
+            per_spring.push((p.theta, self.phi_springs[i].update(p.theta, p.phi)));
             prev = *pose;
         }
         let spring_value = |name: &str, prefix: &str, pick: fn(&(f64, f64)) -> f64| {

@@ -126,6 +126,53 @@ fn jacobian_matches_finite_differences() {
     }
 }
 
+/// How far the estimate's nonlinearities are from the truth's, each as a fraction of the
+/// truth's range over the signal `val` excites: `(input, output)`. A HW model is defined up to
+/// an affine change of the signals between its blocks (scale and offset trade between the
+/// nonlinearities and the linear block), so each comparison first removes it by least
+/// squares: `a f_est(u) + c` against `f_true(u)`, and `g_est(x_est)` against
+/// `g_true(p x_est + q)` with `x_true ~ p x_est + q` over the record.
+fn nonlinearity_errors(est: &HwModel, truth: &HwModel, val: &IdData) -> (f64, f64) {
+    let affine = |a: &[f64], b: &[f64]| {
+        // b ~ k a + m by least squares.
+        let n = a.len() as f64;
+        let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+        let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
+        let var: f64 = a.iter().map(|x| (x - ma) * (x - ma)).sum();
+        let k = cov / var;
+        (k, mb - k * ma)
+    };
+    let worst = |fit: &[f64], want: &[f64]| {
+        let (lo, hi) = want
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
+        let err = fit
+            .iter()
+            .zip(want)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        err / (hi - lo)
+    };
+    let (te, tt) = (est.trace(&val.inputs).unwrap(), truth.trace(&val.inputs).unwrap());
+    let (ulo, uhi) = val.inputs[0]
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
+    let u: Vec<f64> = (0..=200).map(|j| ulo + (uhi - ulo) * j as f64 / 200.0).collect();
+    let f_est: Vec<f64> = u.iter().map(|x| est.input_nl[0].eval(*x)).collect();
+    let f_true: Vec<f64> = u.iter().map(|x| truth.input_nl[0].eval(*x)).collect();
+    let (a, c) = affine(&f_est, &f_true);
+    let f_fit: Vec<f64> = f_est.iter().map(|x| a * x + c).collect();
+    let (p, q) = affine(&te.x, &tt.x);
+    let (xlo, xhi) = te
+        .x
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
+    let x: Vec<f64> = (0..=200).map(|j| xlo + (xhi - xlo) * j as f64 / 200.0).collect();
+    let g_est: Vec<f64> = x.iter().map(|x| est.output_nl.eval(*x)).collect();
+    let g_true: Vec<f64> = x.iter().map(|x| truth.output_nl.eval(p * x + q)).collect();
+    (worst(&f_fit, &f_true), worst(&g_est, &g_true))
+}
+
 #[test]
 fn parametric_hw_is_recovered_noise_free() {
     let sys = truth(Nonlinearity::DeadZone {
@@ -158,7 +205,14 @@ fn parametric_hw_is_recovered_noise_free() {
         r.cost_history.last().unwrap(),
         r.model
     );
-    assert!(r.validation_fit_after.unwrap() >= 98.0);
+    let (fe, ge) = nonlinearity_errors(&r.model, &sys, &val);
+    let shortfall = 100.0 - r.validation_fit_after.unwrap();
+    println!(
+        "parametric: validation fit 100 - {shortfall:.2e} %, nonlinearities off the truth by {fe:.2e} (input), {ge:.2e} (output) of their range"
+    );
+    // Measured: fit 100 - 4.0e-6 %, nonlinearities 3.2e-8 / 1.6e-8 of their range.
+    assert!(shortfall < 3e-5, "validation fit {shortfall} below 100 %");
+    assert!(fe < 3e-7 && ge < 3e-7, "nonlinearities off by {fe}, {ge}");
     assert!(r.cost_history.windows(2).all(|w| w[1] < w[0]));
     // serde_json's default float parsing may differ from the written value in the last ulp.
     let back = HwModel::from_json(&r.model.to_json().unwrap()).unwrap();
@@ -228,7 +282,14 @@ fn network_hw_is_recovered_noise_free() {
         r.validation_fit_after.unwrap(),
         r.fixed
     );
-    assert!(r.validation_fit_after.unwrap() >= 98.0);
+    let (fe, ge) = nonlinearity_errors(&r.model, &sys, &val);
+    println!(
+        "network: nonlinearities off the truth by {fe:.2e} (input), {ge:.2e} (output) of their range"
+    );
+    // Measured: validation fit 99.54 %; nonlinearities 1.26e-2 (the saturation's corners) and
+    // 4.3e-4 of their range.
+    assert!(r.validation_fit_after.unwrap() >= 99.0);
+    assert!(fe < 0.02 && ge < 4e-3, "nonlinearities off by {fe}, {ge}");
     assert!(r.cost_history.windows(2).all(|w| w[1] < w[0]));
 }
 
@@ -283,7 +344,13 @@ fn networks_fit_saturation_and_dead_zone() {
         r.validation_fit_before.unwrap(),
         r.validation_fit_after.unwrap()
     );
-    assert!(r.validation_fit_after.unwrap() >= 98.0);
+    let (fe, ge) = nonlinearity_errors(&r.model, &sys, &val);
+    println!(
+        "networks on saturation/dead zone: nonlinearities off the truth by {fe:.2e} (input), {ge:.2e} (output) of their range"
+    );
+    // Measured: validation fit 99.37 %; nonlinearities 1.02e-2 and 4.6e-3 of their range.
+    assert!(r.validation_fit_after.unwrap() >= 99.0);
+    assert!(fe < 0.02 && ge < 0.02, "nonlinearities off by {fe}, {ge}");
 }
 
 #[test]
@@ -428,7 +495,10 @@ fn two_input_jacobian_and_recovery() {
         r.validation_fit_after.unwrap()
     );
     assert!(worst < 1e-5);
-    assert!(r.validation_fit_after.unwrap() >= 98.0);
+    // Measured: validation fit 100 - 4.7e-6 % (noise-free, the true structure).
+    let shortfall = 100.0 - r.validation_fit_after.unwrap();
+    println!("two inputs: validation fit 100 - {shortfall:.2e} %");
+    assert!(shortfall < 3e-5, "validation fit {shortfall} below 100 %");
 }
 
 /// The second, two-input system of `two_input_jacobian_and_recovery` (u2 with nk = 2), with
@@ -785,11 +855,13 @@ fn noisy_estimates_reach_the_noise_floor() {
             "{what}: {} iterations, noise floor {floor:.2} %, validation fit {noisy_fit:.2} % (noisy), {clean_fit:.2} % (noise-free); residual RMS {resid:.4} vs noise std {std}",
             r.iterations
         );
+        // Measured: 0.00 / 0.08 points below the floor, 99.65 / 98.96 % noise-free, residual
+        // RMS 0.976 / 0.989 of the noise std (parametric / networks).
         assert!(
-            noisy_fit >= floor - 3.0,
+            noisy_fit >= floor - 0.5,
             "{what}: {noisy_fit} vs floor {floor}"
         );
-        assert!(clean_fit >= 93.0, "{what}: {clean_fit}");
-        assert!(resid < 1.15 * std, "{what}: {resid}");
+        assert!(clean_fit >= 97.0, "{what}: {clean_fit}");
+        assert!(resid < 1.03 * std, "{what}: {resid}");
     }
 }
