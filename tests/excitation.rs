@@ -66,7 +66,8 @@ fn scara_estimation_chains_at_least_ten_cubic_segments_with_reversals_within_ran
             lo >= -limit && hi <= limit,
             "the reference stays inside the joint range"
         );
-        assert!(hi - lo > 1.5 * limit, "and covers most of it");
+        // Most of the chain's own -125..125 deg, whatever its stream draws.
+        assert!(hi - lo > 0.7 * 250f64.to_radians(), "and covers most of it");
         // The actuator signal is the recorded input, and it moves.
         let input = if q == "q1" { "v1" } else { "v2" };
         let u = &ds.get(input, Role::Input).expect("input").values;

@@ -47,7 +47,8 @@ fn step_response_matches_the_transfer_function_of_equation_9() {
     let r = desc.closed_loop_coefficients();
     for ts in [0.01, 0.002] {
         let n = (3.0 / ts) as usize;
-        let mut plant = ServomotorPlant::new(desc.clone(), ts, 0).expect("builds");
+        let streams = plantbench::engine::RecordStreams::default();
+        let mut plant = ServomotorPlant::new(desc.clone(), ts, &streams).expect("builds");
         let mut y = vec![plant.observe()[0]];
         for _ in 1..n {
             y.push(plant.step(&[1.0]).expect("step")[0]);

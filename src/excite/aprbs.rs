@@ -6,12 +6,17 @@ use rand::Rng;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::prbs::{bits, one, validate_clocking};
+use super::prbs::{bits, one, validate_clocking, Lfsr};
 use crate::config::Check;
 use crate::error::Result;
 
 /// A new level, uniform in `[low, high]`, at the first sample and at every sample where the
 /// PRBS of the same `order`, `clock_samples` and `shift_clocks` switches; held in between.
+///
+/// Without `shift_clocks` the register start is drawn from the signal's random stream
+/// (uniform over the register period) before the levels, so two records get different
+/// switching instants as well as different levels. An explicit `shift_clocks` fixes the
+/// start, as MATLAB's `idinput` does: then only the levels depend on the stream.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Aprbs {
@@ -20,9 +25,10 @@ pub struct Aprbs {
     /// Samples per PRBS clock (>= 1).
     #[serde(default = "one")]
     pub clock_samples: usize,
-    /// PRBS clocks to skip at the start.
-    #[serde(default)]
-    pub shift_clocks: u64,
+    /// PRBS clocks to skip at the start. Leave it out to draw the start from the signal's
+    /// random stream (different switching instants per record); set it for a fixed start.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shift_clocks: Option<u64>,
     pub low: f64,
     pub high: f64,
 }
@@ -41,8 +47,14 @@ impl Aprbs {
         Ok(())
     }
 
+    /// `n` samples; the register start (unless `shift_clocks` is given) and then every level
+    /// come from `rng`.
     pub fn generate(&self, n: usize, rng: &mut impl Rng) -> Vec<f64> {
-        let b = bits(self.order, self.clock_samples, self.shift_clocks, n);
+        let shift = match self.shift_clocks {
+            Some(s) => s,
+            None => rng.random_range(0..Lfsr::new(self.order).period()),
+        };
+        let b = bits(self.order, self.clock_samples, shift, n);
         let mut level = 0.0;
         (0..n)
             .map(|k| {
@@ -66,7 +78,7 @@ mod tests {
         Aprbs {
             order: 7,
             clock_samples: 3,
-            shift_clocks: 4,
+            shift_clocks: Some(4),
             low: -2.0,
             high: 5.0,
         }
@@ -103,6 +115,29 @@ mod tests {
             .iter()
             .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
         assert!(lo < -1.5 && hi > 4.5, "{lo} {hi}");
+    }
+
+    /// Sample indices where the level changes.
+    fn switches(x: &[f64]) -> Vec<usize> {
+        (1..x.len()).filter(|&k| x[k] != x[k - 1]).collect()
+    }
+
+    #[test]
+    fn aprbs_without_shift_draws_its_switching_instants_from_the_stream() {
+        let free = Aprbs {
+            shift_clocks: None,
+            ..spec()
+        };
+        let a = free.generate(2000, &mut ChaCha8Rng::seed_from_u64(1));
+        let b = free.generate(2000, &mut ChaCha8Rng::seed_from_u64(2));
+        assert_ne!(switches(&a), switches(&b));
+        // Still a PRBS clocking: changes only on clock boundaries.
+        assert!(switches(&a).iter().all(|k| k % 3 == 0));
+        // A fixed start keeps the instants whatever the stream.
+        let p = spec().generate(2000, &mut ChaCha8Rng::seed_from_u64(1));
+        let q = spec().generate(2000, &mut ChaCha8Rng::seed_from_u64(2));
+        assert_eq!(switches(&p), switches(&q));
+        assert_ne!(p, q);
     }
 
     #[test]

@@ -45,7 +45,8 @@ pub enum SignalSpec {
     Cubic { points: Vec<[f64; 2]> },
     /// Maximum-length pseudo-random binary sequence from a linear feedback shift register.
     Prbs(Prbs),
-    /// Amplitude-modulated PRBS: a random level in `[low, high]` at each PRBS switch.
+    /// Amplitude-modulated PRBS: a random level in `[low, high]` at each PRBS switch. The
+    /// register start is drawn from the signal's random stream unless `shift_clocks` is set.
     Aprbs(Aprbs),
     /// Growing constant pulses of alternating sign.
     Gcps(Gcps),

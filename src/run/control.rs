@@ -3,14 +3,12 @@
 
 use std::collections::BTreeMap;
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-
 use crate::channel::{Channel, Unit};
 use crate::control::metrics::{step_info, tracking_metrics};
 use crate::control::mrac::AdaptiveGainSpec;
 use crate::control::{Controller, ControllerSpec};
 use crate::data::{Dataset, Role, Series};
+use crate::engine::streams::{disturbance, reference, RecordStreams};
 use crate::error::{Error, Result};
 use crate::excite::SignalSpec;
 use crate::ident::hw::{HwModel, HwPlant};
@@ -75,13 +73,13 @@ fn with_initial_gains(spec: &ControllerSpec, gains: &[(String, f64)]) -> Control
     spec
 }
 
-/// Run one control run on `plant`. `start_gains` are the gains per loop to start adaptive
-/// controllers from.
+/// Run one control run on `plant`, its references and disturbances drawn from `streams` (those
+/// of the `[[control]]` entry, shared by its controller sets). `start_gains` are the gains
+/// per loop to start adaptive controllers from.
 pub(super) fn run_control(
     run: &ControlRun,
     plant: &mut dyn Plant,
-    seed: u64,
-    run_index: usize,
+    streams: &RecordStreams,
     start_gains: Option<&Vec<Vec<(String, f64)>>>,
     mut on_sample: impl FnMut(usize, &dyn Plant) -> Result<()>,
 ) -> Result<ControlOutcome> {
@@ -102,10 +100,8 @@ pub(super) fn run_control(
     let references: Vec<Vec<f64>> = run
         .loops
         .iter()
-        .enumerate()
-        .map(|(i, l)| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream((1u64 << 40) | (run_index as u64) << 16 | i as u64);
+        .map(|l| {
+            let mut rng = streams.rng(&reference(&l.output_name));
             l.reference.generate(n, ts, l.scale, &mut rng)
         })
         .collect();
@@ -114,8 +110,13 @@ pub(super) fn run_control(
         .iter()
         .enumerate()
         .map(|(i, (input, signal))| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream((2u64 << 40) | (run_index as u64) << 16 | i as u64);
+            // Counted per input, so adding a disturbance elsewhere leaves this one alone.
+            let nth = run.disturbances[..i]
+                .iter()
+                .filter(|(o, _)| o == input)
+                .count();
+            let name = &plant.inputs()[*input].name;
+            let mut rng = streams.rng(&disturbance(name, nth));
             (*input, signal.generate(n, ts, 1.0, &mut rng))
         })
         .collect();

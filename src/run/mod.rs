@@ -8,11 +8,10 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 
 use crate::control::{Controller, Pid};
 use crate::data::{Dataset, Role, Series};
+use crate::engine::streams::RandomStreams;
 use crate::error::{Error, Result};
 use crate::plant::Plant;
 use crate::record::control_summary::{metrics_csv, LoopMetrics};
@@ -42,27 +41,25 @@ pub struct RunOutcome {
     pub summary: Summary,
 }
 
-/// Run one experiment on a plant; returns the dataset (inputs = applied actuation).
+/// Run one experiment on a plant; returns the dataset (inputs = applied actuation). Each
+/// input's signal draws from the stream (`seed`, experiment name, `excitation/<input>`);
+/// `_experiment_index` is not used (records are keyed by name, not position) and stays for
+/// existing callers.
 pub fn run_experiment(
     plant: &mut dyn Plant,
     experiment: &Experiment,
     seed: u64,
-    experiment_index: usize,
+    _experiment_index: usize,
     mut on_sample: impl FnMut(usize, &dyn Plant) -> Result<()>,
 ) -> Result<Dataset> {
     let ts = plant.sample_time_secs();
     let n = experiment.samples;
     let n_in = plant.inputs().len();
-    // One generator stream per experiment and input: adding a channel never shifts the others.
-    let signals: Vec<Vec<f64>> = experiment
-        .drives
-        .iter()
-        .map(|d| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream((experiment_index as u64) << 32 | d.input as u64);
-            d.signal.generate(n, ts, d.scale, &mut rng)
-        })
-        .collect();
+    let signals = experiment.signals(
+        &RandomStreams::new(seed).experiment(&experiment.name),
+        plant.inputs(),
+        ts,
+    );
     let mut pids: Vec<Option<Pid>> = experiment
         .drives
         .iter()
@@ -304,9 +301,11 @@ fn run_controls(
 ) -> Result<Vec<LoopMetrics>> {
     let mut rows = Vec::new();
     let mut gains: FinalGains = BTreeMap::new();
-    for (i, run) in scenario.controls.iter().enumerate() {
+    for run in &scenario.controls {
+        // Scoped by the [[control]] name, not the set: every set sees the same noise.
+        let streams = scenario.streams().control(&run.control);
         let mut plant: Box<dyn Plant> = match run.plant {
-            ControlPlantSpec::Robot => scenario.build_robot(&run.initial_positions)?,
+            ControlPlantSpec::Robot => scenario.build_robot(&run.initial_positions, &streams)?,
             ControlPlantSpec::Model => Box::new(model_plant(
                 run,
                 identified,
@@ -319,19 +318,14 @@ fn run_controls(
             .initial_gains_from
             .as_ref()
             .and_then(|from| gains.get(&format!("{from}-{}", run.set)));
-        let outcome = run_control(
-            run,
-            plant.as_mut(),
-            scenario.file.seed,
-            i,
-            start,
-            |k, p| match p.scene() {
+        let outcome = run_control(run, plant.as_mut(), &streams, start, |k, p| {
+            match p.scene() {
                 Some(scene) if recorder.is_enabled() => {
                     recorder.log_scene_state(robot_name, k as f64 * ts, scene)
                 }
                 _ => Ok(()),
-            },
-        )?;
+            }
+        })?;
         record_dataset(&outcome.dataset, None, results, recorder)?;
         gains.insert(run.name.clone(), outcome.final_gains);
         rows.extend(outcome.metrics);

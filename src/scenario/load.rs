@@ -10,6 +10,7 @@ use crate::channel::{Channel, Unit};
 use crate::config::{read_toml, Check};
 use crate::control::PidSpec;
 use crate::data::{load_dataset, Dataset};
+use crate::engine::streams::{RandomStreams, RecordStreams};
 use crate::error::{Error, Result};
 use crate::excite::SignalSpec;
 use crate::plant::Plant;
@@ -194,7 +195,7 @@ impl Scenario {
             }
         }
         // The channels come from the plant itself, so scenarios and plants cannot disagree.
-        let probe = build(&robot, &file, &[])?;
+        let probe = build(&robot, &file, &[], &RecordStreams::default())?;
         let (inputs, outputs) = (probe.inputs().to_vec(), probe.outputs().to_vec());
         let mut experiments = Vec::with_capacity(file.experiments.len());
         for (ei, e) in file.experiments.iter().enumerate() {
@@ -244,18 +245,32 @@ impl Scenario {
         })
     }
 
-    /// A fresh plant for one experiment.
-    pub fn build_plant(&self, experiment: &Experiment) -> Result<Box<dyn Plant>> {
-        self.build_robot(&experiment.initial_positions)
+    /// The random streams of the scenario's seed.
+    pub fn streams(&self) -> RandomStreams {
+        RandomStreams::new(self.file.seed)
     }
 
-    /// A fresh robot plant from initial joint positions [rad or m].
-    pub fn build_robot(&self, initial_positions: &[(String, f64)]) -> Result<Box<dyn Plant>> {
+    /// A fresh plant for one experiment, its sensor noise drawn from the experiment's
+    /// streams.
+    pub fn build_plant(&self, experiment: &Experiment) -> Result<Box<dyn Plant>> {
+        self.build_robot(
+            &experiment.initial_positions,
+            &self.streams().experiment(&experiment.name),
+        )
+    }
+
+    /// A fresh robot plant from initial joint positions [rad or m], its sensor noise drawn
+    /// from `streams` (those of the record it runs).
+    pub fn build_robot(
+        &self,
+        initial_positions: &[(String, f64)],
+        streams: &RecordStreams,
+    ) -> Result<Box<dyn Plant>> {
         let robot = self
             .robot
             .as_ref()
             .ok_or_else(|| Error::invalid(&self.path, "robot", "the scenario names no robot"))?;
-        build(robot, &self.file, initial_positions)
+        build(robot, &self.file, initial_positions, streams)
     }
 }
 
@@ -263,12 +278,13 @@ fn build(
     robot: &Robot,
     file: &ScenarioFile,
     initial_positions: &[(String, f64)],
+    streams: &RecordStreams,
 ) -> Result<Box<dyn Plant>> {
     let sim = &file.simulation;
     Ok(match robot {
         Robot::Arm(arm) => Box::new(ArmPlant::new(
             arm.clone(),
-            arm_options(file, initial_positions),
+            arm_options(file, initial_positions).with_streams(streams),
         )?),
         Robot::Tendon(t) => Box::new(TendonPlant::new(
             t.clone(),
@@ -277,13 +293,14 @@ fn build(
                 solver_iterations: sim.solver_iterations,
                 sample_time_secs: sim.sample_time_secs,
                 gravity_m_s2: sim.gravity_m_s2,
-                seed: file.seed,
-            },
+                ..TendonOptions::default()
+            }
+            .with_streams(streams),
         )?),
         Robot::Servomotor(s) => Box::new(ServomotorPlant::new(
             s.clone(),
             sim.sample_time_secs,
-            file.seed,
+            streams,
         )?),
     })
 }
@@ -304,7 +321,6 @@ fn arm_options(file: &ScenarioFile, initial_positions: &[(String, f64)]) -> ArmO
             locked_joints: sim.locked_joints.clone(),
             initial_positions: initial_positions.to_vec(),
             output_velocities: sim.output_velocities,
-            seed: file.seed,
             ..ArmOptions::default()
         }
     }

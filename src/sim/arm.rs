@@ -2,12 +2,12 @@
 //! such arm; any robot in `robots/` with DC motors and servos runs through this plant.
 
 use nalgebra::{Isometry3, Vector3};
-use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rapier3d::math::{Matrix, Pose, Rotation, Vector};
 use rapier3d::prelude::*;
 
 use crate::channel::{Channel, Unit};
+use crate::engine::streams::{sensor_noise, RandomStreams, RecordStreams};
 use crate::error::{Error, Result};
 use crate::plant::{check_inputs, LinkPose, Plant, Scene, VisualShape};
 use crate::robot::actuator::{ActuatorSpec, ServoState};
@@ -44,8 +44,11 @@ pub struct ArmOptions {
     pub initial_positions: Vec<(String, f64)>,
     /// Also output joint velocities (true, not differentiated).
     pub output_velocities: bool,
-    /// Seed of the sensor noise.
+    /// Scenario seed of the sensor noise.
     pub seed: u64,
+    /// Record the noise streams are scoped to: each joint's encoder draws from the stream
+    /// (`seed`, `record`, `sensor_noise/<output>`).
+    pub record: String,
     /// A joint faster than this counts as diverged [rad/s or m/s].
     pub max_joint_speed: f64,
 }
@@ -62,7 +65,24 @@ impl Default for ArmOptions {
             initial_positions: Vec::new(),
             output_velocities: false,
             seed: 0,
+            record: String::new(),
             max_joint_speed: 1e3,
+        }
+    }
+}
+
+impl ArmOptions {
+    /// The random streams of the plant's record.
+    pub fn streams(&self) -> RecordStreams {
+        RandomStreams::new(self.seed).record(&self.record)
+    }
+
+    /// These options with the seed and record of `streams`.
+    pub fn with_streams(self, streams: &RecordStreams) -> Self {
+        Self {
+            seed: streams.seed(),
+            record: streams.record().to_string(),
+            ..self
         }
     }
 }
@@ -95,7 +115,8 @@ pub struct ArmPlant {
     outputs: Vec<Channel>,
     substeps: usize,
     time_secs: f64,
-    rng: ChaCha8Rng,
+    /// Encoder noise generator per entry of `joints`.
+    noise: Vec<ChaCha8Rng>,
 }
 
 fn pose_of(iso: &Isometry3<f64>) -> Pose {
@@ -315,7 +336,11 @@ impl ArmPlant {
                 .collect();
             outputs.extend(vel);
         }
-        let rng = ChaCha8Rng::seed_from_u64(options.seed);
+        let streams = options.streams();
+        let noise = joints
+            .iter()
+            .map(|j| streams.rng(&sensor_noise(&robot.file.joints[j.spec].output)))
+            .collect();
         Ok(Self {
             robot,
             options,
@@ -327,7 +352,7 @@ impl ArmPlant {
             outputs,
             substeps: substeps.max(1),
             time_secs: 0.0,
-            rng,
+            noise,
         })
     }
 
@@ -486,11 +511,8 @@ impl Plant for ArmPlant {
             .joints
             .iter()
             .zip(&q)
-            .map(|(j, &q)| {
-                self.robot.file.joints[j.spec]
-                    .sensor
-                    .measure(q, &mut self.rng)
-            })
+            .zip(self.noise.iter_mut())
+            .map(|((j, &q), rng)| self.robot.file.joints[j.spec].sensor.measure(q, rng))
             .collect();
         if self.options.output_velocities {
             y.extend(qd);

@@ -3,14 +3,17 @@
 //! (matrix exponential), with no integration error at any sample time.
 
 use nalgebra::{Matrix4, Matrix5, Vector4};
-use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use crate::channel::{Channel, Unit};
+use crate::engine::streams::{sensor_noise, RecordStreams};
 use crate::error::{Error, Result};
 use crate::plant::{check_inputs, Plant};
 use crate::robot::servomotor::{ServoInput, ServomotorDescription};
+
+/// The plant's one output: the output-shaft angle.
+const OUTPUT: &str = "theta";
 
 /// The servomotor plant: exact ZOH discretisation of the state space.
 pub struct ServomotorPlant {
@@ -26,7 +29,13 @@ pub struct ServomotorPlant {
 }
 
 impl ServomotorPlant {
-    pub fn new(desc: ServomotorDescription, sample_time_secs: f64, seed: u64) -> Result<Self> {
+    /// The plant at `sample_time_secs`; its output noise draws from the stream
+    /// `sensor_noise/theta` of `streams`.
+    pub fn new(
+        desc: ServomotorDescription,
+        sample_time_secs: f64,
+        streams: &RecordStreams,
+    ) -> Result<Self> {
         let (a, b) = desc.state_space();
         // exp([[A, B], [0, 0]] T) = [[Phi, Gamma], [0, 1]].
         let mut m = Matrix5::zeros();
@@ -55,8 +64,8 @@ impl ServomotorPlant {
             x: Vector4::zeros(),
             sample_time_secs,
             inputs: vec![input],
-            outputs: vec![Channel::new("theta", Unit::Rad)],
-            rng: ChaCha8Rng::seed_from_u64(seed),
+            outputs: vec![Channel::new(OUTPUT, Unit::Rad)],
+            rng: streams.rng(&sensor_noise(OUTPUT)),
             time_secs: 0.0,
         })
     }

@@ -15,7 +15,7 @@
 //! pulleys: `free = rest - r * angle`.
 
 use nalgebra::{Isometry3, Rotation3, UnitQuaternion, Vector3};
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use rapier3d::math::{Pose, Vector};
@@ -23,6 +23,7 @@ use rapier3d::prelude::*;
 
 use super::pcc::{phi_undefined_below_rad, Pcc, PhiHold, PHI_NOISE_MULTIPLE};
 use crate::channel::{Channel, Unit};
+use crate::engine::streams::{RandomStreams, RecordStreams, CAMERA_DROPPED_FRAMES, CAMERA_NOISE};
 use crate::error::{Error, Result};
 use crate::plant::{check_inputs, LinkPose, Overlay, Plant, Scene, Shape, VisualShape};
 use crate::robot::tendon::{TendonDescription, TendonInput};
@@ -37,8 +38,11 @@ pub struct TendonOptions {
     /// Gravity [m/s^2]; the section stands along +z, so [0, 0, -9.81] is standing up and
     /// [0, 0, 9.81] hanging down.
     pub gravity_m_s2: [f64; 3],
-    /// Seed of the camera noise and dropped frames.
+    /// Scenario seed of the camera noise and dropped frames.
     pub seed: u64,
+    /// Record the camera's streams are scoped to: pose noise and dropped frames draw from
+    /// (`seed`, `record`, `camera_noise`) and (`seed`, `record`, `camera_dropped_frames`).
+    pub record: String,
 }
 
 impl Default for TendonOptions {
@@ -49,6 +53,23 @@ impl Default for TendonOptions {
             sample_time_secs: 0.04,
             gravity_m_s2: [0.0, 0.0, -9.81],
             seed: 0,
+            record: String::new(),
+        }
+    }
+}
+
+impl TendonOptions {
+    /// The random streams of the plant's record.
+    pub fn streams(&self) -> RecordStreams {
+        RandomStreams::new(self.seed).record(&self.record)
+    }
+
+    /// These options with the seed and record of `streams`.
+    pub fn with_streams(self, streams: &RecordStreams) -> Self {
+        Self {
+            seed: streams.seed(),
+            record: streams.record().to_string(),
+            ..self
         }
     }
 }
@@ -93,7 +114,11 @@ pub struct TendonPlant {
     outputs: Vec<Channel>,
     substeps: usize,
     time_secs: f64,
-    rng: ChaCha8Rng,
+    /// Camera pose noise.
+    noise_rng: ChaCha8Rng,
+    /// Camera dropped-frame draws, apart from the noise so the drop rate leaves the noise
+    /// realisation alone.
+    drop_rng: ChaCha8Rng,
     phi_measured: PhiHold,
     phi_true: PhiHold,
     phi_springs: Vec<PhiHold>,
@@ -339,7 +364,11 @@ impl TendonPlant {
             .collect();
         let substeps =
             ((options.sample_time_secs / options.physics_dt_secs).round() as usize).max(1);
-        let rng = ChaCha8Rng::seed_from_u64(options.seed);
+        let streams = options.streams();
+        let (noise_rng, drop_rng) = (
+            streams.rng(CAMERA_NOISE),
+            streams.rng(CAMERA_DROPPED_FRAMES),
+        );
         let mut plant = Self {
             phi_springs,
             desc,
@@ -359,7 +388,8 @@ impl TendonPlant {
             outputs,
             substeps,
             time_secs: 0.0,
-            rng,
+            noise_rng,
+            drop_rng,
             phi_measured,
             phi_true,
             last_frame: None,
@@ -546,7 +576,7 @@ impl TendonPlant {
     fn camera_frame(&mut self) -> Frame {
         let cam = self.desc.file.camera.clone();
         if let Some(last) = &self.last_frame {
-            if cam.drop_probability > 0.0 && self.rng.random_bool(cam.drop_probability) {
+            if cam.drop_probability > 0.0 && self.drop_rng.random_bool(cam.drop_probability) {
                 return last.clone();
             }
         }
@@ -556,11 +586,12 @@ impl TendonPlant {
             let mut pose = base_inv * self.disk_pose(k);
             if cam.position_noise_m > 0.0 {
                 let n: [f64; 3] =
-                    std::array::from_fn(|_| self.rng.sample::<f64, _>(StandardNormal));
+                    std::array::from_fn(|_| self.noise_rng.sample::<f64, _>(StandardNormal));
                 pose.translation.vector += Vector3::from(n) * cam.position_noise_m;
             }
             if cam.orientation_noise_rad > 0.0 {
-                let n: [f64; 3] = std::array::from_fn(|_| StandardNormal.sample(&mut self.rng));
+                let n: [f64; 3] =
+                    std::array::from_fn(|_| StandardNormal.sample(&mut self.noise_rng));
                 pose.rotation =
                     UnitQuaternion::from_scaled_axis(Vector3::from(n) * cam.orientation_noise_rad)
                         * pose.rotation;
