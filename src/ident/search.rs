@@ -124,57 +124,67 @@ impl SearchResult {
     }
 
     /// The search table as CSV: one row per candidate, failures included.
-    pub fn to_csv(&self, validation_names: &[String]) -> String {
-        let mut out = String::from("structure,na,nb,nc,nd,nf,nk,status,estimation_fit_percent");
-        for v in validation_names {
-            out.push_str(&format!(",validation_fit_percent_{v}"));
-        }
-        out.push_str(",loss_v,fpe,aic,aicc,bic,n_params,iterations,converged,selected\n");
+    pub fn to_csv(&self, validation_names: &[String]) -> crate::error::Result<String> {
+        let mut header: Vec<String> = "structure,na,nb,nc,nd,nf,nk,status,estimation_fit_percent"
+            .split(',')
+            .map(String::from)
+            .collect();
+        header.extend(
+            validation_names
+                .iter()
+                .map(|v| format!("validation_fit_percent_{v}")),
+        );
+        header.extend(
+            "loss_v,fpe,aic,aicc,bic,n_params,iterations,converged,selected"
+                .split(',')
+                .map(String::from),
+        );
+        let encode = |e: csv::Error| crate::error::Error::Encode {
+            path: "search table".into(),
+            message: e.to_string(),
+        };
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(&header).map_err(encode)?;
         for (i, c) in self.candidates.iter().enumerate() {
             let o = &c.orders;
-            let first = |v: &[usize]| v.first().copied().unwrap_or(0);
-            out.push_str(&format!(
-                "{},{},{},{},{},{},{}",
-                c.structure.label(),
-                o.na,
+            let first = |v: &[usize]| v.first().copied().unwrap_or(0).to_string();
+            let mut row = vec![
+                c.structure.label().to_string(),
+                o.na.to_string(),
                 first(&o.nb),
-                o.nc,
-                o.nd,
+                o.nc.to_string(),
+                o.nd.to_string(),
                 first(&o.nf),
-                first(&o.nk)
-            ));
+                first(&o.nk),
+            ];
             match &c.estimate {
                 Ok(e) => {
                     let k = e.criteria();
-                    out.push_str(&format!(",ok,{}", c.estimation_fit));
-                    for f in &c.validation_fits {
-                        out.push_str(&format!(",{f}"));
-                    }
-                    out.push_str(&format!(
-                        ",{},{},{},{},{},{},{},{}",
-                        k.v,
-                        k.fpe,
-                        k.aic,
-                        k.aicc,
-                        k.bic,
-                        e.n_params,
-                        e.method.iterations,
-                        e.method.converged
-                    ));
+                    row.push("ok".into());
+                    row.push(c.estimation_fit.to_string());
+                    row.extend(c.validation_fits.iter().map(f64::to_string));
+                    row.extend([k.v, k.fpe, k.aic, k.aicc, k.bic].map(|x| x.to_string()));
+                    row.push(e.n_params.to_string());
+                    row.push(e.method.iterations.to_string());
+                    row.push(e.method.converged.to_string());
                 }
                 Err(why) => {
-                    out.push_str(&format!(",\"failed: {}\",", why.replace('"', "'")));
-                    out.push_str(&",".repeat(validation_names.len()));
-                    out.push_str(",,,,,,,");
+                    // The error text is quoted by the writer, commas and newlines included.
+                    row.push(format!("failed: {why}"));
+                    row.resize(header.len() - 1, String::new());
                 }
             }
-            out.push_str(if self.best == Some(i) {
-                ",yes\n"
-            } else {
-                ",no\n"
-            });
+            row.push(if self.best == Some(i) { "yes" } else { "no" }.into());
+            w.write_record(&row).map_err(encode)?;
         }
-        out
+        let bytes = w.into_inner().map_err(|e| crate::error::Error::Encode {
+            path: "search table".into(),
+            message: e.to_string(),
+        })?;
+        String::from_utf8(bytes).map_err(|e| crate::error::Error::Encode {
+            path: "search table".into(),
+            message: e.to_string(),
+        })
     }
 }
 
@@ -322,4 +332,35 @@ pub fn search(
         selection,
         best,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_row_keeps_an_error_text_with_commas_quotes_and_newlines() {
+        let why = "orders too large: 40 parameters, 12 samples,\nuse \"na\" <= 2".to_string();
+        let result = SearchResult {
+            candidates: vec![Candidate::failed(
+                Structure::Arx,
+                Orders::arx(9, &[9], &[1]),
+                why.clone(),
+                2,
+            )],
+            selection: Selection::ValidationFit,
+            best: None,
+        };
+        let names = ["v1".to_string(), "v2 [rad]".to_string()];
+        let text = result.to_csv(&names).unwrap();
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let header = r.headers().unwrap().clone();
+        assert_eq!(header.len(), 20);
+        assert_eq!(&header[10], "validation_fit_percent_v2 [rad]");
+        let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+        assert_eq!(rows.len(), 1);
+        assert_eq!(rows[0].len(), header.len());
+        assert_eq!(&rows[0][7], format!("failed: {why}"));
+        assert_eq!((&rows[0][1], &rows[0][19]), ("9", "no"));
+    }
 }

@@ -7,6 +7,7 @@ use crate::ident::integrate::{difference, integrated};
 use crate::ident::search::search;
 use crate::ident::{score, Horizon, IdData};
 use crate::record::summary::{CorrelationDelay, IdentifySummary, SelectedModel, ValidationScore};
+use crate::record::structure_comparison::compare_structures;
 use crate::record::ResultsDir;
 use crate::scenario::identify::IdentifySpec;
 
@@ -111,7 +112,7 @@ pub(super) fn run_identify(
     )?;
     bar.finish_and_clear();
     let table = format!("models/{}_search.csv", spec.name);
-    results.write(&table, result.to_csv(&validation_names).as_bytes())?;
+    results.write(&table, result.to_csv(&validation_names)?.as_bytes())?;
     let selected = match result
         .best()
         .and_then(|b| b.estimate.as_ref().ok().map(|e| (b, e)))
@@ -197,8 +198,11 @@ pub(super) fn run_identify(
         },
         _ => None,
     };
+    let (structure_bests, equal_orders) = compare_structures(&result);
     let summary = IdentifySummary {
         hammerstein_wiener,
+        structure_bests,
+        equal_orders,
         name: spec.name.clone(),
         dataset: spec.dataset.clone(),
         validation: validation_names,
