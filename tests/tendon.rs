@@ -60,7 +60,8 @@ fn unpulled_chain_stays_straight_under_axial_gravity() {
         hold(&mut p, [rest; 3], 2.0);
         let theta = p.true_pcc().theta.to_degrees();
         println!("{springs} springs, gravity {g} along z: theta {theta:.2e} deg");
-        assert!(theta < 0.5);
+        // Measured: 0 exactly (the load is symmetric); the bar sits above f32 rounding.
+        assert!(theta < 1e-4, "theta {theta} deg");
     }
 }
 
@@ -96,8 +97,9 @@ fn lateral_gravity_sag_matches_cantilever_formula() {
             100.0 * expected / section
         );
         assert!(expected / section < 0.05, "small-deflection regime");
+        // Measured: -0.21 % (1 spring), +0.67 % (3 springs).
         assert!(
-            (tip.x / expected - 1.0).abs() < 0.15,
+            (tip.x / expected - 1.0).abs() < 0.02,
             "sag {} vs {expected}",
             tip.x
         );
@@ -132,7 +134,8 @@ fn pulling_one_tendon_bends_toward_it_monotonically() {
                 pcc.phi.to_degrees()
             );
             assert!(pcc.theta > last_theta, "theta grows with the pull");
-            assert!(phi_err.abs() < 5.0, "bends toward the pulled tendon");
+            // Measured: at most 0.09 deg (8 mm pulls on tendons 2 and 3).
+            assert!(phi_err.abs() < 0.5, "bends toward the pulled tendon: {phi_err} deg");
             last_theta = pcc.theta;
         }
     }
@@ -140,20 +143,42 @@ fn pulling_one_tendon_bends_toward_it_monotonically() {
 
 #[test]
 fn equal_pulls_compress_without_bending() {
-    let mut p = plant(chain(3), ZERO_G);
-    let rest = p.rest_length();
-    let y = hold(&mut p, [rest - 0.004; 3], 1.5);
-    let pcc = p.true_pcc();
-    println!(
-        "equal 4 mm pulls: theta {:.3e} deg, length {:.5} m of {:.5}, tensions {:?}",
-        pcc.theta.to_degrees(),
-        pcc.length,
-        rest,
-        &y[3..6]
+    let d = chain(3);
+    // Closed form: the three tensions T = k_c (pull - s) compress the N springs in series,
+    // s = N 3 T / k_a, so s = pull 3 N k_c / (k_a + 3 N k_c).
+    let (n, ka, kc) = (
+        d.file.springs as f64,
+        d.file.spring.axial_stiffness(),
+        d.file.tendons.stiffness_n_per_m,
     );
-    assert!(pcc.theta.to_degrees() < 0.5);
-    assert!(pcc.length < rest - 0.001, "the section shortens");
-    assert!(y[3] > 0.5 && (y[3] - y[4]).abs() < 1e-3 * y[3] && (y[3] - y[5]).abs() < 1e-3 * y[3]);
+    let pull = 0.004;
+    let s_expected = pull * 3.0 * n * kc / (ka + 3.0 * n * kc);
+    let t_expected = kc * (pull - s_expected);
+    let mut p = plant(d, ZERO_G);
+    let rest = p.rest_length();
+    let y = hold(&mut p, [rest - pull; 3], 1.5);
+    let pcc = p.true_pcc();
+    let shortening = rest - pcc.length;
+    println!(
+        "equal 4 mm pulls: theta {:.3e} deg, shortening {:.4} mm (closed form {:.4} mm, {:+.2e}), tensions {:?} N (closed form {t_expected:.5} N, {:+.2e})",
+        pcc.theta.to_degrees(),
+        1e3 * shortening,
+        1e3 * s_expected,
+        shortening / s_expected - 1.0,
+        &y[3..6],
+        y[3] / t_expected - 1.0
+    );
+    // Measured: theta 0 exactly; shortening 3.6875 mm, -7.6e-7 off the closed form; tension
+    // 0.62509 N, +9.0e-6 (pull - s is a small difference); the tensions are equal to the bit.
+    assert!(pcc.theta.to_degrees() < 1e-4);
+    assert!(
+        (shortening / s_expected - 1.0).abs() < 5e-6,
+        "shortening {shortening} m vs {s_expected} m"
+    );
+    for t in &y[3..6] {
+        assert!((t / t_expected - 1.0).abs() < 5e-5, "tension {t} N vs {t_expected} N");
+        assert!((t - y[3]).abs() < 1e-9 * y[3]);
+    }
 }
 
 #[test]
@@ -184,8 +209,9 @@ fn steady_bend_follows_pcc_tendon_lengths_and_arc() {
             100.0 * worst_chord / change
         );
         assert!(pcc.theta.to_degrees() > 20.0, "a real bend");
+        // Measured: 2.6 / 1.8 % (plain arc), 0.06 / 0.23 % (straight chords), 3 / 5 springs.
         assert!(worst_plain < 0.05 * change);
-        assert!(worst_chord < 0.02 * change);
+        assert!(worst_chord < 0.005 * change);
         // Every disk lies on the arc fitted to the tip, within 2 % of the section length.
         let fit = Pcc {
             length: pcc.length,
@@ -205,7 +231,9 @@ fn steady_bend_follows_pcc_tendon_lengths_and_arc() {
             100.0 * worst_disk / section,
             100.0 * tip_err / section
         );
-        assert!(worst_disk < 0.02 * section && tip_err < 0.02 * section);
+        // Measured: 0.021 % (3 springs), 0.61 % (5 springs) of L.
+        let bar = if springs == 3 { 0.002 } else { 0.02 };
+        assert!(worst_disk < bar * section && tip_err < bar * section);
     }
 }
 
@@ -341,10 +369,10 @@ fn torque_input_holds_tension_equal_to_torque_over_pulley_radius() {
     let t = p.tensions();
     let pcc = p.true_pcc();
     println!("motor torque {tau} N m on a {r} m pulley: tension {:.4} N (statics {:.4}), theta {:.2} deg, phi {:.2} deg", t[0], tau / r, pcc.theta.to_degrees(), pcc.phi.to_degrees());
-    assert!(
-        (t[0] / (tau / r) - 1.0).abs() < 0.01,
-        "at rest the motor torque balances the cable"
-    );
+    let rel = t[0] / (tau / r) - 1.0;
+    println!("tension / (torque / radius) - 1 = {rel:.2e}");
+    // Measured: 8.9e-16 (the stalled motor's torque over the cable, in f64).
+    assert!(rel.abs() < 1e-14, "at rest the motor torque balances the cable: {rel}");
     assert!(pcc.theta.to_degrees() > 5.0 && wrap_deg(pcc.phi.to_degrees()).abs() < 5.0);
 }
 
