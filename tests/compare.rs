@@ -50,6 +50,8 @@ fn identify(name: &str, output: &str, label: &str, fits: &[f64]) -> IdentifySumm
             zeros: Vec::new(),
         }),
         hammerstein_wiener: None,
+        structure_bests: Vec::new(),
+        equal_orders: None,
     }
 }
 

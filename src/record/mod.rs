@@ -4,6 +4,7 @@ pub mod control_summary;
 pub mod hw_summary;
 pub mod rerun_log;
 pub mod results;
+pub mod structure_comparison;
 pub mod summary;
 
 pub use rerun_log::{Recorder, Sink};

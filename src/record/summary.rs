@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::control_summary::{control_markdown, LoopMetrics};
 use super::hw_summary::HwSummary;
+use super::structure_comparison::{structures_markdown, EqualOrders, StructureBest};
 use crate::data::{Dataset, Role};
 
 /// The control metrics table, next to `summary.json`.
@@ -62,6 +63,12 @@ pub struct IdentifySummary {
     /// The Hammerstein-Wiener model started from the selection, when asked.
     #[serde(default)]
     pub hammerstein_wiener: Option<HwSummary>,
+    /// For a search of several structures: the best candidate of each.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub structure_bests: Vec<StructureBest>,
+    /// For a search of ARX and ARMAX: ARMAX minus ARX at equal (na, nb, nk).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub equal_orders: Option<EqualOrders>,
 }
 
 /// The lag of largest |r| between an input and the output, over lags >= 0.
@@ -252,6 +259,10 @@ fn identify_markdown(id: &IdentifySummary) -> String {
         "\nPoles per input: {}.\nZeros per input: {}.\n",
         format_roots(&m.poles),
         format_roots(&m.zeros)
+    ));
+    md.push_str(&structures_markdown(
+        &id.structure_bests,
+        id.equal_orders.as_ref(),
     ));
     if let Some(hw) = &id.hammerstein_wiener {
         md.push_str(&hw.to_markdown());
