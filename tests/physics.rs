@@ -5,7 +5,6 @@ mod common;
 
 use common::two_link::TwoLink;
 use plantbench::plant::Plant;
-use plantbench::robot::actuator::ActuatorSpec;
 use plantbench::sim::{ArmOptions, ArmPlant};
 
 fn torques(t: f64) -> [f64; 2] {
@@ -134,21 +133,14 @@ fn energy_drift_below_one_percent_over_ten_seconds() {
     );
 }
 
-/// Closed-form steady speed of a DC-motor joint: eta n kt (V - ke n w)/R = b w + Fc.
-fn steady_speed(spec: &plantbench::robot::JointSpec, volts: f64) -> f64 {
-    let ActuatorSpec::DcMotor(m) = &spec.actuator else {
-        panic!("joint is not a DC motor")
-    };
-    let f = spec.friction.as_ref().expect("friction");
-    let (eta, fc) = if volts > 0.0 {
-        (m.efficiency_positive, f.coulomb_positive)
-    } else {
-        (m.efficiency_negative, f.coulomb_negative)
-    };
-    let drive = eta * m.gear_ratio * m.torque_constant_nm_per_a / m.resistance_ohm;
-    let damping = f.viscous + drive * m.gear_ratio * m.back_emf_v_s_per_rad;
-    (drive * volts - fc * volts.signum()) / damping
-}
+/// Joint 1's steady speeds at +-3 V, worked by hand from scara.toml's numbers rather than from
+/// the code: the motor's stall torque at the joint n kt V / R = 100 * 0.025 * 3 / 2 = 3.75 N m
+/// and no-load speed V / (ke n) = 1.2 rad/s; motoring, the gear passes eta of that torque-speed
+/// line and friction b w + Fc takes it:
+/// +3 V: 0.85 * 3.75 (1 - w / 1.2) = 0.05 w + 0.4, w = 2.7875 / 2.70625 = 1.03002 rad/s;
+/// -3 V: 0.70 * 3.75 (1 - w / 1.2) = 0.05 w + 1.2, w = 1.425 / 2.2375 = 0.63687 rad/s.
+const JOINT1_AT_PLUS_3_V: f64 = 1.03002;
+const JOINT1_AT_MINUS_3_V: f64 = -0.63687;
 
 fn actuated(initial: &[(&str, f64)]) -> ArmPlant {
     let options = ArmOptions {
@@ -174,10 +166,8 @@ fn measured_speed(volts: f64) -> f64 {
 
 #[test]
 fn equal_and_opposite_voltages_give_asymmetric_speeds() {
-    let robot = common::scara();
-    let spec = &robot.file.joints[0];
     let (wp, wn) = (measured_speed(3.0), measured_speed(-3.0));
-    let (ep, en) = (steady_speed(spec, 3.0), steady_speed(spec, -3.0));
+    let (ep, en) = (JOINT1_AT_PLUS_3_V, JOINT1_AT_MINUS_3_V);
     println!(
         "+3 V: {wp:.4} rad/s (closed form {ep:.4}); -3 V: {wn:.4} rad/s (closed form {en:.4})"
     );
@@ -188,11 +178,12 @@ fn equal_and_opposite_voltages_give_asymmetric_speeds() {
         expected > 1.2,
         "the SCARA must be configured visibly asymmetric"
     );
+    // Measured 1e-4 and 6e-4 off (still settling after 1 s), 4e-4 on the ratio: bars 5e-3.
     assert!(
-        (ratio / expected - 1.0).abs() < 0.05,
+        (ratio / expected - 1.0).abs() < 5e-3,
         "ratio {ratio} vs {expected}"
     );
-    assert!((wp / ep - 1.0).abs() < 0.05 && (wn / en - 1.0).abs() < 0.05);
+    assert!((wp / ep - 1.0).abs() < 5e-3 && (wn / en - 1.0).abs() < 5e-3);
 }
 
 #[test]
@@ -213,8 +204,10 @@ fn joint_limits_hold_under_full_voltage() {
 }
 
 #[test]
-fn gravity_pulls_joint_3_and_not_joints_1_2() {
-    let robot = common::scara();
+fn the_self_locking_quill_holds_against_gravity_and_joints_1_2_stay() {
+    // Joint 3's 50 % lead screw cannot be back-driven (scara.toml): unpowered, the quill's
+    // 5.1 N only creeps at 5.1 N * STICK_EFFICIENCY / (n^2 kt ke / R) = 1.5 um/s. Through the
+    // motoring law on every torque it fell at 18 mm/s.
     let mut plant = actuated(&[("joint3", -0.05)]);
     let (q_start, _) = plant.joint_state();
     let mut speed = 0.0;
@@ -225,33 +218,17 @@ fn gravity_pulls_joint_3_and_not_joints_1_2() {
         }
     }
     let (q, _) = plant.joint_state();
-    // Closed form: m g - Fc = (b + eta n^2 kt ke / R) v, with the quill and wrist as the load.
-    let model = &robot.model;
-    let j3 = model.joint_index("joint3").expect("joint3");
-    let load: f64 = model
-        .links
-        .iter()
-        .skip(model.joints[j3].child)
-        .map(|l| l.inertial.mass_kg)
-        .sum();
-    let spec = &robot.file.joints[2];
-    let ActuatorSpec::DcMotor(m) = &spec.actuator else {
-        panic!()
-    };
-    let f = spec.friction.as_ref().expect("friction");
-    let damping = f.viscous
-        + m.efficiency_negative
-            * m.gear_ratio.powi(2)
-            * m.torque_constant_nm_per_a
-            * m.back_emf_v_s_per_rad
-            / m.resistance_ohm;
-    let expected = -(load * 9.81 - f.coulomb_negative) / damping;
-    println!("joint 3 falls at {speed:.5} m/s (closed form {expected:.5}); q1, q2 moved {:.2e}, {:.2e} rad", q[0] - q_start[0], q[1] - q_start[1]);
-    assert!(
-        q[2] < q_start[2] - 1e-3,
-        "joint 3 should sink under gravity"
+    let sunk = q_start[2] - q[2];
+    println!(
+        "joint 3 creeps at {speed:.3e} m/s, sank {sunk:.3e} m in 1 s; q1, q2 moved {:.2e}, \
+         {:.2e} rad",
+        q[0] - q_start[0],
+        q[1] - q_start[1]
     );
-    assert!((speed / expected - 1.0).abs() < 0.05);
+    // Measured -1.55e-6 m/s, and q3 does not change at all (each step's 1.5 nm is below half an
+    // f32 ulp at 0.05 m); bars 1.5e-5 m/s and 1.5e-5 m.
+    assert!(speed.abs() < 1.5e-5, "joint 3 should hold: {speed} m/s");
+    assert!(sunk.abs() < 1.5e-5, "joint 3 sank {sunk} m");
     assert!((q[0] - q_start[0]).abs() < 1e-4 && (q[1] - q_start[1]).abs() < 1e-4);
 }
 

@@ -10,7 +10,7 @@ use crate::channel::{Channel, Unit};
 use crate::engine::streams::{sensor_noise, RandomStreams, RecordStreams};
 use crate::error::{Error, Result};
 use crate::plant::{check_inputs, LinkPose, Plant, Scene, VisualShape};
-use crate::robot::actuator::{ActuatorSpec, ServoState};
+use crate::robot::actuator::{ActuatorSpec, GearState, ServoState};
 use crate::robot::urdf::{Inertial, JointKind};
 use crate::robot::RobotDescription;
 
@@ -97,6 +97,9 @@ struct Actuated {
     parent: RigidBodyHandle,
     /// Joint axis in the child body frame.
     axis_local: Vector,
+    /// Multibody DoF index (its damping carries a motor's speed-proportional torque).
+    dof: usize,
+    gear: GearState,
     servo: ServoState,
     locked: bool,
 }
@@ -302,6 +305,8 @@ impl ArmPlant {
                     child: bodies[joint.child],
                     parent: bodies[joint.parent],
                     axis_local: vec_of(&joint.axis),
+                    dof: mb.link(link_id).map_or(0, |l| l.assembly_id()),
+                    gear: GearState::default(),
                     servo: ServoState::default(),
                     locked,
                 });
@@ -434,11 +439,17 @@ impl ArmPlant {
                 continue;
             }
             let spec = &self.robot.file.joints[j.spec];
+            let mut damping = 0.0;
             let tau = match self.options.drive {
                 Drive::Torque => u[i],
                 Drive::Actuators => {
                     let drive = match &spec.actuator {
-                        ActuatorSpec::DcMotor(m) => m.joint_torque(u[i], qd[i]),
+                        ActuatorSpec::DcMotor(m) => {
+                            // Implicit, so the steep back-drive and stick branches are stable.
+                            let d = m.drive_step(&mut j.gear, u[i], qd[i]);
+                            damping = d.damping_nm_s;
+                            d.torque_nm
+                        }
                         ActuatorSpec::Servo(s) => {
                             s.joint_torque(&mut j.servo, u[i], q[i], qd[i], dt)
                         }
@@ -446,6 +457,11 @@ impl ArmPlant {
                     drive + spec.friction.as_ref().map_or(0.0, |f| f.torque(qd[i]))
                 }
             } as f32;
+            if let Some((mb, _)) = self.world.multibody_joints.get_mut(self.multibody_handle) {
+                if let Some(d) = mb.damping_mut().get_mut(j.dof) {
+                    *d = damping as f32;
+                }
+            }
             let bodies = &mut self.world.bodies;
             let Some(child) = bodies.get(j.child) else {
                 continue;
