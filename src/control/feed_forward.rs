@@ -8,7 +8,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::pid::{Pid, PidSpec};
-use super::Controller;
+use super::{Controller, ControllerSignal, SignalKind, SignalUnit};
 use crate::config::Check;
 use crate::error::Result;
 
@@ -83,8 +83,11 @@ impl Controller for FeedForward {
             .update_with_offset(reference, measurement, self.u_ff)
     }
 
-    fn signals(&self) -> Vec<(&'static str, f64)> {
-        vec![("r_rate", self.rate), ("u_ff", self.u_ff)]
+    fn signals(&self) -> Vec<ControllerSignal> {
+        vec![
+            ControllerSignal::new("r_rate", SignalKind::Other, SignalUnit::One, self.rate),
+            ControllerSignal::new("u_ff", SignalKind::Other, SignalUnit::One, self.u_ff),
+        ]
     }
 
     fn output_limit(&self) -> f64 {
@@ -145,8 +148,8 @@ mod tests {
         let mut c = FeedForward::new(spec(2.0, 0.5), 0.01);
         c.update(0.0, 0.0);
         let u = c.update(0.01, 0.0); // dr/dt = 1
-        assert_eq!(c.signals()[0], ("r_rate", 1.0));
-        assert!((c.signals()[1].1 - 2.5).abs() < 1e-12);
+        assert_eq!((c.signals()[0].name, c.signals()[0].value), ("r_rate", 1.0));
+        assert!((c.signals()[1].value - 2.5).abs() < 1e-12);
         assert!((u - (20.0 * 0.01 + 2.5)).abs() < 1e-12);
     }
 }

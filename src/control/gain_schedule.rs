@@ -5,7 +5,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::pid::{default_filter, default_true, Pid, PidSpec};
-use super::Controller;
+use super::{Controller, ControllerSignal, SignalKind, SignalUnit};
 use crate::config::Check;
 use crate::error::Result;
 
@@ -178,13 +178,18 @@ impl Controller for GainSchedule {
         self.pid.update(reference, measurement)
     }
 
-    fn signals(&self) -> Vec<(&'static str, f64)> {
+    fn signals(&self) -> Vec<ControllerSignal> {
         let (kp, ki, kd) = self.pid.gains();
         vec![
-            ("schedule", self.schedule),
-            ("kp", kp),
-            ("ki", ki),
-            ("kd", kd),
+            ControllerSignal::new(
+                "schedule",
+                SignalKind::Schedule,
+                SignalUnit::One,
+                self.schedule,
+            ),
+            ControllerSignal::gain("kp", kp),
+            ControllerSignal::gain("ki", ki),
+            ControllerSignal::gain("kd", kd),
         ]
     }
 
@@ -242,8 +247,10 @@ mod tests {
         // First sample: no earlier error to keep continuous, so kp(0.5) = 2 acts on it all.
         assert!((c.update(0.5, 0.0) - 1.0).abs() < 1e-12);
         let sig = c.signals();
-        assert_eq!(sig[0], ("schedule", 0.5));
-        assert_eq!(sig[1], ("kp", 2.0));
+        assert_eq!((sig[0].name, sig[0].value), ("schedule", 0.5));
+        assert_eq!(sig[0].kind, SignalKind::Schedule);
+        assert_eq!((sig[1].name, sig[1].value), ("kp", 2.0));
+        assert_eq!(sig[1].kind, SignalKind::Gain);
     }
 
     #[test]
@@ -253,16 +260,24 @@ mod tests {
             vec![point(-1.0, 1.0, 0.5, 0.0), point(1.0, 4.0, 2.0, 0.0)],
         );
         let mut c = GainSchedule::new(s, 0.01);
-        let kp = |c: &GainSchedule| c.signals()[1].1;
+        let kp = |c: &GainSchedule| c.signals()[1].value;
         c.update(0.0, 0.0);
-        assert_eq!((c.signals()[0].1, kp(&c)), (1.0, 4.0), "up before any move");
+        assert_eq!(
+            (c.signals()[0].value, kp(&c)),
+            (1.0, 4.0),
+            "up before any move"
+        );
         c.update(-0.1, 0.0);
-        assert_eq!((c.signals()[0].1, kp(&c)), (-1.0, 1.0), "moving down");
+        assert_eq!((c.signals()[0].value, kp(&c)), (-1.0, 1.0), "moving down");
         c.update(-0.1, -0.05);
         assert_eq!(kp(&c), 1.0, "held while the reference stays");
         c.update(0.2, -0.05);
-        assert_eq!((c.signals()[0].1, kp(&c)), (1.0, 4.0), "moving up again");
-        assert_eq!(c.signals()[2], ("ki", 2.0));
+        assert_eq!(
+            (c.signals()[0].value, kp(&c)),
+            (1.0, 4.0),
+            "moving up again"
+        );
+        assert_eq!((c.signals()[2].name, c.signals()[2].value), ("ki", 2.0));
     }
 
     #[test]
@@ -276,8 +291,8 @@ mod tests {
             c.update(0.0, 0.01 * k as f64); // 1 unit/s
         }
         let sig = c.signals();
-        assert!((sig[0].1 - 1.0).abs() < 1e-9, "{sig:?}");
-        assert!((sig[1].1 - 3.0).abs() < 1e-8, "{sig:?}");
+        assert!((sig[0].value - 1.0).abs() < 1e-9, "{sig:?}");
+        assert!((sig[1].value - 3.0).abs() < 1e-8, "{sig:?}");
     }
 
     #[test]

@@ -17,7 +17,7 @@ use super::measured_rate::MeasuredRate;
 use super::mrac::AdaptiveGainSpec;
 use super::pid::default_filter;
 use super::reference_model::ReferenceModel;
-use super::{saturate, Controller};
+use super::{saturate, Controller, ControllerSignal, SignalKind, SignalUnit};
 use crate::config::Check;
 use crate::error::Result;
 
@@ -177,13 +177,18 @@ impl Controller for LyapunovMrac {
         u
     }
 
-    fn signals(&self) -> Vec<(&'static str, f64)> {
+    fn signals(&self) -> Vec<ControllerSignal> {
         vec![
-            ("y_model", self.y_model),
-            ("e_m", self.e_m),
-            ("k_x1", self.theta[0]),
-            ("k_x2", self.theta[1]),
-            ("k_r", self.theta[2]),
+            ControllerSignal::new(
+                "y_model",
+                SignalKind::Model,
+                SignalUnit::Output,
+                self.y_model,
+            ),
+            ControllerSignal::new("e_m", SignalKind::Other, SignalUnit::Output, self.e_m),
+            ControllerSignal::gain("k_x1", self.theta[0]),
+            ControllerSignal::gain("k_x2", self.theta[1]),
+            ControllerSignal::gain("k_r", self.theta[2]),
         ]
     }
 

@@ -20,14 +20,67 @@ pub use pid::{Pid, PidSpec};
 pub use reference_model::ReferenceModel;
 pub use spec::ControllerSpec;
 
+/// What an internal controller signal is, for the runner to record and use it without
+/// reading its name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SignalKind {
+    /// A gain the controller applies (fixed, scheduled or adapted); the gains a run ends
+    /// with are reported and can start a later run (`initial_gains_from`).
+    Gain,
+    /// The reference model's output: what the loop is meant to follow. At most one per
+    /// controller.
+    Model,
+    /// The variable a gain schedule interpolates over.
+    Schedule,
+    /// Anything else: model-following error, feed-forward terms, rates.
+    Other,
+}
+
+/// The unit of a controller signal, relative to the loop it runs in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SignalUnit {
+    /// The unit of the loop's output (a model output, a following error).
+    Output,
+    /// Recorded as unit 1 (gains, scheduling variables, feed-forward terms).
+    One,
+}
+
+/// One internal signal of a controller as it stands after an update.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerSignal {
+    /// Short name; recorded as `<output>_<name>`.
+    pub name: &'static str,
+    pub kind: SignalKind,
+    pub unit: SignalUnit,
+    pub value: f64,
+}
+
+impl ControllerSignal {
+    /// A signal of any kind.
+    pub fn new(name: &'static str, kind: SignalKind, unit: SignalUnit, value: f64) -> Self {
+        Self {
+            name,
+            kind,
+            unit,
+            value,
+        }
+    }
+
+    /// A gain, recorded as unit 1.
+    pub fn gain(name: &'static str, value: f64) -> Self {
+        Self::new(name, SignalKind::Gain, SignalUnit::One, value)
+    }
+}
+
 /// A discrete controller, called once per sample.
 pub trait Controller {
     /// Actuation for this sample from the reference and the measurement.
     fn update(&mut self, reference: f64, measurement: f64) -> f64;
 
-    /// Named internal signals (model output, adapted gains, schedule variable...) as they
-    /// stand after the last `update`, for recording next to the plant channels.
-    fn signals(&self) -> Vec<(&'static str, f64)> {
+    /// Internal signals (model output, adapted gains, schedule variable...) as they stand
+    /// after the last `update`, for recording next to the plant channels. The same names and
+    /// kinds in the same order at every sample.
+    fn signals(&self) -> Vec<ControllerSignal> {
         Vec::new()
     }
 

@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 use super::measured_rate::MeasuredRate;
 use super::pid::default_filter;
 use super::reference_model::ReferenceModel;
-use super::{saturate, Controller};
+use super::{saturate, Controller, ControllerSignal, SignalKind, SignalUnit};
 use crate::config::Check;
 use crate::error::Result;
 
@@ -210,13 +210,18 @@ impl Controller for MitMrac {
         u
     }
 
-    fn signals(&self) -> Vec<(&'static str, f64)> {
+    fn signals(&self) -> Vec<ControllerSignal> {
         vec![
-            ("y_model", self.y_model),
-            ("e_m", self.e_m),
-            ("kp", self.theta[0]),
-            ("ki", self.theta[1]),
-            ("kd", self.theta[2]),
+            ControllerSignal::new(
+                "y_model",
+                SignalKind::Model,
+                SignalUnit::Output,
+                self.y_model,
+            ),
+            ControllerSignal::new("e_m", SignalKind::Other, SignalUnit::Output, self.e_m),
+            ControllerSignal::gain("kp", self.theta[0]),
+            ControllerSignal::gain("ki", self.theta[1]),
+            ControllerSignal::gain("kd", self.theta[2]),
         ]
     }
 
@@ -283,7 +288,8 @@ pub(crate) mod tests {
                 let y = plant.position();
                 let u = c.update(square(k), y);
                 plant.step(u);
-                (y, u, c.signals())
+                let s = c.signals().iter().map(|s| (s.name, s.value)).collect();
+                (y, u, s)
             })
             .collect()
     }

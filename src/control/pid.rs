@@ -4,7 +4,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::{saturate, Controller};
+use super::{saturate, Controller, ControllerSignal};
 use crate::config::Check;
 use crate::error::Result;
 
@@ -125,11 +125,11 @@ impl Controller for Pid {
         self.update_with_offset(reference, measurement, 0.0)
     }
 
-    fn signals(&self) -> Vec<(&'static str, f64)> {
+    fn signals(&self) -> Vec<ControllerSignal> {
         vec![
-            ("kp", self.spec.kp),
-            ("ki", self.spec.ki),
-            ("kd", self.spec.kd),
+            ControllerSignal::gain("kp", self.spec.kp),
+            ControllerSignal::gain("ki", self.spec.ki),
+            ControllerSignal::gain("kd", self.spec.kd),
         ]
     }
 

@@ -6,9 +6,9 @@ use std::collections::BTreeMap;
 use crate::channel::{Channel, Unit};
 use crate::control::metrics::{step_info, tracking_metrics};
 use crate::control::mrac::AdaptiveGainSpec;
-use crate::control::{Controller, ControllerSpec};
-use crate::data::{Dataset, Role, Series};
-use crate::engine::streams::{disturbance, reference, RecordStreams};
+use crate::control::ControllerSpec;
+use crate::data::Dataset;
+use crate::engine::{self, Plan, RecordStreams};
 use crate::error::{Error, Result};
 use crate::excite::SignalSpec;
 use crate::ident::hw::{HwModel, HwPlant};
@@ -32,20 +32,6 @@ pub(super) struct ControlOutcome {
     pub dataset: Dataset,
     pub metrics: Vec<LoopMetrics>,
     pub final_gains: Vec<Vec<(String, f64)>>,
-}
-
-/// Names of controller signals that are gains (carried over by `initial_gains_from`).
-fn is_gain(name: &str) -> bool {
-    name.starts_with('k')
-}
-
-/// Reference-model output and model-following error are in the output's unit; gains,
-/// scheduling variables and feed-forward terms are recorded as unit 1.
-fn signal_unit(name: &str, output: Unit) -> Unit {
-    match name {
-        "y_model" | "e_m" => output,
-        _ => Unit::One,
-    }
 }
 
 /// `spec` with the initial values of its adaptive gains replaced by `gains` (by signal
@@ -81,7 +67,7 @@ pub(super) fn run_control(
     plant: &mut dyn Plant,
     streams: &RecordStreams,
     start_gains: Option<&Vec<Vec<(String, f64)>>>,
-    mut on_sample: impl FnMut(usize, &dyn Plant) -> Result<()>,
+    on_sample: impl FnMut(usize, &dyn Plant) -> Result<()>,
 ) -> Result<ControlOutcome> {
     let ts = plant.sample_time_secs();
     let n = run.samples;
@@ -89,99 +75,31 @@ pub(super) fn run_control(
         run: run.name.clone(),
         message,
     };
-    let mut controllers: Vec<Box<dyn Controller + Send>> = Vec::with_capacity(run.loops.len());
-    for (i, l) in run.loops.iter().enumerate() {
-        let spec = match start_gains.and_then(|g| g.get(i)) {
-            Some(gains) => with_initial_gains(&l.controller, gains),
-            None => l.controller.clone(),
-        };
-        controllers.push(spec.build(ts).map_err(|e| fail(e.to_string()))?);
-    }
-    let references: Vec<Vec<f64>> = run
+    let specs: Vec<ControllerSpec> = run
         .loops
         .iter()
-        .map(|l| {
-            let mut rng = streams.rng(&reference(&l.output_name));
-            l.reference.generate(n, ts, l.scale, &mut rng)
-        })
-        .collect();
-    let disturbances: Vec<(usize, Vec<f64>)> = run
-        .disturbances
-        .iter()
         .enumerate()
-        .map(|(i, (input, signal))| {
-            // Counted per input, so adding a disturbance elsewhere leaves this one alone.
-            let nth = run.disturbances[..i]
-                .iter()
-                .filter(|(o, _)| o == input)
-                .count();
-            let name = &plant.inputs()[*input].name;
-            let mut rng = streams.rng(&disturbance(name, nth));
-            (*input, signal.generate(n, ts, 1.0, &mut rng))
+        .map(|(i, l)| match start_gains.and_then(|g| g.get(i)) {
+            Some(gains) => with_initial_gains(&l.controller, gains),
+            None => l.controller.clone(),
         })
         .collect();
-    let n_in = plant.inputs().len();
-    let mut u = vec![0.0; n_in];
-    // What the controllers commanded, for the effort and smoothness metrics.
-    let mut commanded = vec![Vec::with_capacity(n); run.loops.len()];
-    let mut u_log = vec![Vec::with_capacity(n); n_in];
-    let mut y_log = vec![Vec::with_capacity(n); plant.outputs().len()];
-    let mut signal_log: Vec<Vec<(&'static str, Vec<f64>)>> = vec![Vec::new(); run.loops.len()];
-    let mut y = plant.observe();
-    for k in 0..n {
-        on_sample(k, plant)?;
-        if let Some((_, kg)) = run.payload.filter(|(at, _)| *at == k) {
-            plant.set_payload_kg(kg)?;
-        }
-        for (i, (l, c)) in run.loops.iter().zip(controllers.iter_mut()).enumerate() {
-            u[l.input] = c.update(references[i][k], y[l.output]);
-            commanded[i].push(u[l.input]);
-            let signals = c.signals();
-            let log = &mut signal_log[i];
-            if log.is_empty() {
-                *log = signals
-                    .iter()
-                    .map(|(name, _)| (*name, Vec::with_capacity(n)))
-                    .collect();
-            }
-            for ((_, values), (_, v)) in log.iter_mut().zip(&signals) {
-                values.push(*v);
-            }
-        }
-        let mut applied = u.clone();
-        for (input, d) in &disturbances {
-            applied[*input] += d[k];
-        }
-        for (log, v) in u_log.iter_mut().zip(&applied) {
-            log.push(*v);
-        }
-        for (log, v) in y_log.iter_mut().zip(&y) {
-            log.push(*v);
-        }
-        y = plant
-            .step(&applied)
-            .map_err(|e| fail(format!("at sample {k}: {e}")))?;
-    }
+    let plan =
+        Plan::control(run, &specs, streams, plant.inputs(), ts).map_err(|e| fail(e.to_string()))?;
     // Step metrics stop where the run upsets the loop: a payload change or a disturbance.
-    let upset_at = run
-        .payload
-        .map(|p| p.0)
-        .into_iter()
-        .chain(
-            disturbances
-                .iter()
-                .filter_map(|(_, d)| d.iter().position(|v| *v != 0.0)),
-        )
-        .min();
+    let upset_at = plan.upset_at();
+    let trace = engine::run(plant, plan, on_sample, |k, e| {
+        fail(format!("at sample {k}: {e}"))
+    })?;
     let mut metrics = Vec::with_capacity(run.loops.len());
     let mut final_gains = Vec::with_capacity(run.loops.len());
-    for (i, (l, c)) in run.loops.iter().zip(&controllers).enumerate() {
+    for (l, lt) in run.loops.iter().zip(&trace.loops) {
         if !l.scored {
             final_gains.push(Vec::new());
             continue;
         }
-        let (r, yv, uv) = (&references[i], &y_log[l.output], &commanded[i]);
-        let t = tracking_metrics(ts, r, yv, uv, c.output_limit())?;
+        let (r, yv, uv) = (&lt.reference, &trace.outputs[l.output], &lt.commanded);
+        let t = tracking_metrics(ts, r, yv, uv, lt.output_limit)?;
         let step = step_window(&l.reference, l.scale, n, ts, upset_at)
             .filter(|(k0, k1, _)| (yv[*k1 - 1] - yv[*k0]).abs() > 1e-9)
             .map(|(k0, k1, target)| {
@@ -189,15 +107,10 @@ pub(super) fn run_control(
                 step_info(&times, &yv[k0..k1], yv[k0], yv[k1 - 1], Some(target))
             })
             .transpose()?;
-        let model_iae = signal_log[i]
-            .iter()
-            .find(|(name, _)| *name == "y_model")
-            .map(|(_, ym)| yv.iter().zip(ym).map(|(y, m)| (y - m).abs()).sum::<f64>() * ts);
-        let gains: Vec<(String, f64)> = signal_log[i]
-            .iter()
-            .filter(|(name, _)| is_gain(name))
-            .filter_map(|(name, v)| v.last().map(|x| (name.to_string(), *x)))
-            .collect();
+        let model_iae = lt
+            .model_output()
+            .map(|ym| yv.iter().zip(ym).map(|(y, m)| (y - m).abs()).sum::<f64>() * ts);
+        let gains = lt.final_gains();
         metrics.push(LoopMetrics {
             run: run.name.clone(),
             control: run.control.clone(),
@@ -227,24 +140,9 @@ pub(super) fn run_control(
         });
         final_gains.push(gains);
     }
-    let mut series = super::io_series(plant, u_log, y_log);
-    for (l, values) in run.loops.iter().zip(references) {
-        series.push(Series {
-            channel: plant.outputs()[l.output].clone(),
-            role: Role::Reference,
-            values,
-        });
-    }
-    for (l, log) in run.loops.iter().zip(signal_log) {
-        let out = &plant.outputs()[l.output];
-        for (name, values) in log {
-            series.push(Series {
-                channel: Channel::new(format!("{}_{name}", out.name), signal_unit(name, out.unit)),
-                role: Role::Controller,
-                values,
-            });
-        }
-    }
+    let mut series = trace.io_series(plant);
+    series.extend(trace.reference_series(plant));
+    series.extend(trace.controller_series(plant));
     Ok(ControlOutcome {
         dataset: Dataset {
             name: run.name.clone(),

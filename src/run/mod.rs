@@ -9,9 +9,8 @@ use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::control::{Controller, Pid};
-use crate::data::{Dataset, Role, Series};
-use crate::engine::streams::RandomStreams;
+use crate::data::Dataset;
+use crate::engine::{self, Plan, RandomStreams};
 use crate::error::{Error, Result};
 use crate::plant::Plant;
 use crate::record::control_summary::{metrics_csv, LoopMetrics};
@@ -50,85 +49,19 @@ pub fn run_experiment(
     experiment: &Experiment,
     seed: u64,
     _experiment_index: usize,
-    mut on_sample: impl FnMut(usize, &dyn Plant) -> Result<()>,
+    on_sample: impl FnMut(usize, &dyn Plant) -> Result<()>,
 ) -> Result<Dataset> {
+    let streams = RandomStreams::new(seed).experiment(&experiment.name);
     let ts = plant.sample_time_secs();
-    let n = experiment.samples;
-    let n_in = plant.inputs().len();
-    let signals = experiment.signals(
-        &RandomStreams::new(seed).experiment(&experiment.name),
-        plant.inputs(),
-        ts,
-    );
-    let mut pids: Vec<Option<Pid>> = experiment
-        .drives
-        .iter()
-        .map(|d| d.track.as_ref().map(|(_, spec)| Pid::new(spec.clone(), ts)))
-        .collect();
-    let mut u_log = vec![Vec::with_capacity(n); n_in];
-    let mut y_log = vec![Vec::with_capacity(n); plant.outputs().len()];
-    let mut r_log: Vec<Vec<f64>> = experiment
-        .drives
-        .iter()
-        .filter(|d| d.track.is_some())
-        .map(|_| Vec::with_capacity(n))
-        .collect();
-    let mut y = plant.observe();
-    let mut u = vec![0.0; n_in];
-    for k in 0..n {
-        on_sample(k, plant)?;
-        let mut r_i = 0;
-        for (d, (signal, pid)) in experiment
-            .drives
-            .iter()
-            .zip(signals.iter().zip(pids.iter_mut()))
-        {
-            u[d.input] = match (&d.track, pid) {
-                (Some((out, _)), Some(pid)) => {
-                    r_log[r_i].push(signal[k]);
-                    r_i += 1;
-                    pid.update(signal[k], y[*out])
-                }
-                _ => signal[k],
-            };
-        }
-        for (log, v) in u_log.iter_mut().zip(&u) {
-            log.push(*v);
-        }
-        for (log, v) in y_log.iter_mut().zip(&y) {
-            log.push(*v);
-        }
-        y = plant.step(&u)?;
-    }
-    let mut series = io_series(plant, u_log, y_log);
-    let tracked = experiment.drives.iter().filter_map(|d| d.track.as_ref());
-    for ((out, _), values) in tracked.zip(r_log) {
-        series.push(Series {
-            channel: plant.outputs()[*out].clone(),
-            role: Role::Reference,
-            values,
-        });
-    }
+    let plan = Plan::experiment(experiment, &streams, plant.inputs(), ts)?;
+    let trace = engine::run(plant, plan, on_sample, |_, e| e)?;
+    let mut series = trace.io_series(plant);
+    series.extend(trace.reference_series(plant));
     Ok(Dataset {
         name: experiment.name.clone(),
         sample_time_secs: ts,
         series,
     })
-}
-
-/// The applied inputs and the measured outputs of a run, as dataset series.
-fn io_series(plant: &dyn Plant, u_log: Vec<Vec<f64>>, y_log: Vec<Vec<f64>>) -> Vec<Series> {
-    let inputs = plant.inputs().iter().zip(u_log).map(|(c, values)| Series {
-        channel: c.clone(),
-        role: Role::Input,
-        values,
-    });
-    let outputs = plant.outputs().iter().zip(y_log).map(|(c, values)| Series {
-        channel: c.clone(),
-        role: Role::Output,
-        values,
-    });
-    inputs.chain(outputs).collect()
 }
 
 fn progress_bar(total: u64, show: bool) -> ProgressBar {
