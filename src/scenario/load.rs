@@ -6,8 +6,9 @@ use std::path::{Path, PathBuf};
 
 use super::control::{resolve_controls, Channels, ControlPlantSpec, ControlRun};
 use super::schema::{DriveSpec, ScenarioFile, ValueUnit};
+use super::sweep::{Overrides, Target};
 use crate::channel::{Channel, Unit};
-use crate::config::{read_toml, Check};
+use crate::config::{parse_toml, Check};
 use crate::control::PidSpec;
 use crate::data::{load_dataset, Dataset};
 use crate::engine::streams::{RandomStreams, RecordStreams};
@@ -68,7 +69,15 @@ pub(super) fn valid_name(s: &str) -> bool {
 impl Scenario {
     /// Load and validate a scenario file.
     pub fn load(path: &Path) -> Result<Self> {
-        let (file, text): (ScenarioFile, String) = read_toml(path)?;
+        Self::load_with(path, &Overrides::default())
+    }
+
+    /// Load a scenario with one sweep case's overrides applied to the scenario's and the
+    /// robot's TOML text before validation.
+    pub fn load_with(path: &Path, overrides: &Overrides) -> Result<Self> {
+        let raw = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
+        let text = overrides.apply(Target::Scenario, &raw, path)?;
+        let file: ScenarioFile = parse_toml(&text, path)?;
         let check = Check {
             path,
             text: Some(&text),
@@ -150,7 +159,10 @@ impl Scenario {
                 ),
             ));
         }
-        let robot = Robot::load(&robot_path)?;
+        let robot_text = std::fs::read_to_string(&robot_path)
+            .map_err(|e| Error::io(&robot_path, "reading", e))?;
+        let robot_text = overrides.apply(Target::Robot, &robot_text, path)?;
+        let robot = Robot::from_text(&robot_path, robot_text)?;
 
         let sim = &file.simulation;
         check.positive("simulation.physics_dt_secs", sim.physics_dt_secs)?;
