@@ -44,7 +44,11 @@ const UNSCORED: usize = 50;
 #[test]
 fn silverbox_hw_beats_the_best_linear_model() {
     let path = common::root().join("scenarios/data/silverbox/SNLS80mV.csv");
-    assert!(path.is_file(), "measured data file {} is missing", path.display());
+    assert!(
+        path.is_file(),
+        "measured data file {} is missing",
+        path.display()
+    );
     let (names, cols) = read_columns(&path, DataFormat::Csv).expect("Silverbox CSV reads");
     let col = |n: &str| {
         cols[names
@@ -176,9 +180,19 @@ fn silverbox_hw_beats_the_best_linear_model() {
         "  HW tanh networks in/out             {hw_ms:10.3}   {hw_arrow:10.3}   {hw_secs:6.1} s"
     );
     println!("  HW cubic output polynomial          {poly_ms:10.3}   {poly_arrow:10.3}   {poly_secs:6.1} s");
-    assert!(
-        hw_ms < lin_ms,
-        "HW (networks) multisine-test RMSE {hw_ms:.3} mV is not below the linear {lin_ms:.3} mV"
-    );
-    assert!(poly_ms < lin_ms, "HW (cubic output) multisine-test RMSE {poly_ms:.3} mV is not below the linear {lin_ms:.3} mV");
+    // Measured (README): linear 6.960 / 14.404 mV, networks 6.924 / 14.126 mV, cubic output
+    // 6.910 / 14.179 mV (multisine / arrow test): gains of 0.036 / 0.28 and 0.050 / 0.225 mV;
+    // each bar is about a third of its gain.
+    let bars = [
+        ("networks", "multisine", hw_ms, lin_ms, 0.012),
+        ("networks", "arrow", hw_arrow, lin_arrow, 0.09),
+        ("cubic output", "multisine", poly_ms, lin_ms, 0.017),
+        ("cubic output", "arrow", poly_arrow, lin_arrow, 0.075),
+    ];
+    for (model, record, hw, linear, margin) in bars {
+        assert!(
+            hw < linear - margin,
+            "HW ({model}) {record}-test RMSE {hw:.3} mV is not {margin} mV below the linear {linear:.3} mV"
+        );
+    }
 }

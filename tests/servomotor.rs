@@ -61,13 +61,15 @@ fn step_response_matches_the_transfer_function_of_equation_9() {
             .fold(0.0, f64::max);
         let peak = y.iter().copied().fold(0.0, f64::max);
         println!(
-            "Ts {ts}: max |y - TF step| {worst:.2e} of a unit step; peak {peak:.3}, final {:.4}",
-            y[n - 1]
+            "Ts {ts}: max |y - TF step| {worst:.2e} of a unit step; peak {peak:.5}, final {:.3e} off 1",
+            y[n - 1] - 1.0
         );
-        assert!(worst < 0.01, "servomotor deviates from (9) by {worst}");
+        // Measured: 3.5e-14 (Ts 0.01), 2.9e-14 (Ts 0.002); final value 1.9e-4 off 1 after 3 s.
+        assert!(worst < 3e-13, "servomotor deviates from (9) by {worst}");
         assert!(
-            (y[n - 1] - 1.0).abs() < 0.02,
-            "the PI loop reaches the set-point"
+            (y[n - 1] - 1.0).abs() < 2e-3,
+            "the PI loop reaches the set-point: {}",
+            y[n - 1]
         );
         assert!(y[10] > 0.0 && peak < 1.5, "a real, stable response");
     }

@@ -135,7 +135,10 @@ fn pulling_one_tendon_bends_toward_it_monotonically() {
             );
             assert!(pcc.theta > last_theta, "theta grows with the pull");
             // Measured: at most 0.09 deg (8 mm pulls on tendons 2 and 3).
-            assert!(phi_err.abs() < 0.5, "bends toward the pulled tendon: {phi_err} deg");
+            assert!(
+                phi_err.abs() < 0.5,
+                "bends toward the pulled tendon: {phi_err} deg"
+            );
             last_theta = pcc.theta;
         }
     }
@@ -176,7 +179,10 @@ fn equal_pulls_compress_without_bending() {
         "shortening {shortening} m vs {s_expected} m"
     );
     for t in &y[3..6] {
-        assert!((t / t_expected - 1.0).abs() < 5e-5, "tension {t} N vs {t_expected} N");
+        assert!(
+            (t / t_expected - 1.0).abs() < 5e-5,
+            "tension {t} N vs {t_expected} N"
+        );
         assert!((t - y[3]).abs() < 1e-9 * y[3]);
     }
 }
@@ -372,15 +378,18 @@ fn torque_input_holds_tension_equal_to_torque_over_pulley_radius() {
     let rel = t[0] / (tau / r) - 1.0;
     println!("tension / (torque / radius) - 1 = {rel:.2e}");
     // Measured: 8.9e-16 (the stalled motor's torque over the cable, in f64).
-    assert!(rel.abs() < 1e-14, "at rest the motor torque balances the cable: {rel}");
+    assert!(
+        rel.abs() < 1e-14,
+        "at rest the motor torque balances the cable: {rel}"
+    );
     assert!(pcc.theta.to_degrees() > 5.0 && wrap_deg(pcc.phi.to_degrees()).abs() < 5.0);
 }
 
 /// A 3-spring chain with the shipped camera noise (0.5 mm, 0.005 rad per axis) and the phi
 /// outputs of the section, its truth and every spring.
 fn noisy_chain(seed: u64) -> TendonPlant {
-    let mut d = TendonDescription::load(&common::root().join("robots/tendon/tendon3.toml"))
-        .expect("loads");
+    let mut d =
+        TendonDescription::load(&common::root().join("robots/tendon/tendon3.toml")).expect("loads");
     d.file.camera.position_noise_m = 0.0005;
     d.file.camera.orientation_noise_rad = 0.005;
     d.file.outputs = [
@@ -472,7 +481,10 @@ fn noisy_camera_phi_tracks_phi_true_once_bent() {
     );
     assert!(theta_at >= 0.025, "defined only above 5 sigma: {theta_at}");
     assert!(last[2].to_degrees() > 10.0, "a real bend");
-    assert!(worst_ratio < 5.0, "phi off phi_true by {worst_ratio} sigma / theta");
+    assert!(
+        worst_ratio < 5.0,
+        "phi off phi_true by {worst_ratio} sigma / theta"
+    );
     assert!(worst_step_deg < 30.0, "phi jumped by {worst_step_deg} deg");
     assert!(wrap_deg(last[3].to_degrees() - 120.0).abs() < 1.0);
 }
@@ -503,7 +515,12 @@ fn dataset_metadata_says_how_undefined_phi_is_handled() {
             .and_then(|c| c.note.clone())
             .unwrap_or_default()
     };
-    println!("phi: {}\nphi_s2: {}\nphi_true: {}", note("phi"), note("phi_s2"), note("phi_true"));
+    println!(
+        "phi: {}\nphi_s2: {}\nphi_true: {}",
+        note("phi"),
+        note("phi_s2"),
+        note("phi_true")
+    );
     assert!(note("phi").starts_with("undefined while theta < 2.500e-2 rad (5 x theta's"));
     assert!(note("phi").contains("last defined value is held, 0 before any"));
     assert!(note("phi_s1").contains("theta_s1 < 2.500e-2 rad"));

@@ -216,7 +216,9 @@ mod tests {
         assert_eq!(gated.update(0.019, 2.0), 0.0);
         assert_eq!(gated.update(0.021, 0.4), 0.4);
         assert_eq!(gated.update(0.01, -2.5), 0.4);
-        assert!(gated.note("theta", "why").contains("theta < 2.000e-2 rad (why)"));
+        assert!(gated
+            .note("theta", "why")
+            .contains("theta < 2.000e-2 rad (why)"));
     }
 
     /// The straight-section theta of a tag with per-axis orientation noise sigma is Rayleigh

@@ -347,7 +347,11 @@ impl TendonPlant {
                 _ => {
                     let i = o.strip_prefix("phi_s")?.parse::<usize>().ok()?;
                     let hold = phi_springs.get(i.checked_sub(1)?)?;
-                    Some(camera(hold, &format!("theta_s{i}"), if i == 1 { 1 } else { 2 }))
+                    Some(camera(
+                        hold,
+                        &format!("theta_s{i}"),
+                        if i == 1 { 1 } else { 2 },
+                    ))
                 }
             }
         };

@@ -145,7 +145,9 @@ fn nonlinearity_errors(est: &HwModel, truth: &HwModel, val: &IdData) -> (f64, f6
     let worst = |fit: &[f64], want: &[f64]| {
         let (lo, hi) = want
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(*x), b.max(*x))
+            });
         let err = fit
             .iter()
             .zip(want)
@@ -153,21 +155,31 @@ fn nonlinearity_errors(est: &HwModel, truth: &HwModel, val: &IdData) -> (f64, f6
             .fold(0.0, f64::max);
         err / (hi - lo)
     };
-    let (te, tt) = (est.trace(&val.inputs).unwrap(), truth.trace(&val.inputs).unwrap());
+    let (te, tt) = (
+        est.trace(&val.inputs).unwrap(),
+        truth.trace(&val.inputs).unwrap(),
+    );
     let (ulo, uhi) = val.inputs[0]
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
-    let u: Vec<f64> = (0..=200).map(|j| ulo + (uhi - ulo) * j as f64 / 200.0).collect();
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(*x), b.max(*x))
+        });
+    let u: Vec<f64> = (0..=200)
+        .map(|j| ulo + (uhi - ulo) * j as f64 / 200.0)
+        .collect();
     let f_est: Vec<f64> = u.iter().map(|x| est.input_nl[0].eval(*x)).collect();
     let f_true: Vec<f64> = u.iter().map(|x| truth.input_nl[0].eval(*x)).collect();
     let (a, c) = affine(&f_est, &f_true);
     let f_fit: Vec<f64> = f_est.iter().map(|x| a * x + c).collect();
     let (p, q) = affine(&te.x, &tt.x);
-    let (xlo, xhi) = te
-        .x
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x)));
-    let x: Vec<f64> = (0..=200).map(|j| xlo + (xhi - xlo) * j as f64 / 200.0).collect();
+    let (xlo, xhi) =
+        te.x.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(*x), b.max(*x))
+            });
+    let x: Vec<f64> = (0..=200)
+        .map(|j| xlo + (xhi - xlo) * j as f64 / 200.0)
+        .collect();
     let g_est: Vec<f64> = x.iter().map(|x| est.output_nl.eval(*x)).collect();
     let g_true: Vec<f64> = x.iter().map(|x| truth.output_nl.eval(p * x + q)).collect();
     (worst(&f_fit, &f_true), worst(&g_est, &g_true))
