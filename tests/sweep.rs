@@ -13,6 +13,8 @@ use plantbench::sweep::{run_sweep, Shard, SweepOptions, SweepPlan};
 fn servo_scenario(dir: &Path, sweep: &str) -> PathBuf {
     let text = std::fs::read_to_string(common::root().join("scenarios/servomotor_excitation.toml"))
         .expect("shipped scenario");
+    // The test's own sweep replaces the shipped one.
+    let text = text.split("\n[sweep]").next().unwrap_or_default();
     let robots = common::root().join("robots");
     let text = text.replace("\"../robots/", &format!("\"{}/", robots.display()));
     common::write(dir, "servo.toml", &format!("{text}\n{sweep}\n"))

@@ -145,7 +145,24 @@ fn entries(cases: &[CaseResult], figure: Figure) -> Vec<Entry> {
             } else {
                 String::new()
             };
-            if let Some(m) = &id.selected {
+            // A search over several structures reports the best of each; its selection is
+            // one of them.
+            let bests = figure == Figure::FitPercent && !id.structure_bests.is_empty();
+            if bests {
+                for b in &id.structure_bests {
+                    if let Some(v) = b.validation_fit_percent.filter(|v| v.is_finite()) {
+                        let orders = b.label.split_once(' ').map_or("", |(_, o)| o);
+                        out.push(Entry {
+                            row: row.clone(),
+                            column: format!("{}{suffix}", b.structure),
+                            case: folder.clone(),
+                            value: v,
+                            orders: orders.to_string(),
+                        });
+                    }
+                }
+            }
+            if let (Some(m), false) = (&id.selected, bests) {
                 let values: Vec<f64> = m
                     .validation
                     .iter()
