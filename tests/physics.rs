@@ -85,7 +85,7 @@ fn a_payload_mid_run_follows_the_closed_form_of_the_heavier_arm() {
 }
 
 #[test]
-fn energy_drift_below_one_percent_over_ten_seconds() {
+fn energy_is_conserved_over_ten_seconds_of_free_motion() {
     // Gravity does no work on vertical-axis joints; switching it off keeps the f32 potential
     // energy (about 8 J) from drowning the kinetic energy being checked in rounding.
     let mut plant = common::planar_scara_with(4, [0.0; 3]);
@@ -102,6 +102,10 @@ fn energy_drift_below_one_percent_over_ten_seconds() {
     let (q, qd) = plant.joint_state();
     let kinetic = plant.kinetic_energy();
     let closed_form = reference.kinetic_energy([q[0], q[1], qd[0], qd[1]]);
+    println!(
+        "kinetic energy Rapier / closed form - 1 = {:.2e}",
+        kinetic / closed_form - 1.0
+    );
     assert!(
         (kinetic / closed_form - 1.0).abs() < 1e-3,
         "Rapier {kinetic} J vs 1/2 qd'M qd {closed_form} J"
@@ -122,14 +126,11 @@ fn energy_drift_below_one_percent_over_ten_seconds() {
         "stayed clear of the limits: {q:?}"
     );
     let drift = worst / kinetic;
-    println!(
-        "kinetic energy {kinetic:.4e} J, max drift over 10 s: {:.3} % of it",
-        drift * 100.0
-    );
+    println!("kinetic energy {kinetic:.4e} J, max drift over 10 s: {drift:.2e} of it");
+    // Measured: 3.5e-5 of the kinetic energy.
     assert!(
-        drift < 0.01,
-        "energy drifted by {:.3} % of the kinetic energy",
-        drift * 100.0
+        drift < 3e-4,
+        "energy drifted by {drift:.2e} of the kinetic energy"
     );
 }
 
