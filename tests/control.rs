@@ -441,3 +441,205 @@ fn control_recording_keeps_gains_and_reference_model_apart() {
         assert!(header.contains(col), "{col} missing from {header}");
     }
 }
+
+/// The MIT MRAC of `MRAC` with every gamma 0 (its structure without adaptation).
+fn frozen_mrac() -> String {
+    MRAC.replace("gamma = 50.0", "gamma = 0.0")
+        .replace("gamma = 5.0", "gamma = 0.0")
+        .replace("gamma = 2.0", "gamma = 0.0")
+}
+
+/// `mrac` adapts on a 50 deg step (`design`); then `small` (a 5 deg step that never
+/// saturates) runs it beside `mrac_fixed` (gammas 0) and `pid_at_mrac` (a plain PID), both
+/// starting from the gains `mrac` reached. `extra_sets` is appended to the sets.
+fn gains_from_scenario(extra_sets: &str) -> String {
+    format!(
+        r#"name = "gains_from_fixture"
+seed = 5
+robot = "{robot}"
+[simulation]
+solver_iterations = 2
+[[experiments]]
+name = "idle"
+duration_secs = 0.1
+
+[[controllers]]
+name = "mrac"
+[[controllers.loops]]
+input = "v1"
+output = "q1"
+controller = {MRAC}
+[[controllers]]
+name = "mrac_fixed"
+gains_from = "mrac"
+[[controllers.loops]]
+input = "v1"
+output = "q1"
+controller = {fixed}
+[[controllers]]
+name = "pid_at_mrac"
+gains_from = "mrac"
+[[controllers.loops]]
+input = "v1"
+output = "q1"
+controller = {pid}
+{extra_sets}
+
+[[control]]
+name = "design"
+duration_secs = 3.0
+controllers = ["mrac"]
+[[control.references]]
+output = "q1"
+unit = "deg"
+signal = {{ kind = "step", at_secs = 0.5, to = 50.0 }}
+{hold}
+
+[[control]]
+name = "small"
+duration_secs = 2.0
+controllers = ["mrac", "mrac_fixed", "pid_at_mrac"]
+initial_gains_from = "design"
+[[control.references]]
+output = "q1"
+unit = "deg"
+signal = {{ kind = "step", at_secs = 0.2, to = 5.0 }}
+{hold}
+"#,
+        robot = scara_path(),
+        fixed = frozen_mrac(),
+        // The MRAC's derivative filter (its default, 0.01 s).
+        pid = PID.replace(
+            "derivative_filter_secs = 0.02",
+            "derivative_filter_secs = 0.01"
+        ),
+        hold = r#"[[control.hold]]
+input = "v2"
+output = "q2"
+pid = { kp = 40.0, ki = 30.0, kd = 1.0, output_limit = 12.0 }
+[[control.hold]]
+input = "v3"
+output = "q3"
+pid = { kp = 2000.0, ki = 2000.0, kd = 20.0, output_limit = 12.0 }"#,
+    )
+}
+
+#[test]
+fn zero_gammas_hold_the_gains_another_set_reached() {
+    let (summary, dir, _tmp) = run(&gains_from_scenario(""));
+    let row = |run: &str| {
+        summary
+            .control
+            .iter()
+            .find(|m| m.run == run)
+            .unwrap_or_else(|| panic!("no row {run}"))
+    };
+    let designed = row("design-mrac").final_gains.clone();
+    println!("design-mrac final gains {designed:?}");
+    let names: Vec<&str> = designed.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["kp", "ki", "kd"]);
+    // The design moved the gains, so starting from them is not starting from the spec.
+    assert!((designed[0].1 - 30.0).abs() > 1e-3, "{designed:?}");
+    let csv = |run: &str| std::fs::read_to_string(dir.join(format!("{run}.csv"))).expect("csv");
+    let (fixed, pid, adapting) = (
+        csv("small-mrac_fixed"),
+        csv("small-pid_at_mrac"),
+        csv("small-mrac"),
+    );
+    for (name, g) in &designed {
+        let col = format!("q1_{name}");
+        // Recorded every sample: constant, and the design's final value exactly.
+        for text in [&fixed, &pid] {
+            assert!(column(text, &col).iter().all(|v| v == g), "{col} moved");
+        }
+        // The adapting MRAC starts there too (e_m is 0 at the first sample) and then adapts.
+        let a = column(&adapting, &col);
+        assert!((a[0] - g).abs() < 1e-12, "{col}: {} vs {g}", a[0]);
+        if name == "kp" {
+            assert!((a[a.len() - 1] - g).abs() > 1e-4, "kp did not adapt");
+        }
+    }
+    assert_eq!(row("small-mrac_fixed").final_gains, designed);
+    // Unsaturated, the frozen MRAC is a PID (derivative on the measurement, same filter):
+    // actuation and motion agree to rounding.
+    assert_eq!(row("small-mrac_fixed").saturated_fraction, 0.0);
+    for ch in ["v1", "q1"] {
+        let (a, b) = (column(&fixed, ch), column(&pid, ch));
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        println!("{ch}: frozen MRAC vs PID, worst difference {worst:.2e}");
+        assert!(worst < 1e-9, "{ch}: {worst}");
+    }
+    let (f, a) = (row("small-mrac_fixed"), row("small-mrac"));
+    println!(
+        "small step: fixed IAE {:.5} TV {:.4}, adapting IAE {:.5} TV {:.4}",
+        f.iae, f.total_variation, a.iae, a.total_variation
+    );
+    assert!(f.iae != a.iae, "adapting changed nothing");
+}
+
+#[test]
+fn bad_gains_from_names_its_key() {
+    let base = gains_from_scenario("");
+    let lyapunov = "[[controllers]]\nname = \"lyap\"\ngains_from = \"mrac\"\n[[controllers.loops]]\ninput = \"v1\"\noutput = \"q1\"\ncontroller = { kind = \"mrac_lyapunov\", wn_rad_s = 5.0, zeta = 1.0, output_limit = 12.0, k_x1 = { initial = -30.0, gamma = 1.0, min = -100.0, max = 0.0 }, k_x2 = { initial = -1.0, gamma = 1.0, min = -10.0, max = 0.0 }, k_r = { initial = 30.0, gamma = 1.0, min = 0.0, max = 100.0 } }";
+    let scheduled = "[[controllers]]\nname = \"gs\"\ngains_from = \"mrac\"\n[[controllers.loops]]\ninput = \"v1\"\noutput = \"q1\"\ncontroller = { kind = \"gain_scheduled\", variable = \"direction\", points = [{ at = -1.0, kp = 40.0 }, { at = 1.0, kp = 30.0 }], output_limit = 12.0 }";
+    let other_loop = "[[controllers]]\nname = \"q2_pid\"\ngains_from = \"mrac\"\n[[controllers.loops]]\ninput = \"v2\"\noutput = \"q2\"\ncontroller = { kind = \"pid\", kp = 40.0, output_limit = 12.0 }";
+    for (broken, key, what) in [
+        (
+            base.replacen("gains_from = \"mrac\"", "gains_from = \"nope\"", 1),
+            "controllers[1].gains_from",
+            "is no [[controllers]] set",
+        ),
+        (
+            base.replacen("gains_from = \"mrac\"", "gains_from = \"mrac_fixed\"", 1),
+            "controllers[1].gains_from",
+            "its own gains",
+        ),
+        (
+            gains_from_scenario(lyapunov),
+            "controllers[3].gains_from",
+            "no `k_x1`",
+        ),
+        (
+            gains_from_scenario(scheduled),
+            "controllers[3].gains_from",
+            "cannot start from given gains",
+        ),
+        (
+            gains_from_scenario(other_loop),
+            "controllers[3].gains_from",
+            "must be the same",
+        ),
+        (
+            base.replace(
+                "controllers = [\"mrac\"]",
+                "controllers = [\"pid_at_mrac\"]",
+            )
+            .replace(
+                "controllers = [\"mrac\", \"mrac_fixed\", \"pid_at_mrac\"]",
+                "controllers = [\"mrac_fixed\"]",
+            ),
+            "control[1].initial_gains_from",
+            "does not run the controller set `mrac` (whose gains `mrac_fixed` starts from)",
+        ),
+        (
+            base.replacen("gains_from = \"mrac\"", "gains_from = 3", 1),
+            "gains_from = 3",
+            "expected a string",
+        ),
+    ] {
+        let msg = load_error(&broken);
+        println!("{msg}");
+        assert!(msg.contains(key), "`{key}` not named in: {msg}");
+        assert!(msg.contains(what), "`{what}` not in: {msg}");
+    }
+    let schema = serde_json::to_string(&schemars::schema_for!(plantbench::scenario::ScenarioFile))
+        .expect("schema");
+    assert!(
+        schema.contains("\"gains_from\""),
+        "gains_from not in the schema"
+    );
+}

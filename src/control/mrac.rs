@@ -412,6 +412,19 @@ pub(crate) mod tests {
         assert!(gn.iter().all(|v| v.abs() < 20.0), "{gn:?}");
     }
 
+    /// gamma = 0 is the MRAC's own PID at fixed gains: on a plant 2.5x off the design the
+    /// model-following error is large, yet no gain moves by a bit.
+    #[test]
+    fn zero_gammas_freeze_every_gain() {
+        let mut c = MitMrac::new(spec([0.0; 3], true), TS);
+        let rows = run(&mut c, 2.5, 4);
+        assert!(max_abs_e_m(&rows) > 0.05);
+        for r in &rows {
+            let gains = [signal(&r.2, "kp"), signal(&r.2, "ki"), signal(&r.2, "kd")];
+            assert_eq!(gains, [8.0, 0.0, 2.2]);
+        }
+    }
+
     #[test]
     fn adaptation_freezes_while_the_actuator_saturates() {
         let mut c = MitMrac::new(

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::feed_forward::{FeedForward, FeedForwardSpec};
 use super::gain_schedule::{GainSchedule, GainScheduleSpec};
 use super::lyapunov::{LyapunovMrac, LyapunovMracSpec};
-use super::mrac::{MitMrac, MitMracSpec};
+use super::mrac::{AdaptiveGainSpec, MitMrac, MitMracSpec};
 use super::pid::{Pid, PidSpec};
 use super::Controller;
 use crate::config::Check;
@@ -80,7 +80,60 @@ impl ControllerSpec {
             Self::FeedForward(s) => Box::new(FeedForward::new(s.clone(), ts_secs)),
         })
     }
+
+    /// The gains the running controller reports (its signals of kind `Gain`), in order.
+    pub fn gain_names(&self) -> &'static [&'static str] {
+        match self {
+            Self::Pid(_) | Self::GainScheduled(_) | Self::MracMit(_) => &PID_GAINS,
+            Self::MracLyapunov(_) => &LYAPUNOV_GAINS,
+            Self::FeedForward(_) => &[],
+        }
+    }
+
+    /// The gains a run can start this controller from (`initial_gains_from`): an MRAC's
+    /// adapted gains and a PID's fixed ones; none for a gain table or a feed-forward PID.
+    pub fn startable_gain_names(&self) -> &'static [&'static str] {
+        match self {
+            Self::Pid(_) | Self::MracMit(_) => &PID_GAINS,
+            Self::MracLyapunov(_) => &LYAPUNOV_GAINS,
+            Self::GainScheduled(_) | Self::FeedForward(_) => &[],
+        }
+    }
+
+    /// This spec with its startable gains set from `gains` (by name; a gain not given keeps
+    /// its value). Adapted gains are kept within their bounds.
+    pub fn with_initial_gains(&self, gains: &[(String, f64)]) -> Self {
+        let value = |name: &str| gains.iter().find(|(n, _)| n == name).map(|(_, v)| *v);
+        let set = |g: &mut AdaptiveGainSpec, name: &str| {
+            if let Some(v) = value(name) {
+                g.initial = g.clamp(v);
+            }
+        };
+        let mut spec = self.clone();
+        match &mut spec {
+            Self::Pid(s) => {
+                s.kp = value("kp").unwrap_or(s.kp);
+                s.ki = value("ki").unwrap_or(s.ki);
+                s.kd = value("kd").unwrap_or(s.kd);
+            }
+            Self::MracMit(s) => {
+                set(&mut s.kp, "kp");
+                set(&mut s.ki, "ki");
+                set(&mut s.kd, "kd");
+            }
+            Self::MracLyapunov(s) => {
+                set(&mut s.k_x1, "k_x1");
+                set(&mut s.k_x2, "k_x2");
+                set(&mut s.k_r, "k_r");
+            }
+            Self::GainScheduled(_) | Self::FeedForward(_) => {}
+        }
+        spec
+    }
 }
+
+const PID_GAINS: [&str; 3] = ["kp", "ki", "kd"];
+const LYAPUNOV_GAINS: [&str; 3] = ["k_x1", "k_x2", "k_r"];
 
 #[cfg(test)]
 mod tests {
@@ -233,6 +286,41 @@ pid = { kp = 20.0, output_limit = 12.0, anti_windup = false }
         let spec: ControllerSpec = toml::from_str(PID).unwrap();
         assert!(spec.build(0.0).is_err());
         assert!(spec.build(f64::NAN).is_err());
+    }
+
+    #[test]
+    fn gain_names_are_the_gains_the_controllers_report_and_start_from() {
+        for text in [PID, GAIN_SCHEDULED, MRAC_MIT, MRAC_LYAPUNOV, FEED_FORWARD] {
+            let spec: ControllerSpec = toml::from_str(text).unwrap();
+            let mut c = spec.build(0.01).unwrap();
+            c.update(0.1, 0.0);
+            let reported: Vec<&str> = c
+                .signals()
+                .iter()
+                .filter(|s| s.kind == crate::control::SignalKind::Gain)
+                .map(|s| s.name)
+                .collect();
+            assert_eq!(reported, spec.gain_names(), "{}", spec.label());
+            let start: Vec<(String, f64)> = spec
+                .startable_gain_names()
+                .iter()
+                .map(|n| (n.to_string(), 0.0))
+                .collect();
+            let mut c = spec.with_initial_gains(&start).build(0.01).unwrap();
+            c.update(0.0, 0.0);
+            for s in c.signals() {
+                if spec.startable_gain_names().contains(&s.name) {
+                    // 0 lies in every fixture's bounds and is no fixture's start value.
+                    assert_eq!(s.value, 0.0, "{} {}", spec.label(), s.name);
+                }
+            }
+        }
+        // Adapted gains stay in their bounds: kp's lower bound is 0.
+        let spec: ControllerSpec = toml::from_str(MRAC_MIT).unwrap();
+        let ControllerSpec::MracMit(m) = spec.with_initial_gains(&[("kp".into(), -3.0)]) else {
+            panic!("mrac_mit")
+        };
+        assert_eq!((m.kp.initial, m.ki.initial), (0.0, 0.5));
     }
 
     #[test]

@@ -5,7 +5,6 @@ use std::collections::BTreeMap;
 
 use crate::channel::{Channel, Unit};
 use crate::control::metrics::{step_info, tracking_metrics};
-use crate::control::mrac::AdaptiveGainSpec;
 use crate::control::ControllerSpec;
 use crate::data::Dataset;
 use crate::engine::{self, Plan, RecordStreams};
@@ -34,34 +33,9 @@ pub(super) struct ControlOutcome {
     pub final_gains: Vec<Vec<(String, f64)>>,
 }
 
-/// `spec` with the initial values of its adaptive gains replaced by `gains` (by signal
-/// name); other controllers are unchanged.
-fn with_initial_gains(spec: &ControllerSpec, gains: &[(String, f64)]) -> ControllerSpec {
-    let mut spec = spec.clone();
-    let set = |g: &mut AdaptiveGainSpec, name: &str| {
-        if let Some((_, v)) = gains.iter().find(|(n, _)| n == name) {
-            g.initial = v.clamp(g.min, g.max);
-        }
-    };
-    match &mut spec {
-        ControllerSpec::MracMit(s) => {
-            set(&mut s.kp, "kp");
-            set(&mut s.ki, "ki");
-            set(&mut s.kd, "kd");
-        }
-        ControllerSpec::MracLyapunov(s) => {
-            set(&mut s.k_x1, "k_x1");
-            set(&mut s.k_x2, "k_x2");
-            set(&mut s.k_r, "k_r");
-        }
-        _ => {}
-    }
-    spec
-}
-
 /// Run one control run on `plant`, its references and disturbances drawn from `streams` (those
 /// of the `[[control]]` entry, shared by its controller sets). `start_gains` are the gains
-/// per loop to start adaptive controllers from.
+/// per loop to start the controllers from (see [`ControllerSpec::with_initial_gains`]).
 pub(super) fn run_control(
     run: &ControlRun,
     plant: &mut dyn Plant,
@@ -80,7 +54,7 @@ pub(super) fn run_control(
         .iter()
         .enumerate()
         .map(|(i, l)| match start_gains.and_then(|g| g.get(i)) {
-            Some(gains) => with_initial_gains(&l.controller, gains),
+            Some(gains) => l.controller.with_initial_gains(gains),
             None => l.controller.clone(),
         })
         .collect();

@@ -250,7 +250,7 @@ fn run_controls(
         let start = run
             .initial_gains_from
             .as_ref()
-            .and_then(|from| gains.get(&format!("{from}-{}", run.set)));
+            .and_then(|from| gains.get(&format!("{from}-{}", run.gains_set)));
         let outcome = run_control(run, plant.as_mut(), &streams, start, |k, p| {
             match p.scene() {
                 Some(scene) if recorder.is_enabled() => {

@@ -23,6 +23,13 @@ pub struct ControllerSetSpec {
     #[serde(default)]
     pub description: String,
     pub loops: Vec<LoopSpec>,
+    /// In a run with `initial_gains_from`, start from the gains the set named here reached
+    /// in that earlier run, instead of this set's own. With the MIT MRAC's loops and every
+    /// `gamma = 0`, `gains_from = "mrac"` is the MRAC at its designed gains without
+    /// adaptation. The named set must have the same loops (inputs and outputs, in order),
+    /// each reporting the gains this set's controller starts from.
+    #[serde(default)]
+    pub gains_from: Option<String>,
 }
 
 /// One loop: `controller` drives `input` so that `output` follows its reference.
@@ -81,8 +88,10 @@ pub struct ControlSpec {
     /// standing for a load torque). The recorded input is what the plant received.
     #[serde(default)]
     pub disturbances: Vec<DisturbanceSpec>,
-    /// Start adaptive controllers from the gains they reached at the end of this earlier
-    /// control run (e.g. one on the identified model: design there, evaluate here).
+    /// Start each set's PID and MRAC controllers from the gains the set (or its
+    /// `gains_from`) reached at the end of this earlier control run (e.g. one on the
+    /// identified model: design there, evaluate here). Gain tables and feed-forward PIDs
+    /// keep their own gains.
     #[serde(default)]
     pub initial_gains_from: Option<String>,
 }
@@ -160,6 +169,9 @@ pub struct ControlRun {
     /// Plant input index and the signal added to it.
     pub disturbances: Vec<(usize, SignalSpec)>,
     pub initial_gains_from: Option<String>,
+    /// The set whose gains at the end of `initial_gains_from` this run starts from: `set`
+    /// or its `gains_from`.
+    pub gains_set: String,
 }
 
 /// Check the controller sets and resolve every control run against the channels of its
@@ -188,6 +200,17 @@ pub(super) fn resolve_controls(
                 .validate(check, &format!("{key}.loops[{j}].controller"))?;
         }
     }
+    for (i, s) in sets.iter().enumerate() {
+        if let Some(from) = &s.gains_from {
+            check_gains_from(
+                check,
+                &format!("controllers[{i}].gains_from"),
+                s,
+                from,
+                sets,
+            )?;
+        }
+    }
     let mut runs = Vec::new();
     for (ci, c) in controls.iter().enumerate() {
         let key = |k: &str| format!("control[{ci}].{k}");
@@ -209,15 +232,19 @@ pub(super) fn resolve_controls(
                     format!("`{from}` is no earlier [[control]] run"),
                 ));
             };
-            if let Some(missing) = c
-                .controllers
-                .iter()
-                .find(|s| !earlier.controllers.contains(s))
-            {
-                return Err(check.error(
-                    &key("initial_gains_from"),
-                    format!("`{from}` does not run the controller set `{missing}`"),
-                ));
+            for name in &c.controllers {
+                let source = gains_set(sets, name);
+                if !earlier.controllers.contains(source) {
+                    let whose = if source == name {
+                        String::new()
+                    } else {
+                        format!(" (whose gains `{name}` starts from)")
+                    };
+                    return Err(check.error(
+                        &key("initial_gains_from"),
+                        format!("`{from}` does not run the controller set `{source}`{whose}"),
+                    ));
+                }
             }
         }
         let (inputs, outputs) =
@@ -373,8 +400,81 @@ pub(super) fn resolve_controls(
                 payload,
                 disturbances: disturbances.clone(),
                 initial_gains_from: c.initial_gains_from.clone(),
+                gains_set: gains_set(sets, name).clone(),
             });
         }
     }
     Ok(runs)
+}
+
+/// The set whose final gains set `name` starts from: its `gains_from`, else itself.
+fn gains_set<'a>(sets: &'a [ControllerSetSpec], name: &'a String) -> &'a String {
+    sets.iter()
+        .find(|s| &s.name == name)
+        .and_then(|s| s.gains_from.as_ref())
+        .unwrap_or(name)
+}
+
+/// `set` may start from the gains of set `from`: it exists, is another set, and has the
+/// same loops, each reporting every gain `set`'s controller starts from.
+fn check_gains_from(
+    check: &Check,
+    key: &str,
+    set: &ControllerSetSpec,
+    from: &str,
+    sets: &[ControllerSetSpec],
+) -> Result<()> {
+    let Some(source) = sets.iter().find(|o| o.name == from) else {
+        let known: Vec<&str> = sets.iter().map(|s| s.name.as_str()).collect();
+        return Err(check.error(
+            key,
+            format!("`{from}` is no [[controllers]] set; they are {known:?}"),
+        ));
+    };
+    if source.name == set.name {
+        return Err(check.error(
+            key,
+            "a set starts from its own gains anyway: name another set or leave it out",
+        ));
+    }
+    let pairs = |s: &ControllerSetSpec| -> Vec<(String, String)> {
+        s.loops
+            .iter()
+            .map(|l| (l.input.clone(), l.output.clone()))
+            .collect()
+    };
+    if pairs(source) != pairs(set) {
+        return Err(check.error(
+            key,
+            format!(
+                "`{from}` has the loops (input, output) {:?}, this set {:?}: they must be the same, in order",
+                pairs(source),
+                pairs(set)
+            ),
+        ));
+    }
+    for (j, (l, o)) in set.loops.iter().zip(&source.loops).enumerate() {
+        let wanted = l.controller.startable_gain_names();
+        if wanted.is_empty() {
+            return Err(check.error(
+                key,
+                format!(
+                    "loop {j}'s `{}` cannot start from given gains (pid, mrac_mit and mrac_lyapunov can)",
+                    l.controller.label()
+                ),
+            ));
+        }
+        let have = o.controller.gain_names();
+        if let Some(missing) = wanted.iter().find(|g| !have.contains(g)) {
+            return Err(check.error(
+                key,
+                format!(
+                    "loop {j}'s `{}` starts from {wanted:?}, but `{from}`'s `{}` reports {have:?} (no `{missing}`)",
+                    l.controller.label(),
+                    o.controller.label()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
