@@ -5,6 +5,7 @@ pub mod description;
 pub mod sensor;
 pub mod servomotor;
 pub mod tendon;
+pub mod tendon_disturbances;
 pub mod urdf;
 
 use std::path::Path;

@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::tendon_disturbances::DisturbanceSpec;
 use crate::config::{parse_toml, Check};
 use crate::error::{Error, Result};
 
@@ -38,6 +39,9 @@ pub struct TendonFile {
     pub motor: MotorSpec,
     #[serde(default)]
     pub camera: CameraSpec,
+    /// Disturbance sources (eyelet friction, torque ripple, camera drift); all off by default.
+    #[serde(default)]
+    pub disturbances: DisturbanceSpec,
     /// Output channels, from: theta, phi, curvature, arc_length, theta_true, phi_true,
     /// tip_x, tip_y, tip_z, length1..3, tension1..3, theta_s<i>, phi_s<i> (spring i from 1).
     #[serde(default = "default_outputs")]
@@ -349,6 +353,7 @@ impl TendonDescription {
         c.non_negative("camera.position_noise_m", cam.position_noise_m)?;
         c.non_negative("camera.orientation_noise_rad", cam.orientation_noise_rad)?;
         c.in_range("camera.drop_probability", cam.drop_probability, 0.0, 1.0)?;
+        file.disturbances.validate(&c, "disturbances")?;
         for (i, o) in file.outputs.iter().enumerate() {
             if !known_output(o, file.springs) {
                 return Err(c.error(

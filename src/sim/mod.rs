@@ -4,6 +4,7 @@ pub mod arm;
 pub mod pcc;
 pub mod servomotor;
 pub mod tendon;
+pub mod tendon_disturbances;
 
 pub use arm::{ArmOptions, ArmPlant, Drive};
 pub use servomotor::ServomotorPlant;

@@ -22,6 +22,7 @@ use rapier3d::math::{Pose, Vector};
 use rapier3d::prelude::*;
 
 use super::pcc::{phi_undefined_below_rad, Pcc, PhiHold, PHI_NOISE_MULTIPLE};
+use super::tendon_disturbances::TendonDisturbances;
 use crate::channel::{Channel, Unit};
 use crate::engine::streams::{RandomStreams, RecordStreams, CAMERA_DROPPED_FRAMES, CAMERA_NOISE};
 use crate::error::{Error, Result};
@@ -124,6 +125,8 @@ pub struct TendonPlant {
     phi_springs: Vec<PhiHold>,
     last_frame: Option<Frame>,
     shapes: Vec<VisualShape>,
+    /// Eyelet friction, torque ripple, camera drift (`[disturbances]`; each off when absent).
+    disturbances: TendonDisturbances,
 }
 
 fn v(x: f64, y: f64, z: f64) -> Vector {
@@ -373,7 +376,14 @@ impl TendonPlant {
             streams.rng(CAMERA_NOISE),
             streams.rng(CAMERA_DROPPED_FRAMES),
         );
+        let disturbances = TendonDisturbances::new(
+            &desc.file.disturbances,
+            &streams,
+            options.physics_dt_secs,
+            options.physics_dt_secs * substeps as f64,
+        );
         let mut plant = Self {
+            disturbances,
             phi_springs,
             desc,
             options,
@@ -413,7 +423,12 @@ impl TendonPlant {
         &self.desc
     }
 
-    /// Tendon tensions [N].
+    /// The disturbance sources and their state.
+    pub fn disturbances(&self) -> &TendonDisturbances {
+        &self.disturbances
+    }
+
+    /// Tendon tensions at the motors [N].
     pub fn tensions(&self) -> [f64; 3] {
         self.tension_n
     }
@@ -485,10 +500,22 @@ impl TendonPlant {
         let eyelets = self.eyelet_positions();
         let k = self.desc.file.tendons.stiffness_n_per_m;
         let r = self.desc.file.motor.pulley_radius_m;
+        let base_axis = self.disk_pose(0).rotation * Vector3::z();
         for i in 0..3 {
             self.path_m[i] = path_length(&eyelets[i]);
             let free = self.rest_path_m - r * self.motor_angle_rad[i];
-            let tension = (k * (self.path_m[i] - free)).max(0.0);
+            let mut tension = (k * (self.path_m[i] - free)).max(0.0);
+            if let Some(f) = self.disturbances.friction.as_mut() {
+                tension = f.update(
+                    i,
+                    &eyelets[i],
+                    &base_axis,
+                    tension,
+                    self.path_m[i],
+                    k,
+                    self.time_secs,
+                );
+            }
             if (tension > 0.0) != (self.tension_n[i] > 0.0) {
                 self.tension_switches[i] += 1;
             }
@@ -512,10 +539,13 @@ impl TendonPlant {
             if t <= 0.0 {
                 continue;
             }
+            // With eyelet friction each piece has its own tension; else all carry t.
+            let pieces = self.disturbances.friction.as_ref().map(|f| f.segments_n(i));
+            let piece = |j: usize| pieces.and_then(|p| p.get(j)).copied().unwrap_or(t);
             for k in 1..points.len() {
-                let mut force = (points[k - 1] - points[k]).normalize() * t;
+                let mut force = (points[k - 1] - points[k]).normalize() * piece(k - 1);
                 if k + 1 < points.len() {
-                    force += (points[k + 1] - points[k]).normalize() * t;
+                    force += (points[k + 1] - points[k]).normalize() * piece(k);
                 }
                 if let Some(body) = self.world.bodies.get_mut(self.disks[k].body) {
                     let p = points[k];
@@ -524,11 +554,20 @@ impl TendonPlant {
             }
         }
         let m = &self.desc.file.motor;
+        let ripple = self
+            .disturbances
+            .ripple
+            .as_mut()
+            .map(|r| (r.step(self.motor_angle_rad), r.servo_stiffness_nm_per_rad()));
         for i in 0..3 {
             let holding = self.tension_n[i] * m.pulley_radius_m;
             match m.input {
                 TendonInput::Length => {
-                    let target = (self.rest_path_m - u[i]) / m.pulley_radius_m;
+                    let mut target = (self.rest_path_m - u[i]) / m.pulley_radius_m;
+                    // The position loop holds a disturbance torque at tau / stiffness.
+                    if let Some((tau, stiffness)) = ripple {
+                        target += tau[i] / stiffness;
+                    }
                     let mut w = ((target - self.motor_angle_rad[i]) / m.time_constant_secs)
                         .clamp(-m.max_speed_rad_s, m.max_speed_rad_s);
                     // A motor at its torque limit cannot wind further.
@@ -538,7 +577,10 @@ impl TendonPlant {
                     self.motor_speed_rad_s[i] = w;
                 }
                 TendonInput::Torque => {
-                    let tau = u[i].clamp(-m.max_torque_nm, m.max_torque_nm);
+                    let mut tau = u[i].clamp(-m.max_torque_nm, m.max_torque_nm);
+                    if let Some((ripple, _)) = ripple {
+                        tau += ripple[i];
+                    }
                     let w = self.motor_speed_rad_s[i];
                     let acc = (tau - holding - m.viscous_nm_s_per_rad * w) / m.inertia_kg_m2;
                     self.motor_speed_rad_s[i] =
@@ -599,6 +641,9 @@ impl TendonPlant {
                 pose.rotation =
                     UnitQuaternion::from_scaled_axis(Vector3::from(n) * cam.orientation_noise_rad)
                         * pose.rotation;
+            }
+            if let Some(drift) = &self.disturbances.drift {
+                pose = drift.apply(&pose);
             }
             frame.push(pose);
         }
@@ -693,6 +738,9 @@ impl Plant for TendonPlant {
         }
         self.update_cables();
         self.check_finite()?;
+        if let Some(drift) = self.disturbances.drift.as_mut() {
+            drift.advance();
+        }
         Ok(self.observe())
     }
 
