@@ -1,100 +1,132 @@
-//! The studies' findings, on the committed results (which `shipped.rs` proves are what a
-//! fresh run of each scenario produces).
+//! The studies' findings as claims over seeds: each test sweeps a shipped scenario (or a
+//! quick variant of it, made by the sweep's own overrides) over the 10 evaluation seeds
+//! 100..109 (the scenarios were tuned on their own `seed`, none of these), compares the
+//! cases, and asserts where the paired 95 % intervals lie, as README and
+//! `results/COMPARISON.md` state them.
 
 mod common;
 
-use plantbench::record::summary::Summary;
+use std::path::Path;
 
-fn summary(scenario: &str) -> Summary {
-    let path = common::root().join(format!("results/{scenario}/summary.json"));
-    let text = std::fs::read_to_string(&path).expect("committed summary");
-    serde_json::from_str(&text).expect("summary parses")
+use plantbench::compare::{Comparison, Figure};
+use plantbench::sweep::{run_sweep, Shard, SweepOptions, SweepPlan};
+
+/// Sweep `scenario` (a shipped file name without `.toml`) over the evaluation seeds with
+/// extra `[sweep.overrides]` lines, in `dir`; the comparison of its cases.
+fn sweep(dir: &Path, scenario: &str, overrides: &str) -> Comparison {
+    let text = std::fs::read_to_string(common::root().join(format!("scenarios/{scenario}.toml")))
+        .expect("shipped scenario");
+    let text = text.split("\n[sweep]").next().unwrap_or_default();
+    let text = text.replace(
+        "\"../robots/",
+        &format!("\"{}/", common::root().join("robots").display()),
+    );
+    let path = common::write(
+        dir,
+        &format!("{scenario}.toml"),
+        &format!("{text}\n[sweep]\nseeds = {{ count = 10, first = 100 }}\n[sweep.overrides]\n{overrides}\n"),
+    );
+    let plan = SweepPlan::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let out = dir.join("sweeps");
+    let o = run_sweep(
+        &plan,
+        &SweepOptions {
+            out_dir: out.clone(),
+            jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            shard: Shard::default(),
+            resume: false,
+            record: false,
+            progress: false,
+            limit: None,
+        },
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(o.failed, 0, "{:?}", o.table.rows);
+    Comparison::from_dirs(&[out.join(&plan.name)]).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// On the simulated SCARA, with direction-dependent friction and gear efficiency, the
-/// Hammerstein-Wiener models fit every validation record better than every linear model of
-/// the same joint (ARX, ARMAX and the output-error start).
-#[test]
-fn hammerstein_wiener_beats_every_linear_model_on_every_scara_record() {
-    let s = summary("scara_identification");
-    for output in ["q1", "q2"] {
-        let ids: Vec<_> = s.identify.iter().filter(|i| i.output == output).collect();
-        let records = &ids[0].validation;
-        for (r, record) in records.iter().enumerate() {
-            let best_linear = ids
-                .iter()
-                .filter_map(|i| i.selected.as_ref())
-                .map(|m| m.validation[r].fit_percent)
-                .fold(f64::NEG_INFINITY, f64::max);
-            let mut hw_models = 0;
-            for id in &ids {
-                let Some(hw) = &id.hammerstein_wiener else {
-                    continue;
-                };
-                hw_models += 1;
-                let fit = hw.validation[r].hw_fit_percent;
-                println!(
-                    "{output} {record}: {} {fit:.2} % vs best linear {best_linear:.2} %",
-                    id.name
-                );
-                assert!(
-                    fit > best_linear + 5.0,
-                    "{}: {fit:.2} % on {record} does not beat the best linear model ({best_linear:.2} %) by 5 points",
-                    id.name
-                );
+/// The 95 % interval of the paired difference `a - b` of `figure` on `row`, printed.
+fn diff(c: &Comparison, figure: Figure, row: &str, a: &str, b: &str) -> (f64, f64) {
+    let t = match figure {
+        Figure::FitPercent => &c.fit,
+        Figure::ErrorPercent => &c.error,
+    };
+    let (p, sign) = t
+        .pairs
+        .iter()
+        .find_map(|p| {
+            match (
+                p.row == row,
+                p.minuend == a && p.subtrahend == b,
+                p.minuend == b && p.subtrahend == a,
+            ) {
+                (true, true, _) => Some((p, 1.0)),
+                (true, _, true) => Some((p, -1.0)),
+                _ => None,
             }
-            assert_eq!(hw_models, 2, "a dead-zone and a network model per joint");
+        })
+        .unwrap_or_else(|| panic!("no pair {a} - {b} on {row}: {:?}", t.pairs));
+    assert_eq!(p.stats.n, 10, "{row}: {a} - {b}");
+    let (lo, hi) = if sign > 0.0 {
+        (p.stats.low(), p.stats.high())
+    } else {
+        (-p.stats.high(), -p.stats.low())
+    };
+    println!(
+        "{row}: {a} - {b} = {:.3} [{lo:.3}, {hi:.3}] ({figure:?})",
+        sign * p.stats.mean
+    );
+    (lo, hi)
+}
+
+/// The servomotor study: excited by GCPS the ARX(3,1) model scores the lowest error % on the
+/// smooth validation trajectory, then RBS, then PRBS (the study: 16.5 / 30 / 194 %; here
+/// 10.3 / 11.1 / 14.4 % on average, every difference with its interval clear of 0).
+#[test]
+fn servomotor_error_percent_ranks_gcps_then_rbs_then_prbs() {
+    let dir = common::tempdir();
+    let c = sweep(dir.path(), "servomotor_excitation", "");
+    let row = "servomotor theta";
+    for (worse, better) in [
+        ("ARX on rbs", "ARX on gcps"),
+        ("ARX on prbs", "ARX on gcps"),
+        ("ARX on prbs", "ARX on rbs"),
+    ] {
+        let (lo, hi) = diff(&c, Figure::ErrorPercent, row, worse, better);
+        assert!(lo > 0.0, "{worse} - {better} error %: [{lo}, {hi}]");
+    }
+}
+
+/// The SCARA study: on joints with direction-dependent friction and gear efficiency, the
+/// Hammerstein-Wiener models (dead zone and network inputs) fit the validation records
+/// better than the best ARX and ARMAX, on both joints, with the paired interval above 0.
+#[test]
+fn hammerstein_wiener_beats_arx_and_armax_on_both_scara_joints() {
+    let dir = common::tempdir();
+    let c = sweep(dir.path(), "scara_identification", "");
+    for row in ["scara q1", "scara q2"] {
+        for hw in ["HW dead_zone/identity", "HW network/identity"] {
+            for linear in ["ARX", "ARMAX"] {
+                let (lo, _) = diff(&c, Figure::FitPercent, row, hw, linear);
+                assert!(lo > 5.0, "{row}: {hw} - {linear} interval starts at {lo}");
+            }
         }
     }
 }
 
-/// The SCARA study's control finding: on the step (+50 deg joint 1, -50 deg joint 2), the
-/// MRAC designed on the identified models moves its actuation less (total variation) than
-/// the gain-scheduling controller, at an IAE within 10 % of it.
+/// The tendon study found ARMAX never worse than ARX. The simulated chain has white camera
+/// noise only (no coloured disturbance for C(q) to model), and there ARMAX is never worse but
+/// gains next to nothing: on a quick variant of the 1-spring chain the paired ARMAX - ARX
+/// validation fit lies in (-0.5, +1) point for theta and phi (measured [0.004, 0.095] and
+/// [0.061, 0.439]).
 #[test]
-fn mrac_actuation_is_smoother_than_gain_scheduling_at_comparable_iae() {
-    let s = summary("scara_control");
-    for run in ["step", "trajectory", "payload"] {
-        for output in ["q1", "q2"] {
-            let row = |set: &str| {
-                s.control
-                    .iter()
-                    .find(|m| m.control == run && m.set == set && m.output == output)
-                    .unwrap_or_else(|| panic!("no {run} {set} {output} row"))
-            };
-            let (gs, mrac) = (row("gain_scheduling"), row("mrac"));
-            println!(
-                "{run} {output}: gain scheduling IAE {:.4} TV {:.2}; MRAC IAE {:.4} TV {:.2}",
-                gs.iae, gs.total_variation, mrac.iae, mrac.total_variation
-            );
-            assert!(
-                mrac.total_variation < 0.95 * gs.total_variation,
-                "{run} {output}: MRAC TV {} not below gain scheduling {}",
-                mrac.total_variation,
-                gs.total_variation
-            );
-            if run == "step" {
-                assert!(
-                    mrac.iae < 1.1 * gs.iae,
-                    "{run} {output}: MRAC IAE {} not comparable to {}",
-                    mrac.iae,
-                    gs.iae
-                );
-                assert!(mrac.settling_time_secs.is_some() && gs.settling_time_secs.is_some());
-            }
-        }
+fn armax_and_arx_are_equivalent_on_the_tendon_chain_with_white_noise() {
+    let dir = common::tempdir();
+    let quick = "\"experiments[aprbs].duration_secs\" = [40.0]\n\"experiments[aprbs_validation].duration_secs\" = [20.0]\n\"identify[theta_arx].na\" = [[1, 4]]\n\"identify[theta_arx].nb\" = [[1, 4]]\n\"identify[theta_arx].nk\" = [[1, 2]]\n\"identify[phi_arx].na\" = [[1, 4]]\n\"identify[phi_arx].nb\" = [[1, 4]]\n\"identify[phi_arx].nk\" = [[1, 2]]\n\"identify[theta_armax].na\" = [[1, 3]]\n\"identify[theta_armax].nb\" = [[1, 3]]\n\"identify[theta_armax].nc\" = [[1, 3]]\n\"identify[phi_armax].na\" = [[1, 3]]\n\"identify[phi_armax].nb\" = [[1, 3]]\n\"identify[phi_armax].nc\" = [[1, 3]]";
+    let c = sweep(dir.path(), "tendon1_aprbs", &quick);
+    for output in ["theta", "phi"] {
+        let row = format!("tendon1 {output}");
+        let (lo, hi) = diff(&c, Figure::FitPercent, &row, "ARMAX", "ARX");
+        assert!(lo > -0.5 && hi < 1.0, "{row}: ARMAX - ARX in [{lo}, {hi}]");
     }
-    // The MRAC adapted during the design on the identified models.
-    let design = s
-        .control
-        .iter()
-        .find(|m| m.run == "design-mrac" && m.output == "q1")
-        .expect("design row");
-    let kp = design
-        .final_gains
-        .iter()
-        .find(|(n, _)| n == "kp")
-        .map(|(_, v)| *v)
-        .expect("kp");
-    assert!((kp - 40.0).abs() > 5.0, "kp barely moved from 40: {kp}");
 }

@@ -33,7 +33,7 @@ pub struct Axis {
 pub struct Case {
     /// Position in the sweep (shards pick cases by it).
     pub index: usize,
-    /// Stable folder name, e.g. `springs=3,seed=8`.
+    /// Stable folder name, e.g. `springs=3,seed=8` (axes of one value are left out).
     pub id: String,
     /// `(key path, value)` as written, the seed last.
     pub values: Vec<(String, serde_json::Value)>,
@@ -260,7 +260,10 @@ fn expand(axes: &[Axis], seeds: Option<&[u64]>, mode: SweepMode) -> Vec<Case> {
                 let v = &a.values[i];
                 values.push((a.path.text.clone(), v.clone()));
                 overrides.entries.push((a.path.clone(), v.clone()));
-                parts.push(format!("{}={}", a.label, id_value(v)));
+                // An axis of one value applies to every case and tells none apart.
+                if a.values.len() > 1 {
+                    parts.push(format!("{}={}", a.label, id_value(v)));
+                }
             }
             if let Some(s) = seed {
                 let v = serde_json::Value::from(*s);
@@ -340,7 +343,10 @@ mod tests {
 
     #[test]
     fn product_varies_seeds_fastest_and_ids_read_as_values() {
-        let axes = [axis("robot.springs", &[1.into(), 3.into()])];
+        let axes = [
+            axis("robot.springs", &[1.into(), 3.into()]),
+            axis("simulation.solver_iterations", &[2.into()]),
+        ];
         let cases = expand(&axes, Some(&[8, 9]), SweepMode::Product);
         let ids: Vec<_> = cases.iter().map(|c| c.id.as_str()).collect();
         assert_eq!(
@@ -353,7 +359,7 @@ mod tests {
             ]
         );
         assert_eq!(cases[3].index, 3);
-        assert_eq!(cases[2].overrides.entries.len(), 2);
+        assert_eq!(cases[2].overrides.entries.len(), 3);
     }
 
     #[test]
