@@ -52,10 +52,23 @@ pub struct EqualOrders {
     pub triples: usize,
     /// Triples where ARMAX (its best nc) has the higher fit.
     pub armax_better: usize,
-    /// ARMAX (best nc) minus ARX over the triples [fit points].
+    /// ARMAX (best nc) minus ARX over the triples [fit points]. A free-run simulation that
+    /// diverges has a fit far below 0 %, so the mean can be dominated by a few triples: the
+    /// median and quartiles, and the mean over triples where both fits are >= 0, say more.
     pub mean_difference: f64,
     pub min_difference: f64,
     pub max_difference: f64,
+    #[serde(default)]
+    pub median_difference: f64,
+    #[serde(default)]
+    pub lower_quartile_difference: f64,
+    #[serde(default)]
+    pub upper_quartile_difference: f64,
+    /// Triples where both fits are >= 0 %, and the mean difference over them.
+    #[serde(default)]
+    pub both_nonnegative: usize,
+    #[serde(default)]
+    pub both_nonnegative_mean_difference: Option<f64>,
     /// ARMAX candidates (every nc) compared on the estimation loss V with the ARX of their
     /// (na, nb, nk), and how many have V no larger (within 1e-6 relative).
     pub loss_compared: usize,
@@ -187,11 +200,15 @@ fn equal_orders(
         })
     };
     let mut diffs = Vec::new();
+    let mut nonnegative = Vec::new();
     let (mut loss_compared, mut loss_not_worse) = (0, 0);
     for a in &arx {
         let Some(t) = triple(a) else { continue };
         if let Some(p) = pair_at(t) {
             diffs.push(p.difference);
+            if p.arx_fit_percent >= 0.0 && p.armax_fit_percent >= 0.0 {
+                nonnegative.push(p.difference);
+            }
         }
         for m in armax.iter().filter(|c| triple(c) == Some(t)) {
             let (va, vm) = (loss(a), loss(m));
@@ -207,6 +224,14 @@ fn equal_orders(
         return None;
     }
     let n = diffs.len() as f64;
+    let mut sorted = diffs.clone();
+    sorted.sort_by(f64::total_cmp);
+    // Linear interpolation between order statistics.
+    let quantile = |q: f64| {
+        let at = q * (sorted.len() - 1) as f64;
+        let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
+        sorted[lo] + (sorted[hi] - sorted[lo]) * (at - lo as f64)
+    };
     Some(EqualOrders {
         figure: if arx[0].validation_fits.is_empty() {
             "estimation fit %".into()
@@ -218,6 +243,12 @@ fn equal_orders(
         mean_difference: diffs.iter().sum::<f64>() / n,
         min_difference: diffs.iter().copied().fold(f64::INFINITY, f64::min),
         max_difference: diffs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        median_difference: quantile(0.5),
+        lower_quartile_difference: quantile(0.25),
+        upper_quartile_difference: quantile(0.75),
+        both_nonnegative: nonnegative.len(),
+        both_nonnegative_mean_difference: (!nonnegative.is_empty())
+            .then(|| nonnegative.iter().sum::<f64>() / nonnegative.len() as f64),
         loss_compared,
         loss_not_worse,
         at_arx_best: arx_best.and_then(triple).and_then(pair_at),
@@ -262,14 +293,19 @@ pub fn structures_markdown(bests: &[StructureBest], equal: Option<&EqualOrders>)
         return md;
     };
     md.push_str(&format!(
-        "At equal (na, nb, nk), ARMAX (its best nc) minus ARX on the {}, over {} order triples: mean {:+.2}, min {:+.2}, max {:+.2} points; ARMAX higher in {} of {}. Estimation loss V: ARMAX no larger than the ARX of its orders in {} of {} ARMAX candidates (ARMAX with C = 1 is ARX).\n",
+        "At equal (na, nb, nk), ARMAX (its best nc) minus ARX on the {}, over {} order triples: median {:+.2} points (quartiles {:+.2}, {:+.2}; min {:+.3e}, max {:+.3e}); ARMAX higher in {} of {}. Over the {} triples where both fits are >= 0 %: mean {}. Estimation loss V: ARMAX no larger than the ARX of its orders in {} of {} ARMAX candidates (ARMAX with C = 1 is ARX, so a PEM fit at its optimum never loses on V).\n",
         e.figure,
         e.triples,
-        e.mean_difference,
+        e.median_difference,
+        e.lower_quartile_difference,
+        e.upper_quartile_difference,
         e.min_difference,
         e.max_difference,
         e.armax_better,
         e.triples,
+        e.both_nonnegative,
+        e.both_nonnegative_mean_difference
+            .map_or("-".to_string(), |m| format!("{m:+.2} points")),
         e.loss_not_worse,
         e.loss_compared
     ));
