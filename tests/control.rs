@@ -643,3 +643,40 @@ fn bad_gains_from_names_its_key() {
         "gains_from not in the schema"
     );
 }
+
+#[test]
+fn hammerstein_wiener_restarts_draw_from_their_own_identifications_stream() {
+    let hw = "input_nonlinearity = [{ kind = \"network\", units = 3 }]\nmax_iterations = 5\nrestarts = 2";
+    let one = hw_scenario(hw);
+    let at = one.find("[[identify]]").expect("identify table");
+    // The same search on the same record under another name, placed first.
+    let other = one[at..].replace("name = \"servo\"", "name = \"other\"");
+    let two = format!("{}{other}{}", &one[..at], &one[at..]);
+    let starts = |s: &Summary, name: &str| -> Vec<f64> {
+        let id = s
+            .identify
+            .iter()
+            .find(|i| i.name == name)
+            .expect("identification");
+        let hw = id.hammerstein_wiener.as_ref().expect("HW stage");
+        hw.starts.iter().map(|st| st.final_cost).collect()
+    };
+    let (a, b) = (run(&one).0, run(&two).0);
+    let (servo, servo_again, renamed) = (
+        starts(&a, "servo"),
+        starts(&b, "servo"),
+        starts(&b, "other"),
+    );
+    println!("servo {servo:?}\nwith another first {servo_again:?}\nthe other {renamed:?}");
+    assert_eq!(servo.len(), 3);
+    assert_eq!(
+        servo, servo_again,
+        "adding an identification moved another's restarts"
+    );
+    // The unperturbed start is common; the perturbed ones come from each name's stream.
+    assert_eq!(servo[0], renamed[0]);
+    assert!(
+        servo[1..] != renamed[1..],
+        "two identifications share restarts"
+    );
+}

@@ -14,10 +14,10 @@
 //! is the only way to get another record's numbers.
 //!
 //! Records are keyed by name: an experiment by its name, a control run by
-//! `control/<name>` (scenario names cannot contain `/`, so the two never meet). Purposes
-//! name what the numbers are for: `excitation/<input>`, `reference/<output>`,
-//! `disturbance/<input>/<i>`, `sensor_noise/<output>`, `camera_noise`,
-//! `camera_dropped_frames`.
+//! `control/<name>`, an identification by `identify/<name>` (scenario names cannot contain
+//! `/`, so they never meet). Purposes name what the numbers are for: `excitation/<input>`,
+//! `reference/<output>`, `disturbance/<input>/<i>`, `sensor_noise/<output>`, `camera_noise`,
+//! `camera_dropped_frames`, `hw_restarts` (the Hammerstein-Wiener stage's perturbed starts).
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -52,6 +52,9 @@ pub const CAMERA_NOISE: &str = "camera_noise";
 
 /// Purpose of the camera's dropped-frame draws (tendon chains).
 pub const CAMERA_DROPPED_FRAMES: &str = "camera_dropped_frames";
+
+/// Purpose of the perturbed restarts of an identification's Hammerstein-Wiener stage.
+pub const HW_RESTARTS: &str = "hw_restarts";
 
 /// The random streams of one scenario seed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -88,6 +91,12 @@ impl RandomStreams {
     /// the same numbers, so the sets can be compared pairwise.
     pub fn control(&self, name: &str) -> RecordStreams {
         self.record(&format!("control/{name}"))
+    }
+
+    /// The streams of `[[identify]]` search `name`: its numbers do not depend on any other
+    /// identification, experiment or control run.
+    pub fn identify(&self, name: &str) -> RecordStreams {
+        self.record(&format!("identify/{name}"))
     }
 
     /// The generator of (`record`, `purpose`).
@@ -182,6 +191,18 @@ mod tests {
             e.rng(CAMERA_NOISE).next_u64(),
             c.rng(CAMERA_NOISE).next_u64()
         );
+    }
+
+    #[test]
+    fn identifications_have_their_own_records() {
+        let s = RandomStreams::new(3);
+        assert_eq!(s.identify("joint1").record(), "identify/joint1");
+        assert_ne!(
+            s.identify("joint1").rng(HW_RESTARTS).next_u64(),
+            s.identify("joint2").rng(HW_RESTARTS).next_u64()
+        );
+        assert_ne!(s.identify("step"), s.experiment("step"));
+        assert_ne!(s.identify("step"), s.control("step"));
     }
 
     #[test]

@@ -2,6 +2,10 @@
 //! with identity-like nonlinearities sized to the excited ranges, estimate, then score the
 //! linear start and the estimate side by side on every validation record.
 
+use rand::RngCore;
+
+use crate::engine::streams::HW_RESTARTS;
+use crate::engine::RandomStreams;
 use crate::error::{Error, Result};
 use crate::ident::hw::{estimate, HwModel};
 use crate::ident::integrate::{integrated, integrated_hw};
@@ -24,7 +28,9 @@ fn roots(r: Vec<Vec<nalgebra::Complex<f64>>>) -> Vec<Vec<[f64; 2]>> {
 }
 
 /// `estimation` is what the model is fitted on (the difference of an integrating output),
-/// `estimation_scored` and `validation` (named) what the final models are scored on.
+/// `estimation_scored` and `validation` (named) what the final models are scored on. The
+/// perturbed restarts draw from the stream (`scenario_seed`, `identify/<name>`,
+/// `hw_restarts`), so no other identification changes them.
 pub(super) fn run_hammerstein_wiener(
     name: &str,
     stage: &HwStageSpec,
@@ -32,7 +38,7 @@ pub(super) fn run_hammerstein_wiener(
     (estimation, estimation_scored): (&IdData, &IdData),
     validation: &[(String, IdData)],
     integrating: bool,
-    seed: u64,
+    scenario_seed: u64,
     results: &ResultsDir,
 ) -> Result<(HwSummary, HwModel)> {
     let linear_hw = HwModel::from_linear(linear)?;
@@ -59,7 +65,12 @@ pub(super) fn run_hammerstein_wiener(
                 .ok_or_else(|| Error::ident(name, format!("no validation record `{r}`")))?,
         ),
     };
-    let report = estimate(&start, estimation, selection, &stage.options(seed))?;
+    // The estimator seeds its own ChaCha8 from a u64: the stream's first draw.
+    let restarts_seed = RandomStreams::new(scenario_seed)
+        .identify(name)
+        .rng(HW_RESTARTS)
+        .next_u64();
+    let report = estimate(&start, estimation, selection, &stage.options(restarts_seed))?;
     let (model, linear_hw) = if integrating {
         (integrated_hw(&report.model)?, integrated_hw(&linear_hw)?)
     } else {

@@ -144,7 +144,8 @@ pub struct HwStageSpec {
     /// Ridge towards the start, relative to the output energy.
     #[serde(default = "ridge")]
     pub regularisation: f64,
-    /// Extra seeded starts (parameters perturbed by `1 + spread N(0,1)`).
+    /// Extra seeded starts (parameters perturbed by `1 + spread N(0,1)`), drawn from the
+    /// identification's own stream (record `identify/<name>`, purpose `hw_restarts`).
     #[serde(default)]
     pub restarts: usize,
     #[serde(default = "spread")]
@@ -266,6 +267,7 @@ impl HwStageSpec {
             .unwrap_or(&NonlinearitySpec::Identity)
     }
 
+    /// The estimator's options; `seed` seeds its restarts.
     pub fn options(&self, seed: u64) -> HwOptions {
         HwOptions {
             lm: LmOptions {

@@ -22,7 +22,11 @@ pub struct ScenarioFile {
     pub name: String,
     #[serde(default)]
     pub description: String,
-    /// Seed of every random signal and sensor noise.
+    /// Seed of every random signal, sensor noise and Hammerstein-Wiener restart. Each draws
+    /// from its own stream, keyed by (seed, record, purpose): the record is an experiment's
+    /// name, `control/<name>` or `identify/<name>`, the purpose what the numbers are for
+    /// (`excitation/<input>`, `sensor_noise/<output>`, `hw_restarts`, ...); see
+    /// `engine::streams`. Adding or reordering records never changes another's numbers.
     #[serde(default)]
     pub seed: u64,
     /// Robot file, relative to this file; needed by experiments.
