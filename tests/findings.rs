@@ -130,3 +130,77 @@ fn armax_and_arx_are_equivalent_on_the_tendon_chain_with_white_noise() {
         assert!(lo > -0.5 && hi < 1.0, "{row}: ARMAX - ARX in [{lo}, {hi}]");
     }
 }
+
+/// The 95 % interval of `a - b` on `metric` for control run `control`, output `output`.
+fn control_diff(
+    c: &Comparison,
+    control: &str,
+    output: &str,
+    metric: &str,
+    a: &str,
+    b: &str,
+) -> (f64, f64) {
+    let (p, sign) = c
+        .controller_pairs
+        .iter()
+        .filter(|p| p.control == control && p.output == output && p.metric == metric)
+        .find_map(|p| {
+            if p.minuend == a && p.subtrahend == b {
+                Some((p, 1.0))
+            } else if p.minuend == b && p.subtrahend == a {
+                Some((p, -1.0))
+            } else {
+                None
+            }
+        })
+        .unwrap_or_else(|| panic!("no pair {a} - {b} on {control} {output} {metric}"));
+    assert_eq!(p.stats.n, 10);
+    let (lo, hi) = if sign > 0.0 {
+        (p.stats.low(), p.stats.high())
+    } else {
+        (-p.stats.high(), -p.stats.low())
+    };
+    println!(
+        "{control} {output} {metric}: {a} - {b} = {:.4} [{lo:.4}, {hi:.4}]",
+        sign * p.stats.mean
+    );
+    (lo, hi)
+}
+
+/// The SCARA study's control finding, with adaptation separated from gain level: on every
+/// robot run and joint the MRAC's actuation moves less (total variation) than the gain
+/// schedule's, and so does the same MRAC with its gains frozen at what the design run
+/// reached (`mrac_fixed`): adapting never makes the actuation measurably smoother than the
+/// frozen gains. What adapting buys is a lower IAE under the load disturbance.
+#[test]
+fn mrac_smoothness_comes_from_its_gains_and_adapting_helps_under_load_disturbance() {
+    let dir = common::tempdir();
+    let c = sweep(dir.path(), "scara_control", "");
+    for run in ["step", "trajectory", "payload", "disturbance"] {
+        for output in ["q1", "q2"] {
+            let tv = |a: &str, b: &str| control_diff(&c, run, output, "total_variation", a, b);
+            let (_, hi) = tv("mrac", "gain_scheduling");
+            assert!(
+                hi < 0.0,
+                "{run} {output}: MRAC TV not below the gain schedule's"
+            );
+            let (_, hi) = tv("mrac_fixed", "gain_scheduling");
+            assert!(
+                hi < 0.0,
+                "{run} {output}: frozen MRAC TV not below the gain schedule's"
+            );
+            let (_, hi) = tv("mrac", "mrac_fixed");
+            assert!(
+                hi > 0.0,
+                "{run} {output}: adapting made the actuation smoother than frozen gains"
+            );
+        }
+    }
+    for output in ["q1", "q2"] {
+        let (_, hi) = control_diff(&c, "disturbance", output, "iae", "mrac", "mrac_fixed");
+        assert!(
+            hi < 0.0,
+            "disturbance {output}: adapting did not lower the IAE"
+        );
+    }
+}
