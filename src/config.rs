@@ -6,7 +6,7 @@ use std::path::Path;
 use serde::de::DeserializeOwned;
 use toml::de::{DeTable, DeValue};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, TomlError};
 
 /// Read and deserialize a TOML file; returns the value and the text (for locating keys).
 pub fn read_toml<T: DeserializeOwned>(path: &Path) -> Result<(T, String)> {
@@ -21,7 +21,7 @@ pub fn parse_toml<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T> {
         path: path.to_path_buf(),
         // toml's message already reads "TOML parse error at line L, column C" with the
         // offending line and the key or the expected values.
-        message: e.to_string().trim_end().to_string(),
+        source: TomlError(e),
     })
 }
 

@@ -1,13 +1,18 @@
 //! The library's error type. Every variant names the file, key or channel at fault and says
-//! what was expected, so the CLI can print it as is.
+//! what was expected. A variant wrapping another error (an OS, TOML, CSV, JSON, URDF or Rerun
+//! error, or an inner `Error`) keeps it as its `source` and leaves it out of its own message,
+//! so a printer walking the chain (`{:#}` of `anyhow`, [`Error::report`]) says it once.
 
 use std::path::PathBuf;
+
+/// A boxed cause of any error type.
+pub type Cause = Box<dyn std::error::Error + Send + Sync + 'static>;
 
 /// Errors of the plantbench library.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A file could not be read or written.
-    #[error("{path}: {action} failed: {source}")]
+    /// A file could not be read or written; `source` is the OS error.
+    #[error("{path}: {action} failed")]
     Io {
         path: PathBuf,
         action: &'static str,
@@ -15,10 +20,14 @@ pub enum Error {
         source: std::io::Error,
     },
 
-    /// A TOML file did not parse or did not match the expected schema.
-    /// `message` already carries line, column and key from the TOML parser.
-    #[error("{path}: {message}")]
-    Toml { path: PathBuf, message: String },
+    /// A TOML file did not parse or did not match the expected schema; `source` (the TOML
+    /// parser's error) carries line, column and key.
+    #[error("{path}")]
+    Toml {
+        path: PathBuf,
+        #[source]
+        source: TomlError,
+    },
 
     /// A value is syntactically fine but not acceptable. `at` is "line L, column C" when the
     /// key could be located in the file.
@@ -30,9 +39,17 @@ pub enum Error {
         message: String,
     },
 
-    /// A URDF file did not parse or describes something we cannot simulate.
+    /// A URDF file describes something we cannot simulate.
     #[error("{path}: URDF: {message}")]
     Urdf { path: PathBuf, message: String },
+
+    /// A URDF file did not parse; `source` is the parser's error.
+    #[error("{path}: URDF")]
+    UrdfParse {
+        path: PathBuf,
+        #[source]
+        source: urdf_rs::UrdfError,
+    },
 
     /// The simulation produced non-finite or runaway states.
     #[error(
@@ -49,17 +66,30 @@ pub enum Error {
         got: usize,
     },
 
-    /// The Rerun stream could not be opened or written.
-    #[error("recording: {0}")]
-    Recording(String),
+    /// The Rerun stream could not be opened or written: `message` says what failed and what
+    /// to do, `source` is Rerun's (or the OS's) error when there is one.
+    #[error("recording: {message}")]
+    Recording {
+        message: String,
+        #[source]
+        source: Option<Cause>,
+    },
 
     /// An experiment failed; `source` says why.
-    #[error("experiment `{name}`: {source}")]
-    Experiment { name: String, source: Box<Error> },
+    #[error("experiment `{name}`")]
+    Experiment {
+        name: String,
+        #[source]
+        source: Box<Error>,
+    },
 
-    /// A run failed after writing some files, which were kept aside.
-    #[error("{source}\n(this run's partial files are in {}; the last good results are untouched)", kept.display())]
-    RunFailed { source: Box<Error>, kept: PathBuf },
+    /// A run failed after writing some files, which were kept aside; `source` says why.
+    #[error("run failed (its partial files are in {}; the last good results are untouched)", kept.display())]
+    RunFailed {
+        #[source]
+        source: Box<Error>,
+        kept: PathBuf,
+    },
 
     /// An external data file (CSV or whitespace-separated columns) could not be used.
     /// Reads `path:line:column: message`, `path:line: message` or `path: message`; `line` is
@@ -84,9 +114,15 @@ pub enum Error {
     #[error("{step}: {message}")]
     Signal { step: &'static str, message: String },
 
-    /// CSV or JSON encoding failed.
-    #[error("{path}: {message}")]
-    Encode { path: PathBuf, message: String },
+    /// CSV or JSON could not be written or read: `source` is the codec's error when there
+    /// is one, `message` (possibly empty) what else to say.
+    #[error("{}{}", path.display(), colon(message))]
+    Encode {
+        path: PathBuf,
+        message: String,
+        #[source]
+        source: Option<Cause>,
+    },
 
     /// A control run failed or asked for something its plant cannot do.
     #[error("control run `{run}`: {message}")]
@@ -94,6 +130,19 @@ pub enum Error {
 }
 
 impl Error {
+    /// The message followed by its causes, `message: cause: cause of the cause`, as the CLI
+    /// prints it (`Display` alone gives the message without the causes).
+    pub fn report(&self) -> String {
+        let mut text = self.to_string();
+        let mut cause = std::error::Error::source(self);
+        while let Some(c) = cause {
+            text.push_str(": ");
+            text.push_str(&c.to_string());
+            cause = c.source();
+        }
+        text
+    }
+
     pub(crate) fn io(
         path: impl Into<PathBuf>,
         action: &'static str,
@@ -103,6 +152,23 @@ impl Error {
             path: path.into(),
             action,
             source,
+        }
+    }
+
+    /// An `Encode` error caused by `source` (a CSV, JSON or UTF-8 error).
+    pub(crate) fn encode(path: impl Into<PathBuf>, source: impl Into<Cause>) -> Self {
+        Self::Encode {
+            path: path.into(),
+            message: String::new(),
+            source: Some(source.into()),
+        }
+    }
+
+    /// A `Recording` error caused by `source`.
+    pub(crate) fn recording(message: impl Into<String>, source: impl Into<Cause>) -> Self {
+        Self::Recording {
+            message: message.into(),
+            source: Some(source.into()),
         }
     }
 
@@ -131,6 +197,48 @@ impl Error {
             key: key.into(),
             message: message.into(),
         }
+    }
+}
+
+/// The TOML parser's error, displayed without its trailing newline. It stands for the
+/// parser's error in the chain (its `source` is the parser's own), the error itself in `.0`.
+#[derive(Debug)]
+pub struct TomlError(pub toml::de::Error);
+
+impl std::fmt::Display for TomlError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.0.to_string().trim_end())
+    }
+}
+
+impl std::error::Error for TomlError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        std::error::Error::source(&self.0)
+    }
+}
+
+/// The message of a file named by a key that cannot be read: `{what} {path} does not exist
+/// {hint}: {OS error}` (or `cannot be read`), saying the OS error once.
+pub(crate) fn unreadable(
+    what: &str,
+    path: &std::path::Path,
+    e: &std::io::Error,
+    hint: &str,
+) -> String {
+    let state = if e.kind() == std::io::ErrorKind::NotFound {
+        "does not exist"
+    } else {
+        "cannot be read"
+    };
+    format!("{what} {} {state}{hint}: {e}", path.display())
+}
+
+/// `": message"`, or nothing for an empty message.
+fn colon(message: &str) -> String {
+    if message.is_empty() {
+        String::new()
+    } else {
+        format!(": {message}")
     }
 }
 

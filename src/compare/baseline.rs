@@ -445,9 +445,8 @@ impl BaselineReport {
                 .add_test_case(case);
         }
         report.add_test_suites(suites.into_values());
-        report.to_string().map_err(|e| Error::Encode {
-            path: "junit.xml".into(),
-            message: e.to_string(),
-        })
+        report
+            .to_string()
+            .map_err(|e| Error::encode("junit.xml", e))
     }
 }

@@ -45,6 +45,7 @@ pub fn collect(dirs: &[PathBuf]) -> Result<Vec<CaseResult>> {
             return Err(Error::Encode {
                 path: dir.clone(),
                 message: "no results here: expected summary.json files written by `plantbench run` or case folders of `plantbench sweep`".into(),
+                source: None,
             });
         }
     }
@@ -96,7 +97,8 @@ fn read_folder(dir: &Path, case: Option<CaseRecord>, summary_path: &Path) -> Res
                 .map_err(|e| Error::io(summary_path, "reading", e))?;
             Some(serde_json::from_str(&text).map_err(|e| Error::Encode {
                 path: summary_path.to_path_buf(),
-                message: format!("not a plantbench summary: {e}"),
+                message: "not a plantbench summary".into(),
+                source: Some(e.into()),
             })?)
         }
     };

@@ -81,12 +81,8 @@ impl Comparison {
         match format {
             Format::Md => Ok(render::markdown(self)),
             Format::Csv => render::csv(self),
-            Format::Json => {
-                serde_json::to_string_pretty(self).map_err(|e| crate::error::Error::Encode {
-                    path: "comparison.json".into(),
-                    message: e.to_string(),
-                })
-            }
+            Format::Json => serde_json::to_string_pretty(self)
+                .map_err(|e| crate::error::Error::encode("comparison.json", e)),
         }
     }
 }

@@ -156,10 +156,7 @@ pub fn markdown(c: &Comparison) -> String {
 
 /// The comparison as long-format CSV: `table,row,column,figure,n,mean,std,low,high,...`.
 pub fn csv(c: &Comparison) -> Result<String> {
-    let encode = |e: csv::Error| Error::Encode {
-        path: "comparison.csv".into(),
-        message: e.to_string(),
-    };
+    let encode = |e: csv::Error| Error::encode("comparison.csv", e);
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
         "table",
@@ -261,12 +258,8 @@ pub fn csv(c: &Comparison) -> Result<String> {
         ])
         .map_err(encode)?;
     }
-    let bytes = w.into_inner().map_err(|e| Error::Encode {
-        path: "comparison.csv".into(),
-        message: e.to_string(),
-    })?;
-    String::from_utf8(bytes).map_err(|e| Error::Encode {
-        path: "comparison.csv".into(),
-        message: e.to_string(),
-    })
+    let bytes = w
+        .into_inner()
+        .map_err(|e| Error::encode("comparison.csv", e.into_error()))?;
+    String::from_utf8(bytes).map_err(|e| Error::encode("comparison.csv", e))
 }

@@ -92,10 +92,7 @@ impl Dataset {
 
     /// CSV text: `t [s]` then every series as `name [unit]`; numbers in shortest round-trip form.
     pub fn to_csv(&self) -> Result<Vec<u8>> {
-        let encode = |e: csv::Error| Error::Encode {
-            path: format!("{}.csv", self.name).into(),
-            message: e.to_string(),
-        };
+        let encode = |e: csv::Error| Error::encode(format!("{}.csv", self.name), e);
         let mut w = csv::Writer::from_writer(Vec::new());
         let mut header = vec!["t [s]".to_string()];
         header.extend(
@@ -111,10 +108,8 @@ impl Dataset {
             row.extend(self.series.iter().map(|s| format!("{}", s.values[k])));
             w.write_record(&row).map_err(encode)?;
         }
-        w.into_inner().map_err(|e| Error::Encode {
-            path: format!("{}.csv", self.name).into(),
-            message: e.to_string(),
-        })
+        w.into_inner()
+            .map_err(|e| Error::encode(format!("{}.csv", self.name), e.into_error()))
     }
 
     /// The JSON sidecar describing `to_csv`'s output.

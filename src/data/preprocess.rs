@@ -77,7 +77,8 @@ pub struct SeriesTrend {
 }
 
 impl LowpassSpec {
-    fn window(&self) -> Window {
+    /// The window the design uses.
+    pub fn window(&self) -> Window {
         match self.window {
             WindowKind::Hamming => Window::Hamming,
             WindowKind::Blackman => Window::Blackman,

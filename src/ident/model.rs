@@ -502,17 +502,19 @@ impl PolyModel {
 
     /// JSON text of the model.
     pub fn to_json(&self) -> Result<String> {
-        serde_json::to_string_pretty(self)
-            .map_err(|e| self.err(format!("JSON encoding failed: {e}")))
+        serde_json::to_string_pretty(self).map_err(|e| Error::Encode {
+            path: "model JSON".into(),
+            message: format!("encoding {}", self.label()),
+            source: Some(e.into()),
+        })
     }
 
     /// A model from JSON text (validated).
     pub fn from_json(text: &str) -> Result<Self> {
-        serde_json::from_str(text).map_err(|e| {
-            Error::ident(
-                "model JSON",
-                format!("{e}; expected the fields of PolyParts"),
-            )
+        serde_json::from_str(text).map_err(|e| Error::Encode {
+            path: "model JSON".into(),
+            message: "expected the fields of PolyParts".into(),
+            source: Some(e.into()),
         })
     }
 

@@ -47,12 +47,37 @@ pub struct SearchSpace {
 }
 
 impl SearchSpace {
-    /// Number of candidates for `m` inputs.
-    pub fn candidate_count(&self, m: usize) -> usize {
+    /// Number of candidates for `m` inputs (nb and nk are common to all inputs, so the
+    /// count does not depend on `m`). Counted, not enumerated: a scenario asking for absurd
+    /// ranges gets its count (saturating at `usize::MAX`) without allocating them.
+    pub fn candidate_count(&self, _m: usize) -> usize {
         self.structures
             .iter()
-            .map(|&s| orders_of(s, self, m).len())
-            .sum()
+            .map(|&s| self.structure_candidates(s))
+            .fold(0, usize::saturating_add)
+    }
+
+    /// Number of candidates of one structure.
+    pub fn structure_candidates(&self, structure: Structure) -> usize {
+        let len = |used: bool, r: &RangeInclusive<usize>| {
+            if !used {
+                1
+            } else if r.start() > r.end() {
+                0
+            } else {
+                (r.end() - r.start()).saturating_add(1)
+            }
+        };
+        [
+            len(structure.uses_a(), &self.na),
+            len(true, &self.nb),
+            len(structure.uses_c(), &self.nc),
+            len(structure.uses_d(), &self.nd),
+            len(structure.uses_f(), &self.nf),
+            len(true, &self.nk),
+        ]
+        .into_iter()
+        .fold(1, usize::saturating_mul)
     }
 }
 
@@ -139,10 +164,7 @@ impl SearchResult {
                 .split(',')
                 .map(String::from),
         );
-        let encode = |e: csv::Error| crate::error::Error::Encode {
-            path: "search table".into(),
-            message: e.to_string(),
-        };
+        let encode = |e: csv::Error| crate::error::Error::encode("search table", e);
         let mut w = csv::Writer::from_writer(Vec::new());
         w.write_record(&header).map_err(encode)?;
         for (i, c) in self.candidates.iter().enumerate() {
@@ -177,14 +199,10 @@ impl SearchResult {
             row.push(if self.best == Some(i) { "yes" } else { "no" }.into());
             w.write_record(&row).map_err(encode)?;
         }
-        let bytes = w.into_inner().map_err(|e| crate::error::Error::Encode {
-            path: "search table".into(),
-            message: e.to_string(),
-        })?;
-        String::from_utf8(bytes).map_err(|e| crate::error::Error::Encode {
-            path: "search table".into(),
-            message: e.to_string(),
-        })
+        let bytes = w
+            .into_inner()
+            .map_err(|e| crate::error::Error::encode("search table", e.into_error()))?;
+        String::from_utf8(bytes).map_err(|e| crate::error::Error::encode("search table", e))
     }
 }
 
@@ -242,7 +260,7 @@ fn fit_each(
     orders
         .into_par_iter()
         .map(|o| {
-            let r = est.estimate(data, &o).map_err(|e| e.to_string());
+            let r = est.estimate(data, &o).map_err(|e| e.report());
             progress();
             (structure, o, r)
         })
@@ -337,6 +355,42 @@ pub fn search(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn counted_candidates_equal_the_enumerated_ones_and_absurd_ranges_saturate() {
+        let space = SearchSpace {
+            structures: vec![
+                Structure::Arx,
+                Structure::Armax,
+                Structure::Bj,
+                Structure::Fir,
+            ],
+            na: 1..=3,
+            nb: 2..=4,
+            nc: 0..=1,
+            nd: 1..=2,
+            nf: 1..=3,
+            nk: 0..=2,
+        };
+        for m in [1, 2] {
+            let enumerated: usize = space
+                .structures
+                .iter()
+                .map(|&s| orders_of(s, &space, m).len())
+                .sum();
+            assert_eq!(space.candidate_count(m), enumerated);
+        }
+        let absurd = SearchSpace {
+            structures: vec![Structure::Bj],
+            na: 1..=1,
+            nb: 0..=usize::MAX - 1,
+            nc: 0..=usize::MAX - 1,
+            nd: 1..=1,
+            nf: 1..=1,
+            nk: 1..=1,
+        };
+        assert_eq!(absurd.candidate_count(3), usize::MAX);
+    }
 
     #[test]
     fn a_failed_row_keeps_an_error_text_with_commas_quotes_and_newlines() {

@@ -73,10 +73,7 @@ fn opt(v: Option<f64>) -> String {
 /// All rows as CSV (numbers in shortest round-trip form, empty when not applicable; text
 /// quoted where it holds commas).
 pub fn metrics_csv(rows: &[LoopMetrics]) -> Result<Vec<u8>> {
-    let encode = |e: csv::Error| Error::Encode {
-        path: CONTROL_METRICS_FILE.into(),
-        message: e.to_string(),
-    };
+    let encode = |e: csv::Error| Error::encode(CONTROL_METRICS_FILE, e);
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(HEADER).map_err(encode)?;
     for m in rows {
@@ -108,10 +105,8 @@ pub fn metrics_csv(rows: &[LoopMetrics]) -> Result<Vec<u8>> {
         record.push(opt(m.model_following_iae));
         w.write_record(&record).map_err(encode)?;
     }
-    w.into_inner().map_err(|e| Error::Encode {
-        path: CONTROL_METRICS_FILE.into(),
-        message: e.to_string(),
-    })
+    w.into_inner()
+        .map_err(|e| Error::encode(CONTROL_METRICS_FILE, e.into_error()))
 }
 
 fn cell(v: Option<f64>, digits: usize) -> String {

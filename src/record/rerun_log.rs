@@ -12,7 +12,7 @@ use rerun::{RecordingStream, RecordingStreamBuilder};
 
 use crate::channel::Unit;
 use crate::data::{Dataset, Role};
-use crate::error::{Error, Result};
+use crate::error::{Cause, Error, Result};
 use crate::plant::{Scene, Shape};
 
 /// Where the stream goes.
@@ -39,8 +39,12 @@ pub struct Recorder {
     offset_secs: f64,
 }
 
-fn rec_err(e: impl std::fmt::Display) -> Error {
-    Error::Recording(e.to_string())
+fn rec_err(e: impl Into<Cause>) -> Error {
+    Error::recording("writing the stream failed", e)
+}
+
+fn open_err(what: String) -> impl FnOnce(rerun::RecordingStreamError) -> Error {
+    move |e| Error::recording(format!("opening {what} failed"), e)
 }
 
 fn blueprint() -> Blueprint {
@@ -87,13 +91,19 @@ impl Recorder {
                     offset_secs: 0.0,
                 })
             }
-            Sink::File(path) => builder.save(path).map_err(rec_err)?,
-            Sink::Spawn => builder.spawn().map_err(rec_err)?,
+            Sink::File(path) => builder
+                .save(path)
+                .map_err(open_err(path.display().to_string()))?,
+            Sink::Spawn => builder
+                .spawn()
+                .map_err(open_err("a spawned viewer".into()))?,
             Sink::Connect(url) => {
                 // Rerun's gRPC sink blocks for ever once its buffer fills with no viewer to
                 // drain it, so make sure one answers before streaming to it.
                 check_viewer(url)?;
-                builder.connect_grpc_opts(url.clone()).map_err(rec_err)?
+                builder
+                    .connect_grpc_opts(url.clone())
+                    .map_err(open_err(url.clone()))?
             }
         };
         rec.set_log_time_enabled(false);
@@ -268,14 +278,17 @@ fn check_viewer(url: &str) -> Result<()> {
         .split('/')
         .next()
         .unwrap_or_default();
-    let unreachable = |why: String| {
-        Error::Recording(format!(
+    let unreachable = |why: &str, source: Option<Cause>| {
+        Error::Recording {
+        message: format!(
             "no Rerun viewer at {url} ({why}); start one with `rerun`, or use --spawn, --rrd FILE or --no-rrd"
-        ))
+        ),
+        source,
+    }
     };
     let addrs: Vec<_> = host_port
         .to_socket_addrs()
-        .map_err(|e| unreachable(e.to_string()))?
+        .map_err(|e| unreachable("its address does not resolve", Some(e.into())))?
         .collect();
     let timeout = std::time::Duration::from_secs(2);
     if addrs
@@ -284,7 +297,7 @@ fn check_viewer(url: &str) -> Result<()> {
     {
         Ok(())
     } else {
-        Err(unreachable("nothing accepts connections there".into()))
+        Err(unreachable("nothing accepts connections there", None))
     }
 }
 
@@ -299,10 +312,13 @@ fn close(rec: RecordingStream) -> Result<()> {
         rec.disconnect();
     }
     flushed.map_err(|e| {
-        Error::Recording(format!(
-            "{e} (no viewer took the data within {} s: is it running?)",
-            FLUSH_TIMEOUT.as_secs()
-        ))
+        Error::recording(
+            format!(
+                "flushing failed (no viewer took the data within {} s: is it running?)",
+                FLUSH_TIMEOUT.as_secs()
+            ),
+            e,
+        )
     })
 }
 

@@ -75,13 +75,13 @@ impl RobotDescription {
         };
         let base = path.parent().unwrap_or(Path::new("."));
         let urdf_path = base.join(&file.urdf);
-        if !urdf_path.is_file() {
-            return Err(check.error(
+        let urdf_text = std::fs::read_to_string(&urdf_path).map_err(|e| {
+            check.error(
                 "urdf",
-                format!("URDF file {} does not exist", urdf_path.display()),
-            ));
-        }
-        let model = RobotModel::from_urdf_file(&urdf_path)?;
+                crate::error::unreadable("URDF file", &urdf_path, &e, ""),
+            )
+        })?;
+        let model = RobotModel::from_urdf_str(&urdf_text, &urdf_path)?;
         let mut joint_index = Vec::with_capacity(file.joints.len());
         let mut names = HashSet::new();
         for (i, j) in file.joints.iter().enumerate() {

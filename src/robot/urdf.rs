@@ -89,7 +89,10 @@ impl RobotModel {
             path: path.to_path_buf(),
             message,
         };
-        let robot = urdf_rs::read_from_string(text).map_err(|e| bad(format!("{e}")))?;
+        let robot = urdf_rs::read_from_string(text).map_err(|source| Error::UrdfParse {
+            path: path.to_path_buf(),
+            source,
+        })?;
         if robot.links.is_empty() {
             return Err(bad("no <link> elements".into()));
         }

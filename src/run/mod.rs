@@ -290,8 +290,5 @@ fn record_dataset(
 }
 
 fn encode_err(name: &str, e: serde_json::Error) -> Error {
-    Error::Encode {
-        path: Path::new(name).with_extension("json"),
-        message: e.to_string(),
-    }
+    Error::encode(Path::new(name).with_extension("json"), e)
 }

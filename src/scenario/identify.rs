@@ -81,9 +81,6 @@ fn yes() -> bool {
     true
 }
 
-/// Most candidates one identify entry may ask for.
-const MAX_CANDIDATES: usize = 200_000;
-
 impl IdentifySpec {
     /// Check names and ranges; `records` are the names of the scenario's experiments and
     /// datasets.
@@ -188,13 +185,7 @@ impl IdentifySpec {
                 &self.validation_names(),
             )?;
         }
-        let n = self.space().candidate_count(self.inputs.len());
-        if n > MAX_CANDIDATES {
-            return Err(check.error(
-                &k("structures"),
-                format!("{n} candidates; narrow the ranges (at most {MAX_CANDIDATES})"),
-            ));
-        }
+        // The candidate count is bounded with the scenario's resources (`super::budget`).
         Ok(())
     }
 

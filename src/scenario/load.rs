@@ -4,6 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use super::budget::{check_data_file, Limits, PlantShape, ResourceEstimate};
 use super::control::{resolve_controls, Channels, ControlPlantSpec, ControlRun};
 use super::schema::{DriveSpec, ScenarioFile, ValueUnit};
 use super::sweep::{Overrides, Target};
@@ -36,6 +37,8 @@ pub struct Scenario {
     /// The plant's input and output channels.
     pub inputs: Vec<Channel>,
     pub outputs: Vec<Channel>,
+    /// What running it would take, checked against the limits it was loaded with.
+    pub resources: ResourceEstimate,
 }
 
 /// An experiment in SI units with channels resolved to indices.
@@ -75,6 +78,12 @@ impl Scenario {
     /// Load a scenario with one sweep case's overrides applied to the scenario's and the
     /// robot's TOML text before validation.
     pub fn load_with(path: &Path, overrides: &Overrides) -> Result<Self> {
+        Self::load_with_limits(path, overrides, &Limits::default())
+    }
+
+    /// [`Scenario::load_with`] refusing what would exceed `limits` (estimated from the file
+    /// before anything per sample is allocated), with an error naming the key at fault.
+    pub fn load_with_limits(path: &Path, overrides: &Overrides, limits: &Limits) -> Result<Self> {
         let raw = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
         let text = overrides.apply(Target::Scenario, &raw, path)?;
         let file: ScenarioFile = parse_toml(&text, path)?;
@@ -107,6 +116,12 @@ impl Scenario {
                     format!("`{}` names another dataset or experiment", spec.name),
                 ));
             }
+            check_data_file(
+                &check,
+                &format!("{key}.file"),
+                &base.join(&spec.file),
+                limits,
+            )?;
             datasets.push(load_dataset(spec, base)?);
         }
         let records: Vec<&str> = file
@@ -137,6 +152,8 @@ impl Scenario {
                     "experiments need `robot = \"<robot file>\"` at the top of the scenario",
                 ));
             }
+            let resources = ResourceEstimate::of(&file, None, &datasets);
+            resources.check(limits, &check)?;
             return Ok(Self {
                 path: path.to_path_buf(),
                 text,
@@ -147,20 +164,21 @@ impl Scenario {
                 datasets,
                 inputs: Vec::new(),
                 outputs: Vec::new(),
+                resources,
             });
         };
         let robot_path = base.join(robot_file);
-        if !robot_path.is_file() {
-            return Err(check.error(
+        let robot_text = std::fs::read_to_string(&robot_path).map_err(|e| {
+            check.error(
                 "robot",
-                format!(
-                    "robot description {} does not exist (paths are relative to the scenario file)",
-                    robot_path.display()
+                crate::error::unreadable(
+                    "robot description",
+                    &robot_path,
+                    &e,
+                    " (paths are relative to the scenario file)",
                 ),
-            ));
-        }
-        let robot_text = std::fs::read_to_string(&robot_path)
-            .map_err(|e| Error::io(&robot_path, "reading", e))?;
+            )
+        })?;
         let robot_text = overrides.apply(Target::Robot, &robot_text, path)?;
         let robot = Robot::from_text(&robot_path, robot_text)?;
 
@@ -209,6 +227,14 @@ impl Scenario {
         // The channels come from the plant itself, so scenarios and plants cannot disagree.
         let probe = build(&robot, &file, &[], &RecordStreams::default())?;
         let (inputs, outputs) = (probe.inputs().to_vec(), probe.outputs().to_vec());
+        // Before any experiment or control run is resolved (signals validated): nothing so
+        // far allocated per sample, and nothing will beyond the limits.
+        let resources = ResourceEstimate::of(
+            &file,
+            Some(&plant_shape(&robot, sim, probe.as_ref())),
+            &datasets,
+        );
+        resources.check(limits, &check)?;
         let mut experiments = Vec::with_capacity(file.experiments.len());
         for (ei, e) in file.experiments.iter().enumerate() {
             experiments.push(resolve_experiment(
@@ -254,6 +280,7 @@ impl Scenario {
             datasets,
             inputs,
             outputs,
+            resources,
         })
     }
 
@@ -283,6 +310,39 @@ impl Scenario {
             .as_ref()
             .ok_or_else(|| Error::invalid(&self.path, "robot", "the scenario names no robot"))?;
         build(robot, &self.file, initial_positions, streams)
+    }
+}
+
+/// What the resource estimate needs of the plant: channels, physics steps per sample and
+/// what the recording draws each sample.
+fn plant_shape(
+    robot: &Robot,
+    sim: &super::schema::SimulationSpec,
+    probe: &dyn Plant,
+) -> PlantShape {
+    let count = |n: usize| u64::try_from(n).unwrap_or(u64::MAX);
+    let steps_per_sample = match robot {
+        // Stepped exactly once per sample, no physics engine.
+        Robot::Servomotor(_) => 0,
+        Robot::Arm(_) | Robot::Tendon(_) => (sim.sample_time_secs / sim.physics_dt_secs)
+            .round()
+            .max(1.0) as u64,
+    };
+    let (links, overlays, points) = probe.scene().map_or((0, 0, 0), |s| {
+        let overlays = s.overlays();
+        (
+            s.link_poses().len(),
+            overlays.len(),
+            overlays.iter().map(|o| o.points.len()).sum(),
+        )
+    });
+    PlantShape {
+        inputs: count(probe.inputs().len()),
+        outputs: count(probe.outputs().len()),
+        steps_per_sample,
+        scene_links: count(links),
+        scene_overlays: count(overlays),
+        scene_points: count(points),
     }
 }
 

@@ -1,5 +1,6 @@
 //! Scenario files: schema, loading and validation into typed configuration.
 
+pub mod budget;
 pub mod control;
 mod excitation;
 pub mod hammerstein_wiener;
@@ -8,5 +9,6 @@ pub mod load;
 pub mod schema;
 pub mod sweep;
 
+pub use budget::{IdentifyEstimate, Limits, RecordEstimate, ResourceEstimate};
 pub use load::{Experiment, InputDrive, Scenario};
 pub use schema::ScenarioFile;

@@ -235,7 +235,7 @@ fn run_case(plan: &SweepPlan, case: &Case, cases_dir: &Path, record: bool) -> Re
             };
             let _ = std::fs::remove_dir_all(&staging);
             std::fs::create_dir_all(&folder).map_err(|e| Error::io(&folder, "creating", e))?;
-            (CaseStatus::Failed, Some(e.to_string()))
+            (CaseStatus::Failed, Some(e.report()))
         }
     };
     let record = CaseRecord {
@@ -245,10 +245,8 @@ fn run_case(plan: &SweepPlan, case: &Case, cases_dir: &Path, record: bool) -> Re
         status,
         error,
     };
-    let json = serde_json::to_vec_pretty(&record).map_err(|e| Error::Encode {
-        path: folder.join(CASE_FILE),
-        message: e.to_string(),
-    })?;
+    let json =
+        serde_json::to_vec_pretty(&record).map_err(|e| Error::encode(folder.join(CASE_FILE), e))?;
     write_atomic(&folder.join(CASE_FILE), &json)?;
     let target = cases_dir.join(&case.id);
     if target.exists() {

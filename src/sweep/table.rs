@@ -109,7 +109,8 @@ pub fn merge(plan: &SweepPlan, root: &Path) -> Result<SweepTable> {
                     std::fs::read_to_string(&path).map_err(|e| Error::io(&path, "reading", e))?;
                 let summary: Summary = serde_json::from_str(&text).map_err(|e| Error::Encode {
                     path: path.clone(),
-                    message: format!("not a plantbench summary: {e}"),
+                    message: "not a plantbench summary".into(),
+                    source: Some(e.into()),
                 })?;
                 ("ok".to_string(), figures(&summary))
             }
@@ -153,19 +154,14 @@ pub fn merge(plan: &SweepPlan, root: &Path) -> Result<SweepTable> {
 impl SweepTable {
     /// The table as CSV (quoted where a cell holds a comma, quote or newline).
     pub fn to_csv(&self) -> Result<Vec<u8>> {
-        let encode = |e: csv::Error| Error::Encode {
-            path: "sweep.csv".into(),
-            message: e.to_string(),
-        };
+        let encode = |e: csv::Error| Error::encode("sweep.csv", e);
         let mut w = csv::Writer::from_writer(Vec::new());
         w.write_record(&self.header).map_err(encode)?;
         for r in &self.rows {
             w.write_record(r).map_err(encode)?;
         }
-        w.into_inner().map_err(|e| Error::Encode {
-            path: "sweep.csv".into(),
-            message: e.to_string(),
-        })
+        w.into_inner()
+            .map_err(|e| Error::encode("sweep.csv", e.into_error()))
     }
 
     /// The table as Markdown: counts, then one row per case with numbers to 2 decimals.

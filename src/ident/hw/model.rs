@@ -6,7 +6,7 @@ use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 
 use super::nonlinearity::Nonlinearity;
-use crate::error::{Error, Result};
+use crate::error::{Cause, Error, Result};
 use crate::ident::model::PolyModel;
 use crate::ident::poly;
 
@@ -342,16 +342,18 @@ impl HwModel {
     }
 
     pub fn to_json(&self) -> Result<String> {
-        serde_json::to_string_pretty(self)
-            .map_err(|e| Error::ident(self.label(), format!("JSON encoding failed: {e}")))
+        serde_json::to_string_pretty(self).map_err(|e| Error::Encode {
+            path: format!("{}.json", self.output_name).into(),
+            message: format!("encoding {}", self.label()),
+            source: Some(e.into()),
+        })
     }
 
     pub fn from_json(text: &str) -> Result<Self> {
-        let m: Self = serde_json::from_str(text).map_err(|e| {
-            Error::ident(
-                "Hammerstein-Wiener model",
-                format!("not a valid model JSON: {e}"),
-            )
+        let m: Self = serde_json::from_str(text).map_err(|e| Error::Encode {
+            path: "Hammerstein-Wiener model".into(),
+            message: "not a valid model JSON".into(),
+            source: Some(e.into()),
         })?;
         m.check()?;
         Ok(m)
@@ -392,20 +394,18 @@ impl NonlinearityGrid {
     /// long format because the tables have their own x values (and may differ in length
     /// once edited). Numbers in shortest round-trip form.
     pub fn to_csv(&self) -> Result<String> {
-        let encode = |e: String| Error::Encode {
-            path: format!("{}_nonlinearities.csv", self.output_name).into(),
-            message: e,
-        };
+        let path = format!("{}_nonlinearities.csv", self.output_name);
+        let encode = |e: Cause| Error::encode(&path, e);
         let mut w = csv::Writer::from_writer(Vec::new());
         w.write_record(["block", "signal", "x", "value"])
-            .map_err(|e| encode(e.to_string()))?;
+            .map_err(|e| encode(e.into()))?;
         for t in &self.tables {
             for (x, v) in t.x.iter().zip(&t.value) {
                 w.write_record([&t.block, &t.signal, &format!("{x}"), &format!("{v}")])
-                    .map_err(|e| encode(e.to_string()))?;
+                    .map_err(|e| encode(e.into()))?;
             }
         }
-        let bytes = w.into_inner().map_err(|e| encode(e.to_string()))?;
-        String::from_utf8(bytes).map_err(|e| encode(e.to_string()))
+        let bytes = w.into_inner().map_err(|e| encode(e.into_error().into()))?;
+        String::from_utf8(bytes).map_err(|e| encode(e.into()))
     }
 }

@@ -145,8 +145,16 @@ impl HwPlant {
             .map(|p| {
                 let p = p.as_ref();
                 let text = std::fs::read_to_string(p).map_err(|e| Error::io(p, "reading", e))?;
-                HwModel::from_json(&text).map_err(|e| {
-                    Error::ident(format!("HW model file {}", p.display()), e.to_string())
+                HwModel::from_json(&text).map_err(|e| match e {
+                    // The file, not the generic name, is what the reader needs.
+                    Error::Encode {
+                        message, source, ..
+                    } => Error::Encode {
+                        path: p.to_path_buf(),
+                        message,
+                        source,
+                    },
+                    other => Error::ident(format!("HW model file {}", p.display()), other.report()),
                 })
             })
             .collect::<Result<Vec<_>>>()?;
