@@ -61,17 +61,44 @@ pub struct Check<'a> {
 impl Check<'_> {
     /// An `Invalid` error at `key`, located in the file when possible.
     pub fn error(&self, key: &str, message: impl Into<String>) -> Error {
-        let at = self
-            .text
-            .and_then(|t| locate(t, key))
-            .map(|(l, c)| format!(":{l}:{c}"))
-            .unwrap_or_default();
         Error::Invalid {
             path: self.path.to_path_buf(),
-            at,
+            at: self.at(key),
             key: key.to_string(),
             message: message.into(),
         }
+    }
+
+    /// A `KeyFile` error at `key`: `{what} {file} does not exist{hint}` (or `cannot be
+    /// read`), caused by the OS error `source`.
+    pub fn unreadable(
+        &self,
+        key: &str,
+        what: &str,
+        file: &Path,
+        hint: &str,
+        source: std::io::Error,
+    ) -> Error {
+        let state = if source.kind() == std::io::ErrorKind::NotFound {
+            "does not exist"
+        } else {
+            "cannot be read"
+        };
+        Error::KeyFile {
+            path: self.path.to_path_buf(),
+            at: self.at(key),
+            key: key.to_string(),
+            message: format!("{what} {} {state}{hint}", file.display()),
+            source,
+        }
+    }
+
+    /// `:line:column` of `key` in the text, when it can be located.
+    fn at(&self, key: &str) -> String {
+        self.text
+            .and_then(|t| locate(t, key))
+            .map(|(l, c)| format!(":{l}:{c}"))
+            .unwrap_or_default()
     }
 
     pub fn finite(&self, key: &str, v: f64) -> Result<()> {

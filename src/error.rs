@@ -39,6 +39,18 @@ pub enum Error {
         message: String,
     },
 
+    /// A file named by a key could not be read: `message` says which file and where it was
+    /// looked for, `source` is the OS error. `at` as in `Invalid`.
+    #[error("{path}{at}: key `{key}`: {message}")]
+    KeyFile {
+        path: PathBuf,
+        at: String,
+        key: String,
+        message: String,
+        #[source]
+        source: std::io::Error,
+    },
+
     /// A URDF file describes something we cannot simulate.
     #[error("{path}: URDF: {message}")]
     Urdf { path: PathBuf, message: String },
@@ -215,22 +227,6 @@ impl std::error::Error for TomlError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         std::error::Error::source(&self.0)
     }
-}
-
-/// The message of a file named by a key that cannot be read: `{what} {path} does not exist
-/// {hint}: {OS error}` (or `cannot be read`), saying the OS error once.
-pub(crate) fn unreadable(
-    what: &str,
-    path: &std::path::Path,
-    e: &std::io::Error,
-    hint: &str,
-) -> String {
-    let state = if e.kind() == std::io::ErrorKind::NotFound {
-        "does not exist"
-    } else {
-        "cannot be read"
-    };
-    format!("{what} {} {state}{hint}: {e}", path.display())
 }
 
 /// `": message"`, or nothing for an empty message.

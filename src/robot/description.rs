@@ -75,12 +75,8 @@ impl RobotDescription {
         };
         let base = path.parent().unwrap_or(Path::new("."));
         let urdf_path = base.join(&file.urdf);
-        let urdf_text = std::fs::read_to_string(&urdf_path).map_err(|e| {
-            check.error(
-                "urdf",
-                crate::error::unreadable("URDF file", &urdf_path, &e, ""),
-            )
-        })?;
+        let urdf_text = std::fs::read_to_string(&urdf_path)
+            .map_err(|e| check.unreadable("urdf", "URDF file", &urdf_path, "", e))?;
         let model = RobotModel::from_urdf_str(&urdf_text, &urdf_path)?;
         let mut joint_index = Vec::with_capacity(file.joints.len());
         let mut names = HashSet::new();

@@ -169,14 +169,12 @@ impl Scenario {
         };
         let robot_path = base.join(robot_file);
         let robot_text = std::fs::read_to_string(&robot_path).map_err(|e| {
-            check.error(
+            check.unreadable(
                 "robot",
-                crate::error::unreadable(
-                    "robot description",
-                    &robot_path,
-                    &e,
-                    " (paths are relative to the scenario file)",
-                ),
+                "robot description",
+                &robot_path,
+                " (paths are relative to the scenario file)",
+                e,
             )
         })?;
         let robot_text = overrides.apply(Target::Robot, &robot_text, path)?;
