@@ -1,13 +1,19 @@
-//! Every shipped scenario validates, and the results committed under `results/` are exactly
-//! what a fresh run produces (re-run `plantbench run` on a scenario after changing physics).
+//! Every shipped scenario validates and runs, and the results committed under `results/`
+//! are what a fresh run produces: every file is there, and every figure (fits, errors,
+//! control metrics, tracking errors) lies within the tolerances of `compare --baseline`, so
+//! the guard holds on another CPU or libm too. Bit-for-bit determinism is its own test, on
+//! one machine. After changing physics, re-run `plantbench run` on the scenario.
 
 mod common;
 
+use std::path::{Path, PathBuf};
+
+use plantbench::compare::baseline::{check_baseline, Tolerances};
 use plantbench::record::Sink;
 use plantbench::run::{run_scenario, RunOptions};
 use plantbench::scenario::Scenario;
 
-fn shipped() -> Vec<std::path::PathBuf> {
+fn shipped() -> Vec<PathBuf> {
     let mut v: Vec<_> = std::fs::read_dir(common::root().join("scenarios"))
         .expect("scenarios/")
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -19,7 +25,7 @@ fn shipped() -> Vec<std::path::PathBuf> {
 }
 
 /// Every file below `dir`, as paths relative to it.
-fn collect_files(dir: &std::path::Path, rel: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+fn collect_files(dir: &Path, rel: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir.join(rel))
         .expect("readable folder")
         .filter_map(|e| e.ok())
@@ -33,48 +39,80 @@ fn collect_files(dir: &std::path::Path, rel: &std::path::Path, out: &mut Vec<std
     }
 }
 
+fn run_into(path: &Path, out: &Path) -> String {
+    let s = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
+    run_scenario(
+        &s,
+        &RunOptions {
+            out_dir: out.to_path_buf(),
+            sink: Some(Sink::None),
+            progress: false,
+        },
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    s.file.name
+}
+
 #[test]
-fn committed_results_match_a_fresh_run() {
-    let shared = common::root().join("../shared/data");
+fn committed_results_match_a_fresh_run_within_tolerance() {
+    let out = common::tempdir();
     for path in shipped() {
-        let text = std::fs::read_to_string(&path).expect("scenario text");
-        if text.contains("shared/data") && !shared.is_dir() {
-            println!(
-                "skipping {}: it reads measured data from {}, which is absent",
-                path.display(),
-                shared.display()
-            );
-            continue;
-        }
-        let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        let committed = common::root().join("results").join(&s.file.name);
-        let out = common::tempdir();
-        run_scenario(
-            &s,
-            &RunOptions {
-                out_dir: out.path().to_path_buf(),
-                sink: Some(Sink::None),
-                progress: false,
-            },
-        )
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let fresh = out.path().join(&s.file.name);
+        let name = run_into(&path, out.path());
+        let fresh = out.path().join(&name);
+        let committed = common::root().join("results").join(&name);
         let mut files = Vec::new();
-        collect_files(&fresh, std::path::Path::new(""), &mut files);
-        files.sort();
+        collect_files(&fresh, Path::new(""), &mut files);
         assert!(!files.is_empty());
         for f in files {
-            let want = std::fs::read(committed.join(&f)).unwrap_or_else(|_| {
-                panic!("results/{}/{} is not committed", s.file.name, f.display())
-            });
-            let got = std::fs::read(fresh.join(&f)).expect("fresh file");
             assert!(
-                want == got,
-                "results/{}/{} differs from a fresh run of {}",
-                s.file.name,
+                committed.join(&f).is_file(),
+                "results/{name}/{} is not committed (re-run `plantbench run {}`)",
                 f.display(),
                 path.display()
             );
+        }
+    }
+    let report = check_baseline(
+        &[out.path().to_path_buf()],
+        &common::root().join("results"),
+        &Tolerances::default(),
+    )
+    .expect("baseline check runs");
+    let regressions = report.regressions();
+    for r in &regressions {
+        println!(
+            "{} {}: committed {:?}, fresh {:?}",
+            r.folder, r.figure, r.baseline, r.fresh
+        );
+    }
+    assert!(
+        regressions.is_empty(),
+        "{} committed figures moved past their tolerance:\n{}",
+        regressions.len(),
+        report.to_markdown()
+    );
+    let checked = report.checks.len();
+    println!("{checked} figures within tolerance");
+    assert!(checked > 500, "only {checked} figures checked");
+}
+
+#[test]
+fn same_machine_runs_are_byte_identical() {
+    for name in [
+        "scara_quickstart",
+        "servomotor_excitation",
+        "scara_identification",
+    ] {
+        let path = common::root().join(format!("scenarios/{name}.toml"));
+        let (a, b) = (common::tempdir(), common::tempdir());
+        run_into(&path, a.path());
+        run_into(&path, b.path());
+        let mut files = Vec::new();
+        collect_files(&a.path().join(name), Path::new(""), &mut files);
+        for f in files {
+            let x = std::fs::read(a.path().join(name).join(&f)).unwrap();
+            let y = std::fs::read(b.path().join(name).join(&f)).unwrap();
+            assert!(x == y, "{name}/{} differs between two runs", f.display());
         }
     }
 }
