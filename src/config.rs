@@ -21,7 +21,7 @@ pub fn parse_toml<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T> {
         path: path.to_path_buf(),
         // toml's message already reads "TOML parse error at line L, column C" with the
         // offending line and the key or the expected values.
-        source: TomlError(e),
+        error: TomlError(e),
     })
 }
 

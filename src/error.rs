@@ -1,7 +1,8 @@
 //! The library's error type. Every variant names the file, key or channel at fault and says
-//! what was expected. A variant wrapping another error (an OS, TOML, CSV, JSON, URDF or Rerun
+//! what was expected. A variant wrapping another error (an OS, CSV, JSON, URDF or Rerun
 //! error, or an inner `Error`) keeps it as its `source` and leaves it out of its own message,
-//! so a printer walking the chain (`{:#}` of `anyhow`, [`Error::report`]) says it once.
+//! so a printer walking the chain (`{:#}` of `anyhow`, [`Error::report`]) says it once. The
+//! TOML parser's error is the exception: it is the whole message, so `Toml` prints it.
 
 use std::path::PathBuf;
 
@@ -20,14 +21,11 @@ pub enum Error {
         source: std::io::Error,
     },
 
-    /// A TOML file did not parse or did not match the expected schema; `source` (the TOML
-    /// parser's error) carries line, column and key.
-    #[error("{path}")]
-    Toml {
-        path: PathBuf,
-        #[source]
-        source: TomlError,
-    },
+    /// A TOML file did not parse or did not match the expected schema. The parser's error
+    /// (`error`, kept whole) is the message itself, with line, column and key, so it is
+    /// printed here and not again as a source.
+    #[error("{path}: {error}")]
+    Toml { path: PathBuf, error: TomlError },
 
     /// A value is syntactically fine but not acceptable. `at` is "line L, column C" when the
     /// key could be located in the file.
@@ -212,8 +210,8 @@ impl Error {
     }
 }
 
-/// The TOML parser's error, displayed without its trailing newline. It stands for the
-/// parser's error in the chain (its `source` is the parser's own), the error itself in `.0`.
+/// The TOML parser's error (in `.0`), displayed without its trailing newline; its `source`
+/// is the parser error's own.
 #[derive(Debug)]
 pub struct TomlError(pub toml::de::Error);
 

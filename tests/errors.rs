@@ -127,12 +127,16 @@ fn wrapped_errors_print_their_cause_once() {
     assert_eq!(report.matches("diverged").count(), 1, "{report}");
     assert_eq!(report.matches("experiment `e`").count(), 1, "{report}");
     assert!(report.contains("x.failed"), "{report}");
-    // The TOML parser's error is the source, with its line; the message names the file.
+    // The TOML parser's error is the message (file, line), said once.
     let dir = common::tempdir();
     let p = common::write(dir.path(), "bad.toml", "name = \"x\"\nseed = = 3\n");
     let err = Scenario::load(&p).err().expect("bad TOML fails");
-    assert!(err.to_string().contains("bad.toml"), "{err}");
-    let source = err.source().map(ToString::to_string).unwrap_or_default();
-    assert!(source.contains("line 2"), "{source}");
-    assert!(!err.report().ends_with('\n'), "{:?}", err.report());
+    let report = err.report();
+    assert!(
+        report.contains("bad.toml") && report.contains("line 2"),
+        "{report}"
+    );
+    assert_eq!(report.matches("TOML parse error").count(), 1, "{report}");
+    assert!(!report.ends_with('\n'), "{report:?}");
+    assert!(matches!(err, Error::Toml { .. }), "{err:?}");
 }

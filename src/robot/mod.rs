@@ -52,7 +52,7 @@ impl Robot {
                 .try_into()
                 .map_err(|e: toml::de::Error| Error::Toml {
                     path: path.to_path_buf(),
-                    source: crate::error::TomlError(e),
+                    error: crate::error::TomlError(e),
                 })?;
         match kind.kind.as_deref() {
             None | Some("arm") => Ok(Self::Arm(RobotDescription::from_text(path, text)?)),

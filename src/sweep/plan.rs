@@ -190,7 +190,7 @@ fn check_names_something(
     value: &serde_json::Value,
 ) -> std::result::Result<(), String> {
     let unknown = |e: Error| {
-        let m = e.to_string();
+        let m = e.report();
         if m.contains("unknown field") || m.contains("unknown variant") {
             Err(m)
         } else {
