@@ -229,6 +229,23 @@ fn limits_can_be_raised_or_lifted() {
         .unwrap_or_else(|e| panic!("{}", e.report()));
     assert_eq!(s.resources.records[0].samples, 10_000);
     assert!(Scenario::load(&p).is_ok());
+    // A data file over the memory limit is refused before it is read.
+    let data = common::root().join("scenarios/data/dryer/dryer.dat");
+    let p = common::write(
+        dir.path(),
+        "data.toml",
+        &format!(
+            "name = \"d\"\n[[datasets]]\nname = \"dryer\"\nfile = \"{}\"\ncolumns = [\"u\", \"y\"]\n\
+             inputs = [\"u\"]\noutputs = [\"y\"]\nsample_time_secs = 0.08\n",
+            data.display()
+        ),
+    );
+    let err = Scenario::load_with_limits(&p, &Overrides::default(), &tight)
+        .err()
+        .map(|e| e.report())
+        .unwrap_or_default();
+    assert!(err.contains("key `datasets[0].file`"), "{err}");
+    assert!(Scenario::load(&p).is_ok());
 }
 
 #[test]

@@ -28,32 +28,34 @@ const GIB: u64 = 1 << 30;
 
 /// Default [`Limits::max_memory_bytes`]: 2 GiB for the estimated peak (series kept plus the
 /// largest working set). A laptop or a CI runner shared between jobs has that to spare; the
-/// shipped scenarios need at most about 40 MiB.
+/// shipped scenarios are estimated at 7 MiB at most (`scara_identification`).
 pub const MAX_MEMORY_BYTES: u64 = 2 * GIB;
 
 /// Default [`Limits::max_physics_steps`]: 1e9 Rapier steps over all records, 6 to 7 hours at
 /// the 20-25 us per step the shipped arm and tendon chains take on one core; the shipped
-/// scenarios need at most 2.7e6.
+/// scenarios need at most 1.8e5 (`scara_control`).
 pub const MAX_PHYSICS_STEPS: u64 = 1_000_000_000;
 
 /// Default [`Limits::max_candidates`]: 1e5 models in one `[[identify]]` search. Each is a fit
-/// (a PEM fit takes milliseconds to seconds) and a row of the search table; the shipped
-/// searches have at most 300.
+/// (a PEM fit takes milliseconds to seconds) and a row of the search table; the largest
+/// shipped searches have 11000 (the `tendon*_study` ARMAX orders 1..10).
 pub const MAX_CANDIDATES: u64 = 100_000;
 
-/// Default [`Limits::max_identify_operations`]: 1e13 multiply-adds over all searches,
-/// correlation windows and Hammerstein-Wiener fits, hours at the 1e9 per second one core does
-/// on these dense kernels; the shipped scenarios need at most about 3e11.
+/// Default [`Limits::max_identify_operations`]: 1e13 multiply-adds (estimated at the most
+/// iterations) over all searches, correlation windows and Hammerstein-Wiener fits, about an
+/// hour of CPU: `tendon1_study`, the largest shipped, is estimated at 3.8e12 and took 1100 s
+/// of CPU here (3.4e9 estimated operations per second).
 pub const MAX_IDENTIFY_OPERATIONS: u64 = 10_000_000_000_000;
 
 /// Default [`Limits::max_signal_operations`]: 1e11 multiply-adds generating excitations
 /// (filtered noise: taps x samples; multisines: harmonics x samples, ...) and filtering
-/// records before identification (low-pass and decimation FIRs: taps x samples), a few
-/// minutes; the shipped scenarios need at most about 5e8.
+/// records before identification (low-pass and decimation FIRs: taps x samples), about a
+/// minute; the shipped scenarios need at most 1e8.
 pub const MAX_SIGNAL_OPERATIONS: u64 = 100_000_000_000;
 
-/// Default [`Limits::max_recording_bytes`]: 4 GiB of Rerun recording (estimated before
-/// compression), beyond what a viewer loads comfortably; the shipped recordings are 1 to 40 MB.
+/// Default [`Limits::max_recording_bytes`]: 4 GiB of Rerun recording, beyond what a viewer
+/// loads comfortably. The estimate is within 20 % of the written files (0.8 MB for
+/// `scara_quickstart`, 2.3 MB for `tendon1_aprbs`); the largest shipped is 24 MiB.
 pub const MAX_RECORDING_BYTES: u64 = 4 * GIB;
 
 /// Default sample time [s]: a record that fits at it but not at the scenario's finer one is
@@ -832,122 +834,16 @@ impl ResourceEstimate {
         let copies = sum(used.iter().map(|s| mul(&[s.samples, s.channels, 8])));
         let id_data = mul(&[m.saturating_add(1), sum([rows, validation_rows]), 8, 4]);
 
-        // The search.
-        let space = spec.space();
-        let candidates = u(space.candidate_count(spec.inputs.len()));
-        let hi = |r: [usize; 2]| u(r[1]);
-        let (na, nb, nc, nd, nf, nk) = (
-            hi(spec.na),
-            hi(spec.nb),
-            hi(spec.nc),
-            hi(spec.nd),
-            hi(spec.nf),
-            hi(spec.nk),
+        let search = search_cost(spec, rows, validation_rows, m);
+        let (candidates, max_d, regressor) = (
+            search.candidates,
+            search.max_parameters,
+            search.regressor_bytes,
         );
-        let lag = [na, nk.saturating_add(nb), nc, nd, nf]
-            .into_iter()
-            .max()
-            .unwrap_or(0);
-        let threads = u(rayon::current_num_threads()).max(1);
-        let lm_iterations = u(LmOptions::default().max_iterations);
-        let horizon = spec
-            .prediction_steps
-            .map_or(1, u)
-            .max(1)
-            .min(sum([rows, validation_rows]).max(1));
-        let (mut search_ops, mut regressor, mut max_d) = (0u64, 0u64, 0u64);
-        for &s in &spec.structures {
-            let cand = u(space.structure_candidates(s));
-            let pick = |used: bool, v: u64| if used { v } else { 0 };
-            let d = sum([
-                pick(s.uses_a(), na),
-                mul(&[m, nb]),
-                pick(s.uses_c(), nc),
-                pick(s.uses_d(), nd),
-                mul(&[m, pick(s.uses_f(), nf)]),
-            ]);
-            max_d = max_d.max(d);
-            // Sums over the candidates of d and d^2 (the fits cost ~ d^2 per row).
-            let (mean_d, mean_d2) = parameter_moments(s, spec, m);
-            let (d_sum, d2_sum) = (
-                to_count(cand as f64 * mean_d),
-                to_count(cand as f64 * mean_d2),
-            );
-            let p1 = d.saturating_add(1);
-            let (ops, bytes) = match s {
-                // One QR per delay, then a small QR per candidate.
-                Structure::Arx => (
-                    sum([
-                        mul(&[
-                            nk.saturating_sub(u(spec.nk[0])).saturating_add(1),
-                            rows,
-                            p1,
-                            p1,
-                        ]),
-                        mul(&[sum([p1, lag]), d2_sum]),
-                    ]),
-                    mul(&[rows, p1, 8]),
-                ),
-                Structure::Fir => (mul(&[rows, d2_sum]), mul(&[rows, d, 8, threads])),
-                _ => {
-                    // High-order ARX start, then Levenberg-Marquardt on filtered regressors.
-                    let largest = [na, nb, nc, nd, nf].into_iter().max().unwrap_or(0);
-                    let nh = largest
-                        .saturating_add(2)
-                        .max(20.min(rows / mul(&[10, m.saturating_add(1)])));
-                    let start = mul(&[nh, m.saturating_add(1)]);
-                    (
-                        mul(&[
-                            rows,
-                            sum([
-                                mul(&[cand, start, start]),
-                                mul(&[lm_iterations, sum([d2_sum, d_sum])]),
-                            ]),
-                        ]),
-                        mul(&[rows, start.max(mul(&[d, 2])), 8, threads]),
-                    )
-                }
-            };
-            let scoring = mul(&[d_sum.max(1), sum([rows, validation_rows]), horizon]);
-            search_ops = sum([search_ops, ops, scoring]);
-            regressor = regressor.max(bytes);
-        }
-        // Blame the widest range for many candidates, the largest order for big models,
-        // else the record.
-        let ranges: Vec<(&str, [usize; 2], u64)> = [
-            ("na", spec.na, spec.structures.iter().any(|s| s.uses_a())),
-            ("nb", spec.nb, true),
-            ("nc", spec.nc, spec.structures.iter().any(|s| s.uses_c())),
-            ("nd", spec.nd, spec.structures.iter().any(|s| s.uses_d())),
-            ("nf", spec.nf, spec.structures.iter().any(|s| s.uses_f())),
-            ("nk", spec.nk, true),
-        ]
-        .into_iter()
-        .filter(|(_, _, used)| *used)
-        .map(|(f, r, _)| {
-            let weight = if f == "nb" || f == "nf" { m } else { 1 };
-            (f, r, weight)
-        })
-        .collect();
-        let widest = ranges
-            .iter()
-            .max_by_key(|(_, r, _)| u(r[1].saturating_sub(r[0])))
-            .map_or("structures", |(f, _, _)| f);
-        let largest = ranges
-            .iter()
-            .filter(|(f, _, _)| *f != "nk")
-            .max_by_key(|(_, r, w)| mul(&[u(r[1]), *w]))
-            .map_or("structures", |(f, _, _)| f);
-        let ops_key = if candidates >= 1000 {
-            k(widest)
-        } else if max_d >= 50 {
-            k(largest)
-        } else {
-            k("dataset")
-        };
+        let ops_key = k(search.operations_field);
         self.candidates.push(
             Part::new(
-                k(widest),
+                k(search.widest),
                 what(""),
                 "narrow the order ranges or search fewer structures",
             )
@@ -959,7 +855,7 @@ impl ResourceEstimate {
                 what(" (search)"),
                 "narrow the order ranges, lower the orders or use a shorter record",
             )
-            .of(search_ops, Grain::Fixed),
+            .of(search.operations, Grain::Fixed),
         );
 
         // Correlation delays: every input-output pair of the record over the lag window.
@@ -1250,6 +1146,142 @@ impl RecordInput {
         } else {
             "experiment"
         }
+    }
+}
+
+/// What an `[[identify]]` search costs on `rows` estimation and `validation_rows` validation
+/// samples of `m` inputs, and the order field to blame (without the `identify[i].` prefix).
+struct SearchCost {
+    candidates: u64,
+    operations: u64,
+    regressor_bytes: u64,
+    max_parameters: u64,
+    /// The widest order range (for the candidate count).
+    widest: &'static str,
+    /// What the operations grow with: the widest range, the largest order or the record.
+    operations_field: &'static str,
+}
+
+fn search_cost(spec: &IdentifySpec, rows: u64, validation_rows: u64, m: u64) -> SearchCost {
+    let space = spec.space();
+    let candidates = u(space.candidate_count(spec.inputs.len()));
+    let hi = |r: [usize; 2]| u(r[1]);
+    let (na, nb, nc, nd, nf, nk) = (
+        hi(spec.na),
+        hi(spec.nb),
+        hi(spec.nc),
+        hi(spec.nd),
+        hi(spec.nf),
+        hi(spec.nk),
+    );
+    let lag = [na, nk.saturating_add(nb), nc, nd, nf]
+        .into_iter()
+        .max()
+        .unwrap_or(0);
+    let threads = u(rayon::current_num_threads()).max(1);
+    let lm_iterations = u(LmOptions::default().max_iterations);
+    let horizon = spec
+        .prediction_steps
+        .map_or(1, u)
+        .max(1)
+        .min(sum([rows, validation_rows]).max(1));
+    let (mut search_ops, mut regressor, mut max_d) = (0u64, 0u64, 0u64);
+    for &s in &spec.structures {
+        let cand = u(space.structure_candidates(s));
+        let pick = |used: bool, v: u64| if used { v } else { 0 };
+        let d = sum([
+            pick(s.uses_a(), na),
+            mul(&[m, nb]),
+            pick(s.uses_c(), nc),
+            pick(s.uses_d(), nd),
+            mul(&[m, pick(s.uses_f(), nf)]),
+        ]);
+        max_d = max_d.max(d);
+        // Sums over the candidates of d and d^2 (the fits cost ~ d^2 per row).
+        let (mean_d, mean_d2) = parameter_moments(s, spec, m);
+        let (d_sum, d2_sum) = (
+            to_count(cand as f64 * mean_d),
+            to_count(cand as f64 * mean_d2),
+        );
+        let p1 = d.saturating_add(1);
+        let (ops, bytes) = match s {
+            // One QR per delay, then a small QR per candidate.
+            Structure::Arx => (
+                sum([
+                    mul(&[
+                        nk.saturating_sub(u(spec.nk[0])).saturating_add(1),
+                        rows,
+                        p1,
+                        p1,
+                    ]),
+                    mul(&[sum([p1, lag]), d2_sum]),
+                ]),
+                mul(&[rows, p1, 8]),
+            ),
+            Structure::Fir => (mul(&[rows, d2_sum]), mul(&[rows, d, 8, threads])),
+            _ => {
+                // High-order ARX start, then Levenberg-Marquardt on filtered regressors.
+                let largest = [na, nb, nc, nd, nf].into_iter().max().unwrap_or(0);
+                let nh = largest
+                    .saturating_add(2)
+                    .max(20.min(rows / mul(&[10, m.saturating_add(1)])));
+                let start = mul(&[nh, m.saturating_add(1)]);
+                (
+                    mul(&[
+                        rows,
+                        sum([
+                            mul(&[cand, start, start]),
+                            mul(&[lm_iterations, sum([d2_sum, d_sum])]),
+                        ]),
+                    ]),
+                    mul(&[rows, start.max(mul(&[d, 2])), 8, threads]),
+                )
+            }
+        };
+        let scoring = mul(&[d_sum.max(1), sum([rows, validation_rows]), horizon]);
+        search_ops = sum([search_ops, ops, scoring]);
+        regressor = regressor.max(bytes);
+    }
+    // Blame the widest range for many candidates, the largest order for big models,
+    // else the record.
+    let ranges: Vec<(&'static str, [usize; 2], u64)> = [
+        ("na", spec.na, spec.structures.iter().any(|s| s.uses_a())),
+        ("nb", spec.nb, true),
+        ("nc", spec.nc, spec.structures.iter().any(|s| s.uses_c())),
+        ("nd", spec.nd, spec.structures.iter().any(|s| s.uses_d())),
+        ("nf", spec.nf, spec.structures.iter().any(|s| s.uses_f())),
+        ("nk", spec.nk, true),
+    ]
+    .into_iter()
+    .filter(|(_, _, used)| *used)
+    .map(|(f, r, _)| {
+        let weight = if f == "nb" || f == "nf" { m } else { 1 };
+        (f, r, weight)
+    })
+    .collect();
+    let widest = ranges
+        .iter()
+        .max_by_key(|(_, r, _)| u(r[1].saturating_sub(r[0])))
+        .map_or("structures", |(f, _, _)| f);
+    let largest = ranges
+        .iter()
+        .filter(|(f, _, _)| *f != "nk")
+        .max_by_key(|(_, r, w)| mul(&[u(r[1]), *w]))
+        .map_or("structures", |(f, _, _)| f);
+    let operations_field = if candidates >= 1000 {
+        widest
+    } else if max_d >= 50 {
+        largest
+    } else {
+        "dataset"
+    };
+    SearchCost {
+        candidates,
+        operations: search_ops,
+        regressor_bytes: regressor,
+        max_parameters: max_d,
+        widest,
+        operations_field,
     }
 }
 
