@@ -507,6 +507,9 @@ struct Source {
 }
 
 fn human_bytes(b: u64) -> String {
+    if b == u64::MAX {
+        return "more than 16 EiB".into();
+    }
     const UNITS: [&str; 7] = ["B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
     let mut v = b as f64;
     let mut i = 0;
@@ -988,17 +991,22 @@ impl ResourceEstimate {
     pub(crate) fn check(&self, limits: &Limits, check: &Check) -> Result<()> {
         let over = |what: &str, total: u64, limit: u64, bytes: bool, part: &Part, how: &str| {
             let (key, cause, fix) = self.blame(part, total, limit);
-            let amount = |v| {
-                if bytes {
+            let amount = |v: u64| {
+                let shown = if bytes {
                     human_bytes(v)
                 } else {
                     human_count(v)
+                };
+                if v == u64::MAX {
+                    shown
+                } else {
+                    format!("about {shown}")
                 }
             };
             check.error(
                 &key,
                 format!(
-                    "{cause}: the run would need about {} {what}, over the limit of {}; {fix}, or {how}",
+                    "{cause}: the run would need {} {what}, over the limit of {}; {fix}, or {how}",
                     amount(total),
                     human_limit(limit, bytes),
                 ),
