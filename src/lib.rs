@@ -5,6 +5,7 @@
 //! The seams: [`plant::Plant`] (anything sampled with named channels), [`control::Controller`]
 //! and, in later stages, identified models.
 
+pub mod bounded;
 pub mod channel;
 pub mod compare;
 pub mod config;

@@ -19,7 +19,7 @@ use super::pid::default_filter;
 use super::reference_model::ReferenceModel;
 use super::{saturate, Controller, ControllerSignal, SignalKind, SignalUnit};
 use crate::config::Check;
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 /// Sign of the plant's input gain (does more actuation move the joint forward?).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
@@ -126,12 +126,19 @@ pub struct LyapunovMrac {
 }
 
 impl LyapunovMrac {
-    /// `None` only if the reference model is not Hurwitz, which a validated spec excludes.
-    pub fn new(spec: LyapunovMracSpec, ts_secs: f64) -> Option<Self> {
-        let model = ReferenceModel::new(spec.wn_rad_s, spec.zeta, ts_secs);
+    /// An error if the reference model's parameters are not finite and > 0, or if it admits
+    /// no Lyapunov matrix (not Hurwitz, which a validated spec excludes).
+    pub fn new(spec: LyapunovMracSpec, ts_secs: f64) -> Result<Self> {
+        let model = ReferenceModel::new(spec.wn_rad_s, spec.zeta, ts_secs)?;
         let q = Matrix2::new(spec.q_position, 0.0, 0.0, spec.q_velocity);
-        let p = lyapunov_2x2(&model.a(), &q)?;
-        Some(Self {
+        let p = lyapunov_2x2(&model.a(), &q).ok_or_else(|| {
+            Error::invalid(
+                "controller",
+                "controller",
+                "the reference model admits no Lyapunov matrix",
+            )
+        })?;
+        Ok(Self {
             theta: [spec.k_x1.initial, spec.k_x2.initial, spec.k_r.initial],
             pb: Vector2::new(p[(0, 1)], p[(1, 1)]),
             model,

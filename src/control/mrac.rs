@@ -145,9 +145,10 @@ pub struct MitMrac {
 }
 
 impl MitMrac {
-    pub fn new(spec: MitMracSpec, ts_secs: f64) -> Self {
-        let model = ReferenceModel::new(spec.wn_rad_s, spec.zeta, ts_secs);
-        Self {
+    /// An error if the reference model's parameters are not finite and > 0.
+    pub fn new(spec: MitMracSpec, ts_secs: f64) -> Result<Self> {
+        let model = ReferenceModel::new(spec.wn_rad_s, spec.zeta, ts_secs)?;
+        Ok(Self {
             theta: [spec.kp.initial, spec.ki.initial, spec.kd.initial],
             psi_filters: [model.clone(), model.clone(), model.clone()],
             model,
@@ -158,7 +159,7 @@ impl MitMrac {
             measured: MeasuredRate::default(),
             y_model: 0.0,
             e_m: 0.0,
-        }
+        })
     }
 
     /// Current [kp, ki, kd].
@@ -329,7 +330,7 @@ pub(crate) mod tests {
     }
 
     fn adapts(gammas: [f64; 3], normalised: bool, periods: usize) {
-        let mut c = MitMrac::new(spec(gammas, normalised), TS);
+        let mut c = MitMrac::new(spec(gammas, normalised), TS).unwrap();
         let rows = run(&mut c, 2.5, periods);
         let first = iae_e_m(&rows, 0);
         let last = iae_e_m(&rows, periods - 1);
@@ -360,7 +361,7 @@ pub(crate) mod tests {
     #[test]
     fn reference_model_output_does_not_depend_on_the_plant() {
         let ym = |gain: f64| -> Vec<f64> {
-            let mut c = MitMrac::new(spec([8.0, 0.5, 2.0], false), TS);
+            let mut c = MitMrac::new(spec([8.0, 0.5, 2.0], false), TS).unwrap();
             run(&mut c, gain, 2)
                 .iter()
                 .map(|r| signal(&r.2, "y_model"))
@@ -394,9 +395,9 @@ pub(crate) mod tests {
     #[test]
     fn large_gamma_destabilises_the_plain_rule_but_not_the_normalised_one() {
         let gamma = [150.0, 15.0, 37.5];
-        let mut plain = MitMrac::new(spec(gamma, false), TS);
+        let mut plain = MitMrac::new(spec(gamma, false), TS).unwrap();
         let rows_plain = run(&mut plain, 2.5, 40);
-        let mut norm = MitMrac::new(spec(gamma, true), TS);
+        let mut norm = MitMrac::new(spec(gamma, true), TS).unwrap();
         let rows_norm = run(&mut norm, 2.5, 40);
         let (ep, en) = (max_abs_e_m(&rows_plain), max_abs_e_m(&rows_norm));
         let (gp, gn) = (plain.gains(), norm.gains());
@@ -416,7 +417,7 @@ pub(crate) mod tests {
     /// model-following error is large, yet no gain moves by a bit.
     #[test]
     fn zero_gammas_freeze_every_gain() {
-        let mut c = MitMrac::new(spec([0.0; 3], true), TS);
+        let mut c = MitMrac::new(spec([0.0; 3], true), TS).unwrap();
         let rows = run(&mut c, 2.5, 4);
         assert!(max_abs_e_m(&rows) > 0.05);
         for r in &rows {
@@ -433,7 +434,8 @@ pub(crate) mod tests {
                 ..spec([8.0, 0.5, 2.0], false)
             },
             TS,
-        );
+        )
+        .unwrap();
         let rows = run(&mut c, 2.5, 1);
         assert!(rows[..50].iter().all(|r| r.1 == 0.05));
         assert!(signal(&rows[49].2, "e_m").abs() > 1e-3);

@@ -13,7 +13,7 @@ use super::mrac::{AdaptiveGainSpec, MitMrac, MitMracSpec};
 use super::pid::{Pid, PidSpec};
 use super::Controller;
 use crate::config::Check;
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// A controller, selected by `kind`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -67,16 +67,8 @@ impl ControllerSpec {
         Ok(match self {
             Self::Pid(s) => Box::new(Pid::new(s.clone(), ts_secs)),
             Self::GainScheduled(s) => Box::new(GainSchedule::new(s.clone(), ts_secs)),
-            Self::MracMit(s) => Box::new(MitMrac::new(s.clone(), ts_secs)),
-            Self::MracLyapunov(s) => {
-                Box::new(LyapunovMrac::new(s.clone(), ts_secs).ok_or_else(|| {
-                    Error::invalid(
-                        "controller",
-                        "controller",
-                        "the reference model admits no Lyapunov matrix",
-                    )
-                })?)
-            }
+            Self::MracMit(s) => Box::new(MitMrac::new(s.clone(), ts_secs)?),
+            Self::MracLyapunov(s) => Box::new(LyapunovMrac::new(s.clone(), ts_secs)?),
             Self::FeedForward(s) => Box::new(FeedForward::new(s.clone(), ts_secs)),
         })
     }

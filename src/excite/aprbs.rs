@@ -49,7 +49,7 @@ impl Aprbs {
 
     /// `n` samples; the register start (unless `shift_clocks` is given) and then every level
     /// come from `rng`.
-    pub fn generate(&self, n: usize, rng: &mut impl Rng) -> Vec<f64> {
+    pub(super) fn generate(&self, n: usize, rng: &mut impl Rng) -> Vec<f64> {
         let shift = match self.shift_clocks {
             Some(s) => s,
             None => rng.random_range(0..Lfsr::new(self.order).period()),

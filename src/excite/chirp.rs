@@ -74,7 +74,7 @@ impl Chirp {
         }
     }
 
-    pub fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
+    pub(super) fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
         let sweep_secs = self
             .duration_secs
             .unwrap_or(n.saturating_sub(1) as f64 * ts_secs);

@@ -26,7 +26,7 @@ impl Sum {
         Ok(())
     }
 
-    pub fn generate<R: Rng>(&self, n: usize, ts_secs: f64, rng: &mut R) -> Vec<f64> {
+    pub(super) fn generate<R: Rng>(&self, n: usize, ts_secs: f64, rng: &mut R) -> Vec<f64> {
         let mut out = vec![0.0; n];
         for s in &self.signals {
             for (o, v) in out.iter_mut().zip(s.generate(n, ts_secs, 1.0, rng)) {
@@ -79,7 +79,7 @@ impl Concat {
         Ok(())
     }
 
-    pub fn generate<R: Rng>(&self, n: usize, ts_secs: f64, rng: &mut R) -> Vec<f64> {
+    pub(super) fn generate<R: Rng>(&self, n: usize, ts_secs: f64, rng: &mut R) -> Vec<f64> {
         let mut out = Vec::with_capacity(n);
         let mut t = 0.0;
         for p in &self.parts {
@@ -131,7 +131,7 @@ impl Staircase {
         Ok(())
     }
 
-    pub fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
+    pub(super) fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
         let values: Vec<f64> = (0..self.count)
             .map(|j| self.start + j as f64 * self.step)
             .collect();
@@ -160,7 +160,7 @@ impl Steps {
         check.positive(&format!("{key}.hold_secs"), self.hold_secs)
     }
 
-    pub fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
+    pub(super) fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
         held(&self.values, self.hold_secs, self.repeat, n, ts_secs)
     }
 }

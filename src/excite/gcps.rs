@@ -40,7 +40,7 @@ impl Gcps {
             .saturating_add(k.saturating_mul(self.growth_samples))
     }
 
-    pub fn generate(&self, n: usize) -> Vec<f64> {
+    pub(super) fn generate(&self, n: usize) -> Vec<f64> {
         let mut out = Vec::with_capacity(n);
         let mut k = 0;
         while out.len() < n {

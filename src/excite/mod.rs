@@ -11,4 +11,4 @@ pub mod signal;
 pub mod trajectory;
 
 pub use multisine::crest_factor;
-pub use signal::SignalSpec;
+pub use signal::{SignalSpec, ValidSignal};

@@ -144,7 +144,7 @@ impl Multisine {
             .sum()
     }
 
-    pub fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
+    pub(super) fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
         let h = self.harmonic_list();
         let a = self
             .amplitudes

@@ -87,7 +87,7 @@ impl FilteredNoise {
                 .sqrt()
     }
 
-    pub fn generate(&self, n: usize, ts_secs: f64, rng: &mut impl Rng) -> Vec<f64> {
+    pub(super) fn generate(&self, n: usize, ts_secs: f64, rng: &mut impl Rng) -> Vec<f64> {
         let h = self.coefficients(ts_secs);
         let m = h.len();
         let w: Vec<f64> = (0..n + m - 1)

@@ -150,7 +150,7 @@ impl Prbs {
         check.finite(&format!("{key}.high"), self.high)
     }
 
-    pub fn generate(&self, n: usize) -> Vec<f64> {
+    pub(super) fn generate(&self, n: usize) -> Vec<f64> {
         bits(self.order, self.clock_samples, self.shift_clocks, n)
             .into_iter()
             .map(|b| if b { self.high } else { self.low })

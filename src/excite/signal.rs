@@ -14,6 +14,7 @@ use super::multisine::Multisine;
 use super::noise::FilteredNoise;
 use super::prbs::Prbs;
 use super::trajectory::{cubic_at, CubicChain, Trapezoid};
+use crate::bounded::Probability;
 use crate::config::Check;
 use crate::error::Result;
 
@@ -123,8 +124,23 @@ impl SignalSpec {
         }
     }
 
-    /// Samples at `t = k * ts_secs` for `k` in `0..n`, multiplied by `scale`.
-    pub fn generate(&self, n: usize, ts_secs: f64, scale: f64, rng: &mut impl Rng) -> Vec<f64> {
+    /// Check values and return the signal as a [`ValidSignal`], the only form that
+    /// generates samples; `key` is the signal's path in the scenario, for messages.
+    pub fn check(&self, check: &Check, key: &str) -> Result<ValidSignal> {
+        self.validate(check, key)?;
+        Ok(ValidSignal(self.clone()))
+    }
+
+    /// Samples at `t = k * ts_secs` for `k` in `0..n`, multiplied by `scale`. Only for a
+    /// validated spec (a [`ValidSignal`], or a part of one): unvalidated, `levels = []` or a
+    /// switch probability outside [0, 1] would panic.
+    pub(super) fn generate(
+        &self,
+        n: usize,
+        ts_secs: f64,
+        scale: f64,
+        rng: &mut impl Rng,
+    ) -> Vec<f64> {
         let t = |k: usize| k as f64 * ts_secs;
         let raw: Vec<f64> = match self {
             Self::Constant { value } => vec![*value; n],
@@ -154,9 +170,11 @@ impl SignalSpec {
                 switch_probability,
             } => {
                 let mut level = rng.random_bool(0.5);
+                // Checked in `validate`; out of range here would switch never, not panic.
+                let p = Probability::new(*switch_probability);
                 (0..n)
                     .map(|k| {
-                        if k > 0 && rng.random_bool(*switch_probability) {
+                        if k > 0 && p.is_some_and(|p| p.sample(rng)) {
                             level = !level;
                         }
                         if level {
@@ -182,6 +200,38 @@ impl SignalSpec {
             Self::Steps(s) => s.generate(n, ts_secs),
         };
         raw.into_iter().map(|v| v * scale).collect()
+    }
+}
+
+/// A signal whose values passed [`SignalSpec::check`]; the field is private, so this is the
+/// only way to one, and generating from it cannot panic.
+///
+/// ```compile_fail,E0624
+/// // An unvalidated spec cannot generate: `SignalSpec::generate` is private to `excite`.
+/// use plantbench::excite::SignalSpec;
+/// use rand::SeedableRng;
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+/// let s = SignalSpec::Levels { levels: vec![] };
+/// let _ = s.generate(10, 0.01, 1.0, &mut rng);
+/// ```
+///
+/// ```compile_fail,E0423
+/// // Nor can one be wrapped without the check.
+/// use plantbench::excite::{SignalSpec, ValidSignal};
+/// let _ = ValidSignal(SignalSpec::Levels { levels: vec![] });
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct ValidSignal(SignalSpec);
+
+impl ValidSignal {
+    /// The checked spec, read-only.
+    pub fn spec(&self) -> &SignalSpec {
+        &self.0
+    }
+
+    /// Samples at `t = k * ts_secs` for `k` in `0..n`, multiplied by `scale`.
+    pub fn generate(&self, n: usize, ts_secs: f64, scale: f64, rng: &mut impl Rng) -> Vec<f64> {
+        self.0.generate(n, ts_secs, scale, rng)
     }
 }
 
@@ -447,6 +497,72 @@ mod tests {
                 Err(crate::error::Error::Invalid { key: k, .. }) => assert_eq!(k, key, "{line}"),
                 other => panic!("{line}: expected an error at {key}, got {other:?}"),
             }
+        }
+    }
+
+    #[test]
+    fn former_panic_inputs_are_errors_of_check_at_their_key() {
+        let bad = [
+            (
+                r#"signal = { kind = "levels", levels = [] }"#,
+                "signal.levels",
+            ),
+            (
+                r#"signal = { kind = "cubic", points = [] }"#,
+                "signal.points",
+            ),
+            (
+                r#"signal = { kind = "steps", values = [], hold_secs = 1.0 }"#,
+                "signal.values",
+            ),
+            (
+                r#"signal = { kind = "rbs", low = 0.0, high = 1.0, switch_probability = 1.5 }"#,
+                "signal.switch_probability",
+            ),
+            (
+                r#"signal = { kind = "rbs", low = 0.0, high = 1.0, switch_probability = nan }"#,
+                "signal.switch_probability",
+            ),
+            (
+                r#"signal = { kind = "cubic_chain", min = nan, max = 1.0, segments = 3, min_duration_secs = 1.0, max_duration_secs = 2.0 }"#,
+                "signal.min",
+            ),
+            (
+                r#"signal = { kind = "cubic_chain", min = 1.0, max = -1.0, segments = 3, min_duration_secs = 1.0, max_duration_secs = 2.0 }"#,
+                "signal.max",
+            ),
+            (
+                r#"signal = { kind = "sum", signals = [{ kind = "levels", levels = [] }] }"#,
+                "signal.signals[0].levels",
+            ),
+        ];
+        for (line, key) in bad {
+            let s = parse(line).unwrap_or_else(|e| panic!("{line}: {e}"));
+            let result = std::panic::catch_unwind(|| s.check(&check(), "signal"));
+            match result {
+                Ok(Err(crate::error::Error::Invalid { key: k, .. })) => {
+                    assert_eq!(k, key, "{line}")
+                }
+                Ok(other) => panic!("{line}: expected an error at {key}, got {other:?}"),
+                Err(_) => panic!("{line}: check panicked"),
+            }
+        }
+    }
+
+    #[test]
+    fn a_checked_signal_generates_what_its_spec_generates() {
+        for line in EXAMPLES {
+            let s = parse(line).unwrap();
+            let v = s.check(&check(), "signal").unwrap();
+            assert_eq!(v.spec(), &s);
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+            let a = v.generate(500, 0.01, 2.0, &mut rng);
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+            let b = s.generate(500, 0.01, 2.0, &mut rng);
+            assert!(
+                a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "{line}"
+            );
         }
     }
 

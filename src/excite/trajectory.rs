@@ -6,6 +6,7 @@ use rand::Rng;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use crate::bounded::clamp;
 use crate::config::Check;
 use crate::error::Result;
 
@@ -80,9 +81,10 @@ impl CubicChain {
     }
 
     /// The chain's `[time_secs, value]` knots, covering at least `until_secs`.
-    pub fn knots(&self, until_secs: f64, rng: &mut impl Rng) -> Vec<[f64; 2]> {
+    pub(super) fn knots(&self, until_secs: f64, rng: &mut impl Rng) -> Vec<[f64; 2]> {
         let (lo, hi) = (self.min, self.max);
-        let mut q = self.start.unwrap_or(0.5 * (lo + hi)).clamp(lo, hi);
+        let q = self.start.unwrap_or(0.5 * (lo + hi));
+        let mut q = clamp(q, lo, hi);
         let mut t = 0.0;
         let mut knots = vec![[t, q]];
         while knots.len() <= self.segments || t < until_secs {
@@ -102,7 +104,7 @@ impl CubicChain {
             } else {
                 q + step + (u - below)
             };
-            q = q.clamp(lo, hi);
+            q = clamp(q, lo, hi);
             let d = self.min_duration_secs
                 + (self.max_duration_secs - self.min_duration_secs) * rng.random::<f64>();
             t += d.max(f64::MIN_POSITIVE);
@@ -111,10 +113,10 @@ impl CubicChain {
         knots
     }
 
-    pub fn generate(&self, n: usize, ts_secs: f64, rng: &mut impl Rng) -> Vec<f64> {
+    pub(super) fn generate(&self, n: usize, ts_secs: f64, rng: &mut impl Rng) -> Vec<f64> {
         let knots = self.knots(n as f64 * ts_secs, rng);
         (0..n)
-            .map(|k| cubic_at(&knots, k as f64 * ts_secs).clamp(self.min, self.max))
+            .map(|k| clamp(cubic_at(&knots, k as f64 * ts_secs), self.min, self.max))
             .collect()
     }
 }
@@ -164,7 +166,7 @@ impl Trapezoid {
         let (v, a) = (self.max_velocity_per_sec, self.max_accel_per_sec2);
         let d = delta.abs();
         let total = self.move_secs(d);
-        let tau = tau.clamp(0.0, total);
+        let tau = clamp(tau, 0.0, total);
         let vp = v.min((d * a).sqrt());
         let ta = vp / a;
         let s = if tau < ta {
@@ -175,10 +177,10 @@ impl Trapezoid {
             let r = total - tau;
             d - 0.5 * a * r * r
         };
-        delta.signum() * s.clamp(0.0, d)
+        delta.signum() * clamp(s, 0.0, d)
     }
 
-    pub fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
+    pub(super) fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
         let Some(&first) = self.points.first() else {
             return vec![0.0; n];
         };

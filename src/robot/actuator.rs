@@ -4,6 +4,8 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use crate::bounded::saturate;
+
 /// How a joint is driven.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
@@ -154,7 +156,8 @@ impl DcMotor {
 
     /// The active branch, and whether it is the stick.
     fn branch(&self, voltage_v: f64, qd: f64, force_stick: bool) -> (MotorDrive, bool) {
-        let v = voltage_v.clamp(-self.supply_voltage_v, self.supply_voltage_v);
+        // Total where `f64::clamp` panics (negative or NaN supply in an unvalidated file).
+        let v = saturate(voltage_v, self.supply_voltage_v);
         let n = self.gear_ratio;
         let kt = self.torque_constant_nm_per_a;
         let ideal = MotorDrive {
@@ -281,14 +284,15 @@ impl Servo {
     ) -> f64 {
         let target = state.target.get_or_insert(q);
         let max_move = self.max_speed * dt_secs;
-        *target += (setpoint - *target).clamp(-max_move, max_move);
+        // Total: a negative or NaN speed, torque or step limits nothing instead of panicking.
+        *target += saturate(setpoint - *target, max_move);
         let error = *target - q;
         let drive = if error.abs() <= self.deadband {
             0.0
         } else {
             self.stiffness * error
         };
-        (drive - self.damping * qd).clamp(-self.max_torque, self.max_torque)
+        saturate(drive - self.damping * qd, self.max_torque)
     }
 }
 

@@ -74,7 +74,7 @@ pub(super) fn run_control(
         }
         let (r, yv, uv) = (&lt.reference, &trace.outputs[l.output], &lt.commanded);
         let t = tracking_metrics(ts, r, yv, uv, lt.output_limit)?;
-        let step = step_window(&l.reference, l.scale, n, ts, upset_at)
+        let step = step_window(l.reference.spec(), l.scale, n, ts, upset_at)
             .filter(|(k0, k1, _)| (yv[*k1 - 1] - yv[*k0]).abs() > 1e-9)
             .map(|(k0, k1, target)| {
                 let times: Vec<f64> = (k0..k1).map(|k| (k - k0) as f64 * ts).collect();

@@ -12,7 +12,7 @@ use crate::channel::{Channel, Unit};
 use crate::config::Check;
 use crate::control::{ControllerSpec, PidSpec};
 use crate::error::Result;
-use crate::excite::SignalSpec;
+use crate::excite::{SignalSpec, ValidSignal};
 
 /// A named set of controllers, one per loop.
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
@@ -146,7 +146,7 @@ pub struct ControlLoop {
     pub output_name: String,
     pub controller: ControllerSpec,
     /// Reference in SI (scaled at generation).
-    pub reference: SignalSpec,
+    pub reference: ValidSignal,
     pub scale: f64,
     /// False for `hold` loops: run, recorded, but not in the metrics table.
     pub scored: bool,
@@ -167,7 +167,7 @@ pub struct ControlRun {
     /// Sample index and mass [kg].
     pub payload: Option<(usize, f64)>,
     /// Plant input index and the signal added to it.
-    pub disturbances: Vec<(usize, SignalSpec)>,
+    pub disturbances: Vec<(usize, ValidSignal)>,
     pub initial_gains_from: Option<String>,
     /// The set whose gains at the end of `initial_gains_from` this run starts from: `set`
     /// or its `gains_from`.
@@ -267,18 +267,21 @@ pub(super) fn resolve_controls(
         let mut disturbances = Vec::with_capacity(c.disturbances.len());
         for (di, d) in c.disturbances.iter().enumerate() {
             let dk = key(&format!("disturbances[{di}]"));
-            d.signal.validate(check, &format!("{dk}.signal"))?;
+            let signal = d.signal.check(check, &format!("{dk}.signal"))?;
             let Some(i) = inputs.iter().position(|ch| ch.name == d.input) else {
                 return Err(check.error(
                     &format!("{dk}.input"),
                     format!("`{}` is not an input of the plant", d.input),
                 ));
             };
-            disturbances.push((i, d.signal.clone()));
+            disturbances.push((i, signal));
         }
+        let mut references = Vec::with_capacity(c.references.len());
         for (ri, r) in c.references.iter().enumerate() {
-            r.signal
-                .validate(check, &key(&format!("references[{ri}].signal")))?;
+            references.push(
+                r.signal
+                    .check(check, &key(&format!("references[{ri}].signal")))?,
+            );
             if !outputs.iter().any(|o| o.name == r.output) {
                 return Err(check.error(
                     &key(&format!("references[{ri}].output")),
@@ -320,12 +323,13 @@ pub(super) fn resolve_controls(
                         format!("set `{name}` drives `{}` twice", l.input),
                     ));
                 }
-                let Some(r) = c.references.iter().find(|r| r.output == l.output) else {
+                let Some(ri) = c.references.iter().position(|r| r.output == l.output) else {
                     return Err(check.error(
                         &key("references"),
                         format!("no reference for output `{}`", l.output),
                     ));
                 };
+                let r = &c.references[ri];
                 let scale = match r.unit {
                     ValueUnit::Si => 1.0,
                     ValueUnit::Deg if outputs[output].unit == Unit::Rad => {
@@ -344,7 +348,7 @@ pub(super) fn resolve_controls(
                     input_name: l.input.clone(),
                     output_name: l.output.clone(),
                     controller: l.controller.clone(),
-                    reference: r.signal.clone(),
+                    reference: references[ri].clone(),
                     scale,
                     scored: true,
                 });
@@ -363,7 +367,8 @@ pub(super) fn resolve_controls(
                         ),
                     ));
                 };
-                check.finite(&format!("{hk}.value"), h.value)?;
+                // Checks `{hk}.value` as before, and yields the signal to hold.
+                let held = SignalSpec::Constant { value: h.value }.check(check, &hk)?;
                 h.pid.validate(check, &format!("{hk}.pid"))?;
                 if loops
                     .iter()
@@ -383,7 +388,7 @@ pub(super) fn resolve_controls(
                     input_name: h.input.clone(),
                     output_name: h.output.clone(),
                     controller: ControllerSpec::Pid(h.pid.clone()),
-                    reference: SignalSpec::Constant { value: h.value },
+                    reference: held,
                     scale: 1.0,
                     scored: false,
                 });

@@ -14,7 +14,7 @@ use crate::control::PidSpec;
 use crate::data::{load_dataset, Dataset};
 use crate::engine::streams::{RandomStreams, RecordStreams};
 use crate::error::{Error, Result};
-use crate::excite::SignalSpec;
+use crate::excite::ValidSignal;
 use crate::plant::Plant;
 use crate::robot::urdf::JointKind;
 use crate::robot::Robot;
@@ -58,7 +58,7 @@ pub struct InputDrive {
     pub input: usize,
     /// Output index tracked in closed loop, with its controller.
     pub track: Option<(usize, PidSpec)>,
-    pub signal: SignalSpec,
+    pub signal: ValidSignal,
     /// Multiplier from the file's unit to SI (pi/180 for degrees).
     pub scale: f64,
 }
@@ -440,7 +440,7 @@ fn resolve_experiment(
         if drives.iter().any(|d| d.input == input) {
             return Err(check.error(&ck("input"), format!("`{}` is driven twice", c.input)));
         }
-        c.signal.validate(check, &ck("signal"))?;
+        let signal = c.signal.check(check, &ck("signal"))?;
         let track = match (&c.track, &c.pid) {
             (Some(out), Some(pid)) => {
                 let Some(o) = outputs.iter().position(|ch| &ch.name == out) else {
@@ -483,7 +483,7 @@ fn resolve_experiment(
         drives.push(InputDrive {
             input,
             track,
-            signal: c.signal.clone(),
+            signal,
             scale,
         });
     }

@@ -23,6 +23,7 @@ use rapier3d::prelude::*;
 
 use super::pcc::{phi_undefined_below_rad, Pcc, PhiHold, PHI_NOISE_MULTIPLE};
 use super::tendon_disturbances::TendonDisturbances;
+use crate::bounded::{saturate, Probability};
 use crate::channel::{Channel, Unit};
 use crate::engine::streams::{RandomStreams, RecordStreams, CAMERA_DROPPED_FRAMES, CAMERA_NOISE};
 use crate::error::{Error, Result};
@@ -568,8 +569,11 @@ impl TendonPlant {
                     if let Some((tau, stiffness)) = ripple {
                         target += tau[i] / stiffness;
                     }
-                    let mut w = ((target - self.motor_angle_rad[i]) / m.time_constant_secs)
-                        .clamp(-m.max_speed_rad_s, m.max_speed_rad_s);
+                    // `saturate`: total where `f64::clamp` panics on a negative or NaN limit.
+                    let mut w = saturate(
+                        (target - self.motor_angle_rad[i]) / m.time_constant_secs,
+                        m.max_speed_rad_s,
+                    );
                     // A motor at its torque limit cannot wind further.
                     if w > 0.0 && holding >= m.max_torque_nm {
                         w = 0.0;
@@ -577,14 +581,13 @@ impl TendonPlant {
                     self.motor_speed_rad_s[i] = w;
                 }
                 TendonInput::Torque => {
-                    let mut tau = u[i].clamp(-m.max_torque_nm, m.max_torque_nm);
+                    let mut tau = saturate(u[i], m.max_torque_nm);
                     if let Some((ripple, _)) = ripple {
                         tau += ripple[i];
                     }
                     let w = self.motor_speed_rad_s[i];
                     let acc = (tau - holding - m.viscous_nm_s_per_rad * w) / m.inertia_kg_m2;
-                    self.motor_speed_rad_s[i] =
-                        (w + acc * dt).clamp(-m.max_speed_rad_s, m.max_speed_rad_s);
+                    self.motor_speed_rad_s[i] = saturate(w + acc * dt, m.max_speed_rad_s);
                 }
             }
             self.motor_angle_rad[i] += self.motor_speed_rad_s[i] * dt;
@@ -622,7 +625,9 @@ impl TendonPlant {
     fn camera_frame(&mut self) -> Frame {
         let cam = self.desc.file.camera.clone();
         if let Some(last) = &self.last_frame {
-            if cam.drop_probability > 0.0 && self.drop_rng.random_bool(cam.drop_probability) {
+            // An out-of-range probability (unvalidated description) drops nothing.
+            let drop = Probability::new(cam.drop_probability).filter(|p| p.get() > 0.0);
+            if drop.is_some_and(|p| p.sample(&mut self.drop_rng)) {
                 return last.clone();
             }
         }
