@@ -29,11 +29,15 @@ enum Command {
         out: PathBuf,
         #[command(flatten)]
         sink: SinkArgs,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
-    /// Load and validate a scenario; print what would run.
+    /// Load and validate a scenario; print what would run and what it will cost.
     Check {
         /// Scenario file (TOML).
         scenario: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
     /// List the shipped scenarios and robots, one line each.
     List {
@@ -98,6 +102,36 @@ enum Command {
     },
 }
 
+/// Resource limits a scenario is checked against before it runs.
+#[derive(Args)]
+struct LimitArgs {
+    /// Refuse a run whose estimated peak memory exceeds this many bytes (default 2 GiB).
+    #[arg(long, value_name = "BYTES")]
+    max_memory: Option<u64>,
+    /// Run whatever the estimate says (memory, physics steps, search size, recording).
+    #[arg(long, conflicts_with = "max_memory")]
+    no_limits: bool,
+}
+
+impl LimitArgs {
+    fn limits(&self, recording: bool) -> plantbench::scenario::Limits {
+        use plantbench::scenario::Limits;
+        let l = if self.no_limits {
+            Limits::unlimited()
+        } else {
+            match self.max_memory {
+                Some(b) => Limits::default().with_max_memory_bytes(b),
+                None => Limits::default(),
+            }
+        };
+        if recording {
+            l
+        } else {
+            l.without_recording()
+        }
+    }
+}
+
 #[derive(Args)]
 #[group(multiple = false)]
 struct SinkArgs {
@@ -148,8 +182,14 @@ fn execute(command: Command) -> anyhow::Result<()> {
             scenario,
             out,
             sink,
+            limits,
         } => {
-            let loaded = Scenario::load(&scenario)?;
+            let recording = !matches!(sink.sink(), Some(Sink::None));
+            let loaded = Scenario::load_with_limits(
+                &scenario,
+                &Default::default(),
+                &limits.limits(recording),
+            )?;
             let started = std::time::Instant::now();
             let outcome = run_scenario(
                 &loaded,
@@ -213,8 +253,9 @@ fn execute(command: Command) -> anyhow::Result<()> {
             }
             Ok(())
         }
-        Command::Check { scenario } => {
-            let s = Scenario::load(&scenario)?;
+        Command::Check { scenario, limits } => {
+            let limits = limits.limits(true);
+            let s = Scenario::load_with_limits(&scenario, &Default::default(), &limits)?;
             let sim = &s.file.simulation;
             println!("{}: {}", s.file.name, s.file.description);
             let channels = |chs: &[plantbench::channel::Channel]| {
@@ -297,6 +338,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
                     plan.cases.first().map_or("", |c| c.id.as_str())
                 );
             }
+            println!("{}", s.resources.display_with(&limits));
             for w in s.warnings().into_iter().chain(plan.warnings()) {
                 println!("  warning: {w}");
             }
@@ -478,7 +520,7 @@ fn list(root: &Path) -> anyhow::Result<()> {
     for f in files {
         match plantbench::config::read_toml::<ScenarioFile>(&f) {
             Ok((s, _)) => println!("scenario  {:<40} {}", f.display(), s.description),
-            Err(e) => println!("scenario  {:<40} (invalid: {e})", f.display()),
+            Err(e) => println!("scenario  {:<40} (invalid: {})", f.display(), e.report()),
         }
     }
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(&robots)
@@ -496,7 +538,7 @@ fn list(root: &Path) -> anyhow::Result<()> {
         for f in sidecars {
             match Robot::load(&f) {
                 Ok(r) => println!("robot     {:<40} {}", f.display(), r.description()),
-                Err(e) => println!("robot     {:<40} (invalid: {e})", f.display()),
+                Err(e) => println!("robot     {:<40} (invalid: {})", f.display(), e.report()),
             }
         }
     }
