@@ -29,11 +29,22 @@ pub struct FailedCase {
     pub error: String,
 }
 
+/// One scenario's result folders: how many, how many failed, which seeds.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Source {
+    pub scenario: String,
+    pub cases: usize,
+    pub failed: usize,
+    pub seeds: Vec<u64>,
+}
+
 /// Everything `compare` reports.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Comparison {
     /// Result folders read (runs and sweep cases).
     pub cases: usize,
+    /// Per scenario, the folders read.
+    pub sources: Vec<Source>,
     pub fit: StructureTable,
     pub error: StructureTable,
     pub controllers: Vec<ControllerRow>,
@@ -58,8 +69,30 @@ impl Comparison {
     /// Compare these cases.
     pub fn from_cases(cases: &[CaseResult]) -> Self {
         let (controllers, controller_pairs) = controllers::controller_table(cases);
+        let mut sources: Vec<Source> = Vec::new();
+        for c in cases {
+            let i = match sources.iter().position(|s| s.scenario == c.scenario) {
+                Some(i) => i,
+                None => {
+                    sources.push(Source {
+                        scenario: c.scenario.clone(),
+                        cases: 0,
+                        failed: 0,
+                        seeds: Vec::new(),
+                    });
+                    sources.len() - 1
+                }
+            };
+            let s = &mut sources[i];
+            s.cases += 1;
+            s.failed += usize::from(c.summary.is_none());
+            if !s.seeds.contains(&c.seed) {
+                s.seeds.push(c.seed);
+            }
+        }
         Self {
             cases: cases.len(),
+            sources,
             fit: structures::structure_table(cases, Figure::FitPercent),
             error: structures::structure_table(cases, Figure::ErrorPercent),
             controllers,

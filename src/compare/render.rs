@@ -84,6 +84,26 @@ pub fn markdown(c: &Comparison) -> String {
         "# Model structures and controllers across robots\n\n{} result folders. Cells give the mean over cases, the Student-t 95 % interval of the mean in brackets and the number of cases n; then the orders chosen most often (in how many cases) and how often the column was its row's best. A case's figure is the mean over its validation records. Paired differences are taken case by case between models fitted to the same records (one result folder), so the spread between cases cancels.\n\n",
         c.cases
     );
+    md.push_str("| scenario | result folders | failed | seeds |\n|---|---|---|---|\n");
+    for src in &c.sources {
+        let mut seeds = src.seeds.clone();
+        seeds.sort_unstable();
+        let seeds = match (seeds.first(), seeds.last()) {
+            (Some(a), Some(b)) if seeds.len() > 2 && b - a + 1 == seeds.len() as u64 => {
+                format!("{a}..{b}")
+            }
+            _ => seeds
+                .iter()
+                .map(u64::to_string)
+                .collect::<Vec<_>>()
+                .join(", "),
+        };
+        md.push_str(&format!(
+            "| {} | {} | {} | {seeds} |\n",
+            src.scenario, src.cases, src.failed
+        ));
+    }
+    md.push('\n');
     md.push_str("## Validation fit % (free-run simulation; higher is better)\n\n");
     structure_md(&c.fit, &mut md);
     md.push_str("### Paired differences of fit % (points)\n\n");
