@@ -64,7 +64,10 @@ fn main() {
         );
         secs.push(s);
     }
-    println!("speed-up --jobs 2 / --jobs 1: {:.2}x (target >= 1.8x)", secs[0] / secs[1]);
+    println!(
+        "speed-up --jobs 2 / --jobs 1: {:.2}x (target >= 1.8x)",
+        secs[0] / secs[1]
+    );
 
     // 1000 case folders: the sweep's cases copied under new seeds.
     let source = tmp.path().join("jobs1/scara_identification/cases");

@@ -351,8 +351,10 @@ fn the_json_schema_describes_the_sweep_table() {
     let sweep = &defs["SweepSpec"];
     assert_eq!(sweep["additionalProperties"], false, "{sweep}");
     for key in ["seeds", "mode", "overrides"] {
-        assert!(sweep["properties"][key].is_object(), "{key} missing: {sweep}");
+        assert!(
+            sweep["properties"][key].is_object(),
+            "{key} missing: {sweep}"
+        );
     }
     assert!(schema["properties"]["sweep"].is_object());
 }
-

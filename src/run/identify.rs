@@ -6,8 +6,8 @@ use crate::error::{Error, Result};
 use crate::ident::integrate::{difference, integrated};
 use crate::ident::search::search;
 use crate::ident::{score, Horizon, IdData};
-use crate::record::summary::{CorrelationDelay, IdentifySummary, SelectedModel, ValidationScore};
 use crate::record::structure_comparison::compare_structures;
+use crate::record::summary::{CorrelationDelay, IdentifySummary, SelectedModel, ValidationScore};
 use crate::record::ResultsDir;
 use crate::scenario::identify::IdentifySpec;
 
