@@ -81,7 +81,7 @@ fn diff(c: &Comparison, figure: Figure, row: &str, a: &str, b: &str) -> (f64, f6
 
 /// The servomotor study: excited by GCPS the ARX(3,1) model scores the lowest error % on the
 /// smooth validation trajectory, then RBS, then PRBS (the study: 16.5 / 30 / 194 %; here
-/// 10.3 / 11.1 / 14.4 % on average, every difference with its interval clear of 0).
+/// 10.9 / 11.6 / 14.9 % on average, every difference with its interval clear of 0).
 #[test]
 fn servomotor_error_percent_ranks_gcps_then_rbs_then_prbs() {
     let dir = common::tempdir();
