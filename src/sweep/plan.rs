@@ -372,9 +372,13 @@ mod tests {
         assert_eq!(cases[0].id, "a=1,b=1-10");
         assert_eq!(cases[1].id, "a=2,b=x_y");
         let long = "x".repeat(100);
-        let axes = [axis("k", &[long.as_str().into()])];
+        let axes = [axis("k", &[long.as_str().into(), "short".into()])];
         let c = expand(&axes, None, SweepMode::Product);
         assert_eq!(c[0].id, hashed_id(&format!("k={long}")));
+        assert_eq!(c[1].id, "k=short");
+        // One value on every axis and no seeds: the scenario as written.
+        let axes = [axis("k", &["v".into()])];
+        assert_eq!(expand(&axes, None, SweepMode::Product)[0].id, "base");
         // Pinned: the id of a case must not change between versions or machines.
         assert_eq!(hashed_id("springs=3,seed=8"), "case-5bb16938ddf2");
     }
