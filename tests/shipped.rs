@@ -14,7 +14,12 @@ use plantbench::run::{run_scenario, RunOptions};
 use plantbench::scenario::Scenario;
 
 fn shipped() -> Vec<PathBuf> {
-    let mut v: Vec<_> = std::fs::read_dir(common::root().join("scenarios"))
+    scenarios_in("scenarios")
+}
+
+/// The scenario files of one folder of the repository, sorted.
+fn scenarios_in(folder: &str) -> Vec<PathBuf> {
+    let mut v: Vec<_> = std::fs::read_dir(common::root().join(folder))
         .expect("scenarios/")
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
@@ -55,9 +60,24 @@ fn run_into(path: &Path, out: &Path) -> String {
 
 #[test]
 fn committed_results_match_a_fresh_run_within_tolerance() {
+    results_match(&shipped(), 500);
+}
+
+/// The tendon study as published (`scenarios/study/`: ARX and ARMAX over the full 1..10
+/// grids) costs about 20 minutes of CPU per chain, too long for every CI run:
+/// `cargo test --release --test shipped -- --ignored`.
+#[test]
+#[ignore = "about an hour of CPU; run with --ignored"]
+fn committed_study_results_match_a_fresh_run_within_tolerance() {
+    let study = scenarios_in("scenarios/study");
+    assert_eq!(study.len(), 3, "the 1-, 3- and 5-spring studies");
+    results_match(&study, 50);
+}
+
+fn results_match(scenarios: &[PathBuf], min_figures: usize) {
     let out = common::tempdir();
-    for path in shipped() {
-        let name = run_into(&path, out.path());
+    for path in scenarios {
+        let name = run_into(path, out.path());
         let fresh = out.path().join(&name);
         let committed = common::root().join("results").join(&name);
         let mut files = Vec::new();
@@ -93,7 +113,7 @@ fn committed_results_match_a_fresh_run_within_tolerance() {
     );
     let checked = report.checks.len();
     println!("{checked} figures within tolerance");
-    assert!(checked > 500, "only {checked} figures checked");
+    assert!(checked > min_figures, "only {checked} figures checked");
 }
 
 #[test]
