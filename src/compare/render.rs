@@ -194,89 +194,55 @@ pub fn csv(c: &Comparison) -> Result<String> {
         "verdict",
     ])
     .map_err(encode)?;
-    let num = |x: f64| x.to_string();
     let fig = |f: Figure| match f {
         Figure::FitPercent => "fit_percent",
         Figure::ErrorPercent => "error_percent",
     };
+    // One line: what it is, then the statistics, then the extras (orders, best, verdict).
+    let mut line = |head: [&str; 4], s: &Stats, extra: [&str; 4]| {
+        let stats = [s.n.to_string(), s.mean.to_string(), s.std.to_string()]
+            .into_iter()
+            .chain([s.low().to_string(), s.high().to_string()]);
+        let cells: Vec<String> = head
+            .iter()
+            .map(|x| x.to_string())
+            .chain(stats)
+            .chain(extra.iter().map(|x| x.to_string()))
+            .collect();
+        w.write_record(&cells).map_err(encode)
+    };
     for t in [&c.fit, &c.error] {
         for cell in &t.cells {
-            let s = &cell.stats;
-            w.write_record([
-                "structures",
-                &cell.row,
-                &cell.column,
-                fig(cell.figure),
-                &s.n.to_string(),
-                &num(s.mean),
-                &num(s.std),
-                &num(s.low()),
-                &num(s.high()),
-                &cell.orders,
-                &cell.orders_count.to_string(),
-                &cell.best_count.to_string(),
-                "",
-            ])
-            .map_err(encode)?;
+            let (oc, bc) = (cell.orders_count.to_string(), cell.best_count.to_string());
+            line(
+                ["structures", &cell.row, &cell.column, fig(cell.figure)],
+                &cell.stats,
+                [&cell.orders, &oc, &bc, ""],
+            )?;
         }
         for p in &t.pairs {
-            let s = &p.stats;
-            w.write_record([
-                "structure_pairs",
-                &p.row,
-                &format!("{} - {}", p.minuend, p.subtrahend),
-                fig(p.figure),
-                &s.n.to_string(),
-                &num(s.mean),
-                &num(s.std),
-                &num(s.low()),
-                &num(s.high()),
-                "",
-                "",
-                "",
-                p.verdict.text(),
-            ])
-            .map_err(encode)?;
+            let d = format!("{} - {}", p.minuend, p.subtrahend);
+            line(
+                ["structure_pairs", &p.row, &d, fig(p.figure)],
+                &p.stats,
+                ["", "", "", p.verdict.text()],
+            )?;
         }
     }
     for r in &c.controllers {
+        let row = format!("{} {} {}", r.scenario, r.control, r.output);
         for (name, s) in &r.metrics {
-            w.write_record([
-                "controllers",
-                &format!("{} {} {}", r.scenario, r.control, r.output),
-                &r.set,
-                name,
-                &s.n.to_string(),
-                &num(s.mean),
-                &num(s.std),
-                &num(s.low()),
-                &num(s.high()),
-                "",
-                "",
-                "",
-                "",
-            ])
-            .map_err(encode)?;
+            line(["controllers", &row, &r.set, name], s, ["", "", "", ""])?;
         }
     }
     for p in &c.controller_pairs {
-        let s = &p.stats;
-        w.write_record([
-            "controller_pairs",
-            &format!("{} {} {}", p.scenario, p.control, p.output),
-            &format!("{} - {}", p.minuend, p.subtrahend),
-            &p.metric,
-            &s.n.to_string(),
-            &num(s.mean),
-            &num(s.std),
-            &num(s.low()),
-            &num(s.high()),
-            "",
-            "",
-            "",
-            p.verdict.text(),
-        ])
-        .map_err(encode)?;
+        let row = format!("{} {} {}", p.scenario, p.control, p.output);
+        let d = format!("{} - {}", p.minuend, p.subtrahend);
+        line(
+            ["controller_pairs", &row, &d, &p.metric],
+            &p.stats,
+            ["", "", "", p.verdict.text()],
+        )?;
     }
     let bytes = w
         .into_inner()
