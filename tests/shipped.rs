@@ -60,7 +60,7 @@ fn run_into(path: &Path, out: &Path) -> String {
 
 #[test]
 fn committed_results_match_a_fresh_run_within_tolerance() {
-    results_match(&shipped(), 500);
+    results_match(&shipped(), 500, &[]);
 }
 
 /// The tendon study as published (`scenarios/study/`: ARX and ARMAX over the full 1..10
@@ -71,10 +71,11 @@ fn committed_results_match_a_fresh_run_within_tolerance() {
 fn committed_study_results_match_a_fresh_run_within_tolerance() {
     let study = scenarios_in("scenarios/study");
     assert_eq!(study.len(), 3, "the 1-, 3- and 5-spring studies");
-    results_match(&study, 50);
+    // Their 2 MB search tables are not committed (.gitignore).
+    results_match(&study, 50, &["_search.csv"]);
 }
 
-fn results_match(scenarios: &[PathBuf], min_figures: usize) {
+fn results_match(scenarios: &[PathBuf], min_figures: usize, uncommitted: &[&str]) {
     let out = common::tempdir();
     for path in scenarios {
         let name = run_into(path, out.path());
@@ -83,7 +84,8 @@ fn results_match(scenarios: &[PathBuf], min_figures: usize) {
         let mut files = Vec::new();
         collect_files(&fresh, Path::new(""), &mut files);
         assert!(!files.is_empty());
-        for f in files {
+        let kept = |f: &PathBuf| !uncommitted.iter().any(|s| f.to_string_lossy().ends_with(s));
+        for f in files.into_iter().filter(kept) {
             assert!(
                 committed.join(&f).is_file(),
                 "results/{name}/{} is not committed (re-run `plantbench run {}`)",
