@@ -18,8 +18,9 @@
 //!
 //! Reading rules. Lines count from 1 and include header, comment and blank lines, so the
 //! line numbers in errors are the ones an editor shows.
-//! - CSV: fields separated by `,`, optionally quoted (`"a, b"`, `""` inside quotes; a quoted
-//!   field cannot span lines), surrounding spaces trimmed; blank lines and lines starting with
+//! - CSV (read by the `csv` crate): fields separated by `,`, optionally quoted (`"a, b"`,
+//!   `""` inside quotes, a quoted field may span lines), CRLF or LF line ends, surrounding
+//!   spaces trimmed; blank lines and lines starting with
 //!   `#` are skipped. A row may end with one extra empty field (a
 //!   trailing comma, as in the nonlinear-benchmark CSVs).
 //! - Whitespace: fields separated by spaces and/or tabs; blank lines and lines starting with
@@ -31,7 +32,6 @@
 //!   columns may be empty or hold text. `sample_time_column` is read from the first data row
 //!   only (the rest of that column may be empty).
 
-use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -321,89 +321,64 @@ fn for_each_record(
             }
         }
         DataFormat::Csv => {
-            let mut cells: Vec<Cow<str>> = Vec::new();
-            for (i, raw) in text.lines().enumerate() {
-                let line = raw.trim();
-                if line.is_empty() || line.starts_with('#') {
+            // The csv crate does the quoting (`"a, b"`, `""`, fields spanning lines) and CRLF;
+            // `position().line()` is the line the record starts on, as an editor counts.
+            let mut reader = csv::ReaderBuilder::new()
+                .has_headers(false)
+                .flexible(true)
+                .trim(csv::Trim::All)
+                .comment(Some(b'#'))
+                .from_reader(text.as_bytes());
+            // The reader's line count and record positions do not count the empty and comment
+            // lines it skips (and may point at the previous record's line end), so the line is
+            // found here: from the byte where reading began, past line ends and comments.
+            let bytes = text.as_bytes();
+            // Records come in order, so newlines are counted from the previous record on.
+            let (mut counted_to, mut lines_before) = (0usize, 0usize);
+            let mut line_of = |start: u64| {
+                let mut at = usize::try_from(start).unwrap_or(bytes.len()).min(bytes.len());
+                loop {
+                    while at < bytes.len() && matches!(bytes[at], b'\r' | b'\n') {
+                        at += 1;
+                    }
+                    if bytes.get(at) != Some(&b'#') {
+                        break;
+                    }
+                    at += bytes[at..].iter().position(|&b| b == b'\n').unwrap_or(bytes.len() - at);
+                }
+                if at > counted_to {
+                    lines_before += bytes[counted_to..at].iter().filter(|&&b| b == b'\n').count();
+                    counted_to = at;
+                }
+                1 + lines_before
+            };
+            let mut record = csv::StringRecord::new();
+            loop {
+                let byte = reader.position().byte();
+                match reader.read_record(&mut record) {
+                    Ok(false) => break,
+                    Ok(true) => {}
+                    Err(e) => return Err(csv_error(path, line_of(byte), e)),
+                }
+                let line = line_of(record.position().map_or(byte, |p| p.byte()));
+                // A line of spaces is blank, and an indented `#` still starts a comment.
+                if record.iter().all(str::is_empty)
+                    || record.get(0).is_some_and(|f| f.starts_with('#'))
+                {
                     continue;
                 }
-                cells.clear();
-                split_csv_line(line, &mut cells)
-                    .map_err(|m| data_error(path, Some(i + 1), None, m))?;
-                if cells.iter().all(|c| c.is_empty()) {
-                    continue;
-                }
-                let fields: Vec<&str> = cells.iter().map(|c| c.as_ref()).collect();
-                f(i + 1, &fields)?;
+                let fields: Vec<&str> = record.iter().collect();
+                f(line, &fields)?;
             }
         }
     }
     Ok(())
 }
 
-/// Split one CSV line into trimmed fields. A field may be quoted (`"a, b"`, `""` for a
-/// quote); a quoted field cannot span lines.
-fn split_csv_line<'a>(
-    line: &'a str,
-    out: &mut Vec<Cow<'a, str>>,
-) -> std::result::Result<(), String> {
-    let mut rest = line;
-    loop {
-        let field = rest.trim_start();
-        if let Some(quoted) = field.strip_prefix('"') {
-            let mut value = String::new();
-            let mut plain = true;
-            let mut end = None;
-            let mut chars = quoted.char_indices().peekable();
-            while let Some((j, c)) = chars.next() {
-                if c == '"' {
-                    if let Some((_, '"')) = chars.peek() {
-                        chars.next();
-                        if plain {
-                            value.push_str(&quoted[..j]);
-                            plain = false;
-                        }
-                        value.push('"');
-                        continue;
-                    }
-                    end = Some(j);
-                    break;
-                }
-                if !plain {
-                    value.push(c);
-                }
-            }
-            let Some(j) = end else {
-                return Err("a quoted field has no closing `\"`; close the quote (quoted fields cannot span lines)".into());
-            };
-            out.push(if plain {
-                Cow::Borrowed(quoted[..j].trim())
-            } else {
-                Cow::Owned(value.trim().to_string())
-            });
-            let after = quoted[j + 1..].trim_start();
-            match after.strip_prefix(',') {
-                Some(r) => rest = r,
-                None if after.is_empty() => return Ok(()),
-                None => {
-                    return Err(format!(
-                        "text `{after}` after a closing quote; put a comma between fields, or write `\"\"` for a quote inside a quoted field"
-                    ))
-                }
-            }
-        } else {
-            match field.find(',') {
-                Some(j) => {
-                    out.push(Cow::Borrowed(field[..j].trim()));
-                    rest = &field[j + 1..];
-                }
-                None => {
-                    out.push(Cow::Borrowed(field.trim()));
-                    return Ok(());
-                }
-            }
-        }
-    }
+/// A csv reader error as a data-file error at `line` (only invalid UTF-8 can reach here, and
+/// `read_text` has already ruled that out, but a message beats a panic).
+fn csv_error(path: &Path, line: usize, e: csv::Error) -> Error {
+    data_error(path, Some(line), None, format!("unreadable CSV: {e}"))
 }
 
 /// `fields` without the one trailing empty field a trailing comma leaves.
@@ -1146,24 +1121,36 @@ mod tests {
     }
 
     #[test]
-    fn csv_quoted_fields() {
-        let mut out = Vec::new();
-        split_csv_line(r#" "a, b" , c,"say ""hi""", "", x ,"#, &mut out).unwrap();
-        assert_eq!(out, vec!["a, b", "c", "say \"hi\"", "", "x", ""]);
-        out.clear();
-        assert!(split_csv_line(r#""open, 1"#, &mut out)
-            .unwrap_err()
-            .contains("no closing"));
-        out.clear();
-        assert!(split_csv_line(r#""a"b,1"#, &mut out)
-            .unwrap_err()
-            .contains("after a closing quote"));
+    fn csv_quoted_fields_crlf_and_a_header_with_units() {
+        // Quoted names with commas, a quote inside quotes, a header cell spanning two lines,
+        // CRLF line ends, an indented comment and a trailing comma.
+        let text = "\"u, [V]\",\"say \"\"y\"\" (rad)\",\"note\nsecond line\"\r\n\
+                    # comment\r\n   # indented comment\r\n\r\n1.5 , -2e-3,7,\r\n\
+                    2,3,8\r\n";
+        let dir = tempfile::tempdir().unwrap();
+        let path = write(&dir, "q.csv", text);
+        let (names, cols) = read_columns(&path, DataFormat::Csv).unwrap();
+        assert_eq!(names, ["u, [V]", "say \"y\" (rad)", "note\nsecond line"]);
+        assert_eq!(cols[0], [1.5, 2.0]);
+        assert_eq!(cols[1], [-2e-3, 3.0]);
+        let d = load_text("q.csv", text, &spec("q.csv", &["u, [V]"], &["say \"y\" (rad)"]))
+            .unwrap();
+        assert_eq!(values(&d, "say \"y\" (rad)", Role::Output), [-2e-3, 3.0]);
+        // A quoted comma in a column that is not used is just text.
+        let texty = text.replace("2,3,8", "2,3,\"a, b\"");
+        let d = load_text("q.csv", &texty, &spec("q.csv", &["u, [V]"], &["say \"y\" (rad)"]))
+            .unwrap();
+        assert_eq!(values(&d, "u, [V]", Role::Input), [1.5, 2.0]);
+        // Line numbers count the header's two lines, comments and blank lines.
+        let bad = text.replace("2,3,8", "2,three,\"a, b\"");
+        let msg = load_text("q.csv", &bad, &spec("q.csv", &["u, [V]"], &["say \"y\" (rad)"]))
+            .unwrap_err();
+        assert!(msg.contains("q.csv:7:2"), "{msg}");
+        // An unclosed quote swallows the rest of the file into one field: a ragged row on the
+        // line where the quote opens.
         let msg =
             load_text("q.csv", "u,y\n1,2\n\"3,4\n", &spec("q.csv", &["u"], &["y"])).unwrap_err();
-        assert!(
-            msg.contains("q.csv:3: a quoted field has no closing"),
-            "{msg}"
-        );
+        assert!(msg.contains("q.csv:3: this row has 1 fields"), "{msg}");
     }
 
     #[test]
