@@ -2,8 +2,6 @@
 
 mod common;
 
-use std::collections::BTreeMap;
-use std::io::BufReader;
 
 use plantbench::data::Role;
 use plantbench::record::Sink;

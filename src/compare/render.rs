@@ -3,7 +3,10 @@
 
 use super::structures::{Figure, StructureTable};
 use super::{Comparison, Stats};
+use serde::Serialize;
+
 use crate::error::{Error, Result};
+use crate::record::csv_table::{rows_to_csv, Shortest};
 
 fn interval(s: &Stats) -> String {
     match s.half_width {
@@ -174,78 +177,88 @@ pub fn markdown(c: &Comparison) -> String {
     md
 }
 
+/// One line of `COMPARISON.csv` (long format): what it is, the statistics, then the extras.
+#[derive(Serialize)]
+struct ComparisonRow<'a> {
+    table: &'static str,
+    row: String,
+    column: String,
+    figure: &'a str,
+    n: usize,
+    mean: Shortest,
+    std: Shortest,
+    ci95_low: Shortest,
+    ci95_high: Shortest,
+    orders: &'a str,
+    orders_count: Option<usize>,
+    best_count: Option<usize>,
+    verdict: &'a str,
+}
+
+impl<'a> ComparisonRow<'a> {
+    fn new(table: &'static str, row: String, column: String, figure: &'a str, s: &Stats) -> Self {
+        Self {
+            table,
+            row,
+            column,
+            figure,
+            n: s.n,
+            mean: Shortest(s.mean),
+            std: Shortest(s.std),
+            ci95_low: Shortest(s.low()),
+            ci95_high: Shortest(s.high()),
+            orders: "",
+            orders_count: None,
+            best_count: None,
+            verdict: "",
+        }
+    }
+}
+
 /// The comparison as long-format CSV: `table,row,column,figure,n,mean,std,low,high,...`.
 pub fn csv(c: &Comparison) -> Result<String> {
-    let encode = |e: csv::Error| Error::encode("comparison.csv", e);
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record([
-        "table",
-        "row",
-        "column",
-        "figure",
-        "n",
-        "mean",
-        "std",
-        "ci95_low",
-        "ci95_high",
-        "orders",
-        "orders_count",
-        "best_count",
-        "verdict",
-    ])
-    .map_err(encode)?;
     let fig = |f: Figure| match f {
         Figure::FitPercent => "fit_percent",
         Figure::ErrorPercent => "error_percent",
     };
-    // One line: what it is, then the statistics, then the extras (orders, best, verdict).
-    let mut line = |head: [&str; 4], s: &Stats, extra: [&str; 4]| {
-        let stats = [s.n.to_string(), s.mean.to_string(), s.std.to_string()]
-            .into_iter()
-            .chain([s.low().to_string(), s.high().to_string()]);
-        let cells: Vec<String> = head
-            .iter()
-            .map(|x| x.to_string())
-            .chain(stats)
-            .chain(extra.iter().map(|x| x.to_string()))
-            .collect();
-        w.write_record(&cells).map_err(encode)
-    };
+    let mut rows = Vec::new();
     for t in [&c.fit, &c.error] {
         for cell in &t.cells {
-            let (oc, bc) = (cell.orders_count.to_string(), cell.best_count.to_string());
-            line(
-                ["structures", &cell.row, &cell.column, fig(cell.figure)],
-                &cell.stats,
-                [&cell.orders, &oc, &bc, ""],
-            )?;
+            rows.push(ComparisonRow {
+                orders: &cell.orders,
+                orders_count: Some(cell.orders_count),
+                best_count: Some(cell.best_count),
+                ..ComparisonRow::new(
+                    "structures",
+                    cell.row.clone(),
+                    cell.column.clone(),
+                    fig(cell.figure),
+                    &cell.stats,
+                )
+            });
         }
         for p in &t.pairs {
             let d = format!("{} - {}", p.minuend, p.subtrahend);
-            line(
-                ["structure_pairs", &p.row, &d, fig(p.figure)],
-                &p.stats,
-                ["", "", "", p.verdict.text()],
-            )?;
+            rows.push(ComparisonRow {
+                verdict: p.verdict.text(),
+                ..ComparisonRow::new("structure_pairs", p.row.clone(), d, fig(p.figure), &p.stats)
+            });
         }
     }
     for r in &c.controllers {
         let row = format!("{} {} {}", r.scenario, r.control, r.output);
         for (name, s) in &r.metrics {
-            line(["controllers", &row, &r.set, name], s, ["", "", "", ""])?;
+            rows.push(ComparisonRow::new("controllers", row.clone(), r.set.clone(), name, s));
         }
     }
     for p in &c.controller_pairs {
         let row = format!("{} {} {}", p.scenario, p.control, p.output);
         let d = format!("{} - {}", p.minuend, p.subtrahend);
-        line(
-            ["controller_pairs", &row, &d, &p.metric],
-            &p.stats,
-            ["", "", "", p.verdict.text()],
-        )?;
+        rows.push(ComparisonRow {
+            verdict: p.verdict.text(),
+            ..ComparisonRow::new("controller_pairs", row, d, &p.metric, &p.stats)
+        });
     }
-    let bytes = w
-        .into_inner()
-        .map_err(|e| Error::encode("comparison.csv", e.into_error()))?;
+    let bytes = rows_to_csv("comparison.csv", &rows)?;
     String::from_utf8(bytes).map_err(|e| Error::encode("comparison.csv", e))
 }

@@ -4,7 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::summary::CONTROL_METRICS_FILE;
-use crate::error::{Error, Result};
+use super::csv_table::{rows_to_csv, Shortest};
+use crate::error::Result;
 
 /// Metrics of one loop of one control run. Times [s]; errors in the output's unit; effort
 /// in the input's unit squared times seconds.
@@ -42,71 +43,66 @@ pub struct LoopMetrics {
     pub final_gains: Vec<(String, f64)>,
 }
 
-const HEADER: [&str; 21] = [
-    "run",
-    "control",
-    "set",
-    "controller",
-    "plant",
-    "input",
-    "output",
-    "unit",
-    "rise_time_secs",
-    "settling_time_secs",
-    "overshoot_percent",
-    "steady_state_error",
-    "iae",
-    "ise",
-    "itae",
-    "rmse",
-    "effort",
-    "peak_abs_u",
-    "saturated_fraction",
-    "total_variation",
-    "model_following_iae",
-];
+/// One line of `control_metrics.csv`: the header is these field names.
+#[derive(Serialize)]
+struct MetricsRow<'a> {
+    run: &'a str,
+    control: &'a str,
+    set: &'a str,
+    controller: &'a str,
+    plant: &'a str,
+    input: &'a str,
+    output: &'a str,
+    unit: &'a str,
+    rise_time_secs: Option<Shortest>,
+    settling_time_secs: Option<Shortest>,
+    overshoot_percent: Option<Shortest>,
+    steady_state_error: Option<Shortest>,
+    iae: Shortest,
+    ise: Shortest,
+    itae: Shortest,
+    rmse: Shortest,
+    effort: Shortest,
+    peak_abs_u: Shortest,
+    saturated_fraction: Shortest,
+    total_variation: Shortest,
+    model_following_iae: Option<Shortest>,
+}
 
-fn opt(v: Option<f64>) -> String {
-    v.map_or(String::new(), |x| x.to_string())
+impl<'a> From<&'a LoopMetrics> for MetricsRow<'a> {
+    fn from(m: &'a LoopMetrics) -> Self {
+        let opt = |v: Option<f64>| v.map(Shortest);
+        Self {
+            run: &m.run,
+            control: &m.control,
+            set: &m.set,
+            controller: &m.controller,
+            plant: &m.plant,
+            input: &m.input,
+            output: &m.output,
+            unit: &m.unit,
+            rise_time_secs: opt(m.rise_time_secs),
+            settling_time_secs: opt(m.settling_time_secs),
+            overshoot_percent: opt(m.overshoot_percent),
+            steady_state_error: opt(m.steady_state_error),
+            iae: Shortest(m.iae),
+            ise: Shortest(m.ise),
+            itae: Shortest(m.itae),
+            rmse: Shortest(m.rmse),
+            effort: Shortest(m.effort),
+            peak_abs_u: Shortest(m.peak_abs_u),
+            saturated_fraction: Shortest(m.saturated_fraction),
+            total_variation: Shortest(m.total_variation),
+            model_following_iae: opt(m.model_following_iae),
+        }
+    }
 }
 
 /// All rows as CSV (numbers in shortest round-trip form, empty when not applicable; text
 /// quoted where it holds commas).
 pub fn metrics_csv(rows: &[LoopMetrics]) -> Result<Vec<u8>> {
-    let encode = |e: csv::Error| Error::encode(CONTROL_METRICS_FILE, e);
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(HEADER).map_err(encode)?;
-    for m in rows {
-        let numbers = [
-            m.iae,
-            m.ise,
-            m.itae,
-            m.rmse,
-            m.effort,
-            m.peak_abs_u,
-            m.saturated_fraction,
-            m.total_variation,
-        ];
-        let mut record: Vec<String> = vec![
-            m.run.clone(),
-            m.control.clone(),
-            m.set.clone(),
-            m.controller.clone(),
-            m.plant.clone(),
-            m.input.clone(),
-            m.output.clone(),
-            m.unit.clone(),
-            opt(m.rise_time_secs),
-            opt(m.settling_time_secs),
-            opt(m.overshoot_percent),
-            opt(m.steady_state_error),
-        ];
-        record.extend(numbers.iter().map(f64::to_string));
-        record.push(opt(m.model_following_iae));
-        w.write_record(&record).map_err(encode)?;
-    }
-    w.into_inner()
-        .map_err(|e| Error::encode(CONTROL_METRICS_FILE, e.into_error()))
+    let rows: Vec<MetricsRow> = rows.iter().map(MetricsRow::from).collect();
+    rows_to_csv(CONTROL_METRICS_FILE, &rows)
 }
 
 fn cell(v: Option<f64>, digits: usize) -> String {
