@@ -10,6 +10,7 @@ pub mod channel;
 pub mod compare;
 pub mod config;
 pub mod control;
+pub mod csv_table;
 pub mod data;
 pub mod engine;
 pub mod error;

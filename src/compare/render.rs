@@ -5,8 +5,8 @@ use super::structures::{Figure, StructureTable};
 use super::{Comparison, Stats};
 use serde::Serialize;
 
+use crate::csv_table::{rows_to_csv, Shortest};
 use crate::error::{Error, Result};
-use crate::record::csv_table::{rows_to_csv, Shortest};
 
 fn interval(s: &Stats) -> String {
     match s.half_width {
@@ -248,7 +248,13 @@ pub fn csv(c: &Comparison) -> Result<String> {
     for r in &c.controllers {
         let row = format!("{} {} {}", r.scenario, r.control, r.output);
         for (name, s) in &r.metrics {
-            rows.push(ComparisonRow::new("controllers", row.clone(), r.set.clone(), name, s));
+            rows.push(ComparisonRow::new(
+                "controllers",
+                row.clone(),
+                r.set.clone(),
+                name,
+                s,
+            ));
         }
     }
     for p in &c.controller_pairs {

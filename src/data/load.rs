@@ -336,7 +336,9 @@ fn for_each_record(
             // Records come in order, so newlines are counted from the previous record on.
             let (mut counted_to, mut lines_before) = (0usize, 0usize);
             let mut line_of = |start: u64| {
-                let mut at = usize::try_from(start).unwrap_or(bytes.len()).min(bytes.len());
+                let mut at = usize::try_from(start)
+                    .unwrap_or(bytes.len())
+                    .min(bytes.len());
                 loop {
                     while at < bytes.len() && matches!(bytes[at], b'\r' | b'\n') {
                         at += 1;
@@ -344,10 +346,16 @@ fn for_each_record(
                     if bytes.get(at) != Some(&b'#') {
                         break;
                     }
-                    at += bytes[at..].iter().position(|&b| b == b'\n').unwrap_or(bytes.len() - at);
+                    at += bytes[at..]
+                        .iter()
+                        .position(|&b| b == b'\n')
+                        .unwrap_or(bytes.len() - at);
                 }
                 if at > counted_to {
-                    lines_before += bytes[counted_to..at].iter().filter(|&&b| b == b'\n').count();
+                    lines_before += bytes[counted_to..at]
+                        .iter()
+                        .filter(|&&b| b == b'\n')
+                        .count();
                     counted_to = at;
                 }
                 1 + lines_before
@@ -1133,18 +1141,30 @@ mod tests {
         assert_eq!(names, ["u, [V]", "say \"y\" (rad)", "note\nsecond line"]);
         assert_eq!(cols[0], [1.5, 2.0]);
         assert_eq!(cols[1], [-2e-3, 3.0]);
-        let d = load_text("q.csv", text, &spec("q.csv", &["u, [V]"], &["say \"y\" (rad)"]))
-            .unwrap();
+        let d = load_text(
+            "q.csv",
+            text,
+            &spec("q.csv", &["u, [V]"], &["say \"y\" (rad)"]),
+        )
+        .unwrap();
         assert_eq!(values(&d, "say \"y\" (rad)", Role::Output), [-2e-3, 3.0]);
         // A quoted comma in a column that is not used is just text.
         let texty = text.replace("2,3,8", "2,3,\"a, b\"");
-        let d = load_text("q.csv", &texty, &spec("q.csv", &["u, [V]"], &["say \"y\" (rad)"]))
-            .unwrap();
+        let d = load_text(
+            "q.csv",
+            &texty,
+            &spec("q.csv", &["u, [V]"], &["say \"y\" (rad)"]),
+        )
+        .unwrap();
         assert_eq!(values(&d, "u, [V]", Role::Input), [1.5, 2.0]);
         // Line numbers count the header's two lines, comments and blank lines.
         let bad = text.replace("2,3,8", "2,three,\"a, b\"");
-        let msg = load_text("q.csv", &bad, &spec("q.csv", &["u, [V]"], &["say \"y\" (rad)"]))
-            .unwrap_err();
+        let msg = load_text(
+            "q.csv",
+            &bad,
+            &spec("q.csv", &["u, [V]"], &["say \"y\" (rad)"]),
+        )
+        .unwrap_err();
         assert!(msg.contains("q.csv:7:2"), "{msg}");
         // An unclosed quote swallows the rest of the file into one field: a ragged row on the
         // line where the quote opens.

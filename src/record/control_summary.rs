@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::summary::CONTROL_METRICS_FILE;
-use super::csv_table::{rows_to_csv, Shortest};
+use crate::csv_table::{rows_to_csv, Shortest};
 use crate::error::Result;
 
 /// Metrics of one loop of one control run. Times [s]; errors in the output's unit; effort

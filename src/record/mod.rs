@@ -1,7 +1,6 @@
 //! Recording: the Rerun stream and the durable result files.
 
 pub mod control_summary;
-pub mod csv_table;
 pub mod hw_summary;
 pub mod rerun_log;
 pub mod results;

@@ -6,7 +6,8 @@ use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 
 use super::nonlinearity::Nonlinearity;
-use crate::error::{Cause, Error, Result};
+use crate::csv_table::{rows_to_csv, Shortest};
+use crate::error::{Error, Result};
 use crate::ident::model::PolyModel;
 use crate::ident::poly;
 
@@ -394,18 +395,28 @@ impl NonlinearityGrid {
     /// long format because the tables have their own x values (and may differ in length
     /// once edited). Numbers in shortest round-trip form.
     pub fn to_csv(&self) -> Result<String> {
-        let path = format!("{}_nonlinearities.csv", self.output_name);
-        let encode = |e: Cause| Error::encode(&path, e);
-        let mut w = csv::Writer::from_writer(Vec::new());
-        w.write_record(["block", "signal", "x", "value"])
-            .map_err(|e| encode(e.into()))?;
-        for t in &self.tables {
-            for (x, v) in t.x.iter().zip(&t.value) {
-                w.write_record([&t.block, &t.signal, &format!("{x}"), &format!("{v}")])
-                    .map_err(|e| encode(e.into()))?;
-            }
+        /// One grid point; the header is these field names.
+        #[derive(Serialize)]
+        struct Point<'a> {
+            block: &'a str,
+            signal: &'a str,
+            x: Shortest,
+            value: Shortest,
         }
-        let bytes = w.into_inner().map_err(|e| encode(e.into_error().into()))?;
-        String::from_utf8(bytes).map_err(|e| encode(e.into()))
+        let path = format!("{}_nonlinearities.csv", self.output_name);
+        let rows: Vec<Point> = self
+            .tables
+            .iter()
+            .flat_map(|t| {
+                t.x.iter().zip(&t.value).map(|(&x, &v)| Point {
+                    block: &t.block,
+                    signal: &t.signal,
+                    x: Shortest(x),
+                    value: Shortest(v),
+                })
+            })
+            .collect();
+        let bytes = rows_to_csv(&path, &rows)?;
+        String::from_utf8(bytes).map_err(|e| Error::encode(&path, e))
     }
 }
