@@ -2,7 +2,6 @@
 
 mod common;
 
-
 use plantbench::data::Role;
 use plantbench::record::Sink;
 use plantbench::run::{run_experiment, run_scenario, RunOptions};

@@ -26,6 +26,9 @@
 //! `21 <= A <= 50`, `0` below, and `taps - 1 = (A - 7.95) / (14.36 df)` (A here being the
 //! design attenuation `A + 7`). The pass-band gain stays within 0.1 dB of 1 for Hamming,
 //! Blackman and Kaiser with `A >= 40`.
+//!
+//! Written here: no maintained Rust crate designs windowed-sinc FIR filters with MATLAB
+//! `fir1`'s conventions (DSP crates filter with given taps but do not design them).
 
 use std::f64::consts::PI;
 

@@ -31,6 +31,9 @@
 //!   and output columns must hold a finite number on every row of the `rows` range; other
 //!   columns may be empty or hold text. `sample_time_column` is read from the first data row
 //!   only (the rest of that column may be empty).
+//!
+//! The `csv` crate reads CSV; the whitespace-separated tokenizer and the header detection
+//! are written here because no crate reads DaISy-style columns or guesses headers this way.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

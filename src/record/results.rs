@@ -1,6 +1,9 @@
 //! Durable results under `results/<scenario>/`. A run writes into a staging folder next to
 //! the target and swaps it in only when everything succeeded, so a failed run never leaves
 //! half-written or mixed results; each file is also written atomically (temp, then rename).
+//!
+//! Written here: the staging-and-swap of a whole folder is a few lines over `std::fs`; the
+//! crates for atomic writes (e.g. `tempfile`'s persist) cover single files only.
 
 use std::path::{Path, PathBuf};
 
