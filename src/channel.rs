@@ -56,7 +56,9 @@ impl Unit {
 /// A named channel with its unit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Channel {
+    /// Channel name, as in CSV headers and entity paths.
     pub name: String,
+    /// Physical unit of the values.
     pub unit: Unit,
     /// What a reader of the data must know about the values beyond name and unit, such as
     /// how an undefined value is filled; carried into the dataset metadata.
@@ -65,6 +67,7 @@ pub struct Channel {
 }
 
 impl Channel {
+    /// A channel with no note.
     pub fn new(name: impl Into<String>, unit: Unit) -> Self {
         Self {
             name: name.into(),

@@ -54,7 +54,9 @@ pub fn locate(text: &str, key: &str) -> Option<(usize, usize)> {
 /// Checks on numeric fields, each naming the file, the key and (when `text` is given) the
 /// line and column in its error.
 pub struct Check<'a> {
+    /// File the checked values come from, named in errors.
     pub path: &'a Path,
+    /// The file's text, to locate keys; `None` leaves the line and column out.
     pub text: Option<&'a str>,
 }
 
@@ -101,6 +103,7 @@ impl Check<'_> {
             .unwrap_or_default()
     }
 
+    /// Ok if `v` is finite (not NaN or infinite).
     pub fn finite(&self, key: &str, v: f64) -> Result<()> {
         if v.is_finite() {
             Ok(())
@@ -109,6 +112,7 @@ impl Check<'_> {
         }
     }
 
+    /// Ok if `v` is finite and > 0.
     pub fn positive(&self, key: &str, v: f64) -> Result<()> {
         self.finite(key, v)?;
         if v > 0.0 {
@@ -118,6 +122,7 @@ impl Check<'_> {
         }
     }
 
+    /// Ok if `v` is finite and >= 0.
     pub fn non_negative(&self, key: &str, v: f64) -> Result<()> {
         self.finite(key, v)?;
         if v >= 0.0 {
@@ -127,6 +132,7 @@ impl Check<'_> {
         }
     }
 
+    /// Ok if `v` is finite and in the closed range `[lo, hi]`.
     pub fn in_range(&self, key: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
         self.finite(key, v)?;
         if (lo..=hi).contains(&v) {

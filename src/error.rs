@@ -15,8 +15,11 @@ pub enum Error {
     /// A file could not be read or written; `source` is the OS error.
     #[error("{path}: {action} failed")]
     Io {
+        /// File that was being read or written.
         path: PathBuf,
+        /// What was being done, e.g. `reading` or `writing`.
         action: &'static str,
+        /// The OS error.
         #[source]
         source: std::io::Error,
     },
@@ -25,15 +28,24 @@ pub enum Error {
     /// (`error`, kept whole) is the message itself, with line, column and key, so it is
     /// printed here and not again as a source.
     #[error("{path}: {error}")]
-    Toml { path: PathBuf, error: TomlError },
+    Toml {
+        /// TOML file that failed.
+        path: PathBuf,
+        /// The parser's error, with line, column and key.
+        error: TomlError,
+    },
 
     /// A value is syntactically fine but not acceptable. `at` is "line L, column C" when the
     /// key could be located in the file.
     #[error("{path}{at}: key `{key}`: {message}")]
     Invalid {
+        /// File holding the value.
         path: PathBuf,
+        /// `:line:column` of the key, or empty when it could not be located.
         at: String,
+        /// Dotted key path, e.g. `experiments[1].signal.low`.
         key: String,
+        /// What is wrong with the value and what is accepted.
         message: String,
     },
 
@@ -41,22 +53,34 @@ pub enum Error {
     /// looked for, `source` is the OS error. `at` as in `Invalid`.
     #[error("{path}{at}: key `{key}`: {message}")]
     KeyFile {
+        /// File holding the key.
         path: PathBuf,
+        /// `:line:column` of the key, or empty when it could not be located.
         at: String,
+        /// Dotted key path naming the file.
         key: String,
+        /// Which file, where it was looked for, and a hint.
         message: String,
+        /// The OS error.
         #[source]
         source: std::io::Error,
     },
 
     /// A URDF file describes something we cannot simulate.
     #[error("{path}: URDF: {message}")]
-    Urdf { path: PathBuf, message: String },
+    Urdf {
+        /// URDF file at fault.
+        path: PathBuf,
+        /// What in the robot cannot be simulated.
+        message: String,
+    },
 
     /// A URDF file did not parse; `source` is the parser's error.
     #[error("{path}: URDF")]
     UrdfParse {
+        /// URDF file that failed to parse.
         path: PathBuf,
+        /// The URDF parser's error.
         #[source]
         source: urdf_rs::UrdfError,
     },
@@ -66,13 +90,21 @@ pub enum Error {
         "simulation diverged at t = {time_secs:.4} s: {what}; \
          reduce simulation.physics_dt_secs, raise simulation.solver_iterations, or lower the input amplitude"
     )]
-    Diverged { time_secs: f64, what: String },
+    Diverged {
+        /// Simulated time of the divergence [s].
+        time_secs: f64,
+        /// Which state or output went non-finite or ran away, and its value.
+        what: String,
+    },
 
     /// A plant was driven with an input vector of the wrong shape.
     #[error("plant `{plant}` expects {expected} inputs, got {got}")]
     InputCount {
+        /// Name of the plant.
         plant: String,
+        /// Number of inputs the plant takes.
         expected: usize,
+        /// Number of inputs it was given.
         got: usize,
     },
 
@@ -80,7 +112,9 @@ pub enum Error {
     /// to do, `source` is Rerun's (or the OS's) error when there is one.
     #[error("recording: {message}")]
     Recording {
+        /// What failed and what to do.
         message: String,
+        /// Rerun's or the OS's error, if any.
         #[source]
         source: Option<Cause>,
     },
@@ -88,7 +122,9 @@ pub enum Error {
     /// An experiment failed; `source` says why.
     #[error("experiment `{name}`")]
     Experiment {
+        /// Name of the experiment in the scenario.
         name: String,
+        /// Why it failed.
         #[source]
         source: Box<Error>,
     },
@@ -96,8 +132,10 @@ pub enum Error {
     /// A run failed after writing some files, which were kept aside; `source` says why.
     #[error("run failed (its partial files are in {}; the last good results are untouched)", kept.display())]
     RunFailed {
+        /// Why the run failed.
         #[source]
         source: Box<Error>,
+        /// Folder where the partial files were kept.
         kept: PathBuf,
     },
 
@@ -107,36 +145,58 @@ pub enum Error {
     /// `message` names the column and says what to change.
     #[error("{}{}: {message}", path.display(), data_file_at(*.line, *.column))]
     DataFile {
+        /// Data file at fault.
         path: PathBuf,
+        /// 1-based line, counting header and comment lines, when known.
         line: Option<usize>,
+        /// 1-based field number, when known.
         column: Option<usize>,
+        /// The column at fault and what to change.
         message: String,
     },
     /// System identification could not fit or use a model. `candidate` names the model
     /// structure and orders (e.g. `ARX na=2 nb=[2] nk=[3]`); `message` says what is wrong with
     /// the request or data and what to change.
     #[error("identification of {candidate}: {message}")]
-    Ident { candidate: String, message: String },
+    Ident {
+        /// Model structure and orders, e.g. `ARX na=2 nb=[2] nk=[3]`.
+        candidate: String,
+        /// What is wrong with the request or data and what to change.
+        message: String,
+    },
 
     /// A signal or dataset is unfit for a preprocessing or analysis step (empty, non-finite,
     /// too short, constant, a cut-off at or above Nyquist...). `step` names the operation;
     /// `message` says what is wrong and what to change.
     #[error("{step}: {message}")]
-    Signal { step: &'static str, message: String },
+    Signal {
+        /// Name of the preprocessing or analysis operation.
+        step: &'static str,
+        /// What is wrong with the signal and what to change.
+        message: String,
+    },
 
     /// CSV or JSON could not be written or read: `source` is the codec's error when there
     /// is one, `message` (possibly empty) what else to say.
     #[error("{}{}", path.display(), colon(message))]
     Encode {
+        /// File being written or read.
         path: PathBuf,
+        /// Extra explanation; may be empty.
         message: String,
+        /// The CSV, JSON or UTF-8 codec's error, if any.
         #[source]
         source: Option<Cause>,
     },
 
     /// A control run failed or asked for something its plant cannot do.
     #[error("control run `{run}`: {message}")]
-    Control { run: String, message: String },
+    Control {
+        /// Name of the control run.
+        run: String,
+        /// What failed or what the plant cannot do, and what to change.
+        message: String,
+    },
 }
 
 impl Error {

@@ -59,15 +59,21 @@ pub fn check_inputs(plant: &dyn Plant, u: &[f64], time_secs: f64) -> Result<()> 
 /// Shape of one visual element, in its link's frame [m].
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
+    /// Box centred on its origin.
     Box {
+        /// Half side lengths along x, y, z [m].
         half_extents: [f32; 3],
     },
     /// Cylinder along the local z axis.
     Cylinder {
+        /// Radius [m].
         radius: f32,
+        /// Full length along z [m].
         length: f32,
     },
+    /// Sphere centred on its origin.
     Sphere {
+        /// Radius [m].
         radius: f32,
     },
 }
@@ -75,17 +81,24 @@ pub enum Shape {
 /// A shape attached to a link, placed by `origin` (translation, rotation quaternion xyzw).
 #[derive(Clone, Debug, PartialEq)]
 pub struct VisualShape {
+    /// Name of the link carrying the shape.
     pub link: String,
+    /// Origin of the shape in the link frame [m].
     pub translation: [f32; 3],
+    /// Orientation in the link frame, unit quaternion (x, y, z, w).
     pub rotation_xyzw: [f32; 4],
+    /// Geometry, in the shape's own frame.
     pub shape: Shape,
 }
 
 /// The pose of a link in the world frame.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinkPose {
+    /// Link name, as in [`VisualShape::link`].
     pub link: String,
+    /// Position of the link frame in the world [m].
     pub translation: [f32; 3],
+    /// Orientation in the world, unit quaternion (x, y, z, w).
     pub rotation_xyzw: [f32; 4],
 }
 
@@ -94,8 +107,11 @@ pub struct LinkPose {
 pub struct Overlay {
     /// Entity name under the robot, e.g. `tendon1`.
     pub name: String,
+    /// Vertices of the polyline in world coordinates [m].
     pub points: Vec<[f32; 3]>,
+    /// Line colour, 0-255 per channel.
     pub color_rgb: [u8; 3],
+    /// Line radius [m].
     pub radius_m: f32,
 }
 
