@@ -50,8 +50,11 @@ pub enum SignalUnit {
 pub struct ControllerSignal {
     /// Short name; recorded as `<output>_<name>`.
     pub name: &'static str,
+    /// What the signal is.
     pub kind: SignalKind,
+    /// Whether it is in the loop output's unit or unit 1.
     pub unit: SignalUnit,
+    /// Value after the last update, in `unit`.
     pub value: f64,
 }
 

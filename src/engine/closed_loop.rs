@@ -17,6 +17,7 @@ use super::streams::{disturbance, reference, RecordStreams};
 pub struct OpenLoop {
     /// Index into the plant's inputs.
     pub input: usize,
+    /// Input value per sample, in the input's unit.
     pub values: Vec<f64>,
 }
 
@@ -24,8 +25,11 @@ pub struct OpenLoop {
 pub struct ClosedLoop {
     /// Indices into the plant's inputs and outputs.
     pub input: usize,
+    /// Index into the plant's outputs of the measured, controlled output.
     pub output: usize,
+    /// Reference per sample, in the output's unit.
     pub reference: Vec<f64>,
+    /// Controller driving `input`, updated once per sample.
     pub controller: Box<dyn Controller + Send>,
 }
 
@@ -33,14 +37,19 @@ pub struct ClosedLoop {
 pub struct Disturbance {
     /// Index into the plant's inputs.
     pub input: usize,
+    /// Value added per sample, in the input's unit.
     pub values: Vec<f64>,
 }
 
 /// Everything one record applies to its plant, sample by sample.
 pub struct Plan {
+    /// Number of samples to run.
     pub samples: usize,
+    /// Inputs set to precomputed signals.
     pub open_loops: Vec<OpenLoop>,
+    /// Inputs driven by controllers.
     pub loops: Vec<ClosedLoop>,
+    /// Signals added to inputs after the controllers.
     pub disturbances: Vec<Disturbance>,
     /// Sample index and the payload mass [kg] set from then on.
     pub payload: Option<(usize, f64)>,
@@ -49,20 +58,28 @@ pub struct Plan {
 /// One controller signal over a run.
 #[derive(Clone, Debug)]
 pub struct SignalTrace {
+    /// Short name; recorded as `<output>_<name>`.
     pub name: &'static str,
+    /// What the signal is.
     pub kind: SignalKind,
+    /// Whether it is in the loop output's unit or unit 1.
     pub unit: SignalUnit,
+    /// Value after each sample's update.
     pub values: Vec<f64>,
 }
 
 /// What one loop did over a run.
 #[derive(Clone, Debug)]
 pub struct LoopTrace {
+    /// Index into the plant's inputs of the driven input.
     pub input: usize,
+    /// Index into the plant's outputs of the controlled output.
     pub output: usize,
+    /// Reference per sample, in the output's unit.
     pub reference: Vec<f64>,
     /// The controller's output, before disturbances.
     pub commanded: Vec<f64>,
+    /// The controller's internal signals, in the order it reports them.
     pub signals: Vec<SignalTrace>,
     /// The controller's symmetric actuator limit (infinite when it does not clamp).
     pub output_limit: f64,
@@ -91,9 +108,13 @@ impl LoopTrace {
 /// measured, and each loop.
 #[derive(Clone, Debug)]
 pub struct Trace {
+    /// Sample time [s].
     pub sample_time_secs: f64,
+    /// Per plant input, the value applied at each sample (disturbances included).
     pub inputs: Vec<Vec<f64>>,
+    /// Per plant output, the measurement at each sample, before that sample's step.
     pub outputs: Vec<Vec<f64>>,
+    /// Each closed loop, in plan order.
     pub loops: Vec<LoopTrace>,
 }
 

@@ -210,6 +210,7 @@ fn coefficient(spec: &EyeletFrictionSpec, speed_m_s: f64) -> f64 {
 }
 
 impl EyeletFriction {
+    /// Friction per `spec`, every eyelet at rest (no state yet).
     pub fn new(spec: &EyeletFrictionSpec) -> Self {
         Self {
             spec: spec.clone(),
@@ -351,8 +352,11 @@ impl EyeletFriction {
 /// The disturbance sources a tendon plant runs, each `None` when off.
 #[derive(Clone, Debug, Default)]
 pub struct TendonDisturbances {
+    /// Capstan friction at the eyelets.
     pub friction: Option<EyeletFriction>,
+    /// The motors' torque disturbances.
     pub ripple: Option<TorqueRipple>,
+    /// The camera's slow pose bias.
     pub drift: Option<CameraDrift>,
 }
 
