@@ -33,6 +33,7 @@ pub struct FeedForwardSpec {
 }
 
 impl FeedForwardSpec {
+    /// Check the fields; an error names `{key}.<field>` in `check`'s file.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
         self.pid.validate(check, &k("pid"))?;
@@ -55,6 +56,7 @@ pub struct FeedForward {
 }
 
 impl FeedForward {
+    /// A feed-forward + PID at rest with sample time `ts_secs` [s].
     pub fn new(spec: FeedForwardSpec, ts_secs: f64) -> Self {
         Self {
             pid: Pid::new(spec.pid.clone(), ts_secs),

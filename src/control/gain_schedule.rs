@@ -31,9 +31,12 @@ pub enum ScheduleVariable {
 pub struct GainPoint {
     /// Value of the scheduling variable.
     pub at: f64,
+    /// Proportional gain here, as [`PidSpec::kp`].
     pub kp: f64,
+    /// Integral gain here [per second]; 0 when omitted.
     #[serde(default)]
     pub ki: f64,
+    /// Derivative gain here [seconds]; 0 when omitted.
     #[serde(default)]
     pub kd: f64,
 }
@@ -42,6 +45,7 @@ pub struct GainPoint {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GainScheduleSpec {
+    /// What the gains are interpolated over.
     pub variable: ScheduleVariable,
     /// Breakpoints in strictly increasing `at`.
     pub points: Vec<GainPoint>,
@@ -50,11 +54,13 @@ pub struct GainScheduleSpec {
     pub derivative_filter_secs: f64,
     /// Symmetric actuator limit.
     pub output_limit: f64,
+    /// Clamping anti-windup, as [`PidSpec::anti_windup`]; on when omitted.
     #[serde(default = "default_true")]
     pub anti_windup: bool,
 }
 
 impl GainScheduleSpec {
+    /// Check the fields; an error names `{key}.<field>` in `check`'s file.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
         if self.points.is_empty() {
@@ -124,6 +130,7 @@ pub struct GainSchedule {
 }
 
 impl GainSchedule {
+    /// A schedule at rest with sample time `ts_secs` [s], starting with the gains at 0.
     pub fn new(spec: GainScheduleSpec, ts_secs: f64) -> Self {
         let (kp, ki, kd) = spec.gains_at(0.0);
         let pid = Pid::new(

@@ -25,8 +25,10 @@ use crate::error::{Error, Result};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PlantSign {
+    /// More actuation moves the joint forward (`b2 > 0`).
     #[default]
     Positive,
+    /// More actuation moves the joint backward (`b2 < 0`).
     Negative,
 }
 
@@ -53,6 +55,7 @@ pub struct LyapunovMracSpec {
     pub k_x2: AdaptiveGainSpec,
     /// Reference gain [actuator unit / rad].
     pub k_r: AdaptiveGainSpec,
+    /// Sign of the plant's input gain `b2`; positive when omitted.
     #[serde(default)]
     pub plant_sign: PlantSign,
     /// Weight of the position error in Q = diag(q_position, q_velocity).
@@ -73,6 +76,7 @@ fn one() -> f64 {
 }
 
 impl LyapunovMracSpec {
+    /// Check the fields; an error names `{key}.<field>` in `check`'s file.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
         check.positive(&k("wn_rad_s"), self.wn_rad_s)?;

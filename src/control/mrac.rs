@@ -42,6 +42,8 @@ pub struct AdaptiveGainSpec {
 }
 
 impl AdaptiveGainSpec {
+    /// Check the fields (`min <= initial <= max`, `gamma >= 0`); an error names
+    /// `{key}.<field>` in `check`'s file.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         check.finite(&format!("{key}.initial"), self.initial)?;
         check.non_negative(&format!("{key}.gamma"), self.gamma)?;
@@ -92,8 +94,11 @@ pub struct MitMracSpec {
     pub wn_rad_s: f64,
     /// Damping ratio of the reference model.
     pub zeta: f64,
+    /// Adapted proportional gain.
     pub kp: AdaptiveGainSpec,
+    /// Adapted integral gain.
     pub ki: AdaptiveGainSpec,
+    /// Adapted derivative gain.
     pub kd: AdaptiveGainSpec,
     /// Divide the step by `alpha + psi' psi`, which bounds it whatever the signal amplitude.
     #[serde(default)]
@@ -113,6 +118,7 @@ fn default_alpha() -> f64 {
 }
 
 impl MitMracSpec {
+    /// Check the fields; an error names `{key}.<field>` in `check`'s file.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
         check.positive(&k("wn_rad_s"), self.wn_rad_s)?;

@@ -40,6 +40,7 @@ pub(crate) fn default_true() -> bool {
 }
 
 impl PidSpec {
+    /// Check the fields; an error names `{key}.<field>` in `check`'s file.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         check.finite(&format!("{key}.kp"), self.kp)?;
         check.finite(&format!("{key}.ki"), self.ki)?;
@@ -66,6 +67,7 @@ pub struct Pid {
 }
 
 impl Pid {
+    /// A PID at rest (zero integral and rate) with sample time `ts_secs` [s].
     pub fn new(spec: PidSpec, ts_secs: f64) -> Self {
         Self {
             spec,

@@ -210,7 +210,7 @@ fn coefficient(spec: &EyeletFrictionSpec, speed_m_s: f64) -> f64 {
 }
 
 impl EyeletFriction {
-    /// Friction per `spec`, every eyelet at rest (no state yet).
+    /// Friction per `spec`, with no slide recorded yet.
     pub fn new(spec: &EyeletFrictionSpec) -> Self {
         Self {
             spec: spec.clone(),
