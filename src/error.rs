@@ -35,8 +35,7 @@ pub enum Error {
         error: TomlError,
     },
 
-    /// A value is syntactically fine but not acceptable. `at` is "line L, column C" when the
-    /// key could be located in the file.
+    /// A value is syntactically fine but not acceptable; the message says what to write.
     #[error("{path}{at}: key `{key}`: {message}")]
     Invalid {
         /// File holding the value.

@@ -20,8 +20,10 @@ use crate::record::Summary;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Tolerance {
+    /// Absolute tolerance, in the figure's unit.
     #[serde(default)]
     pub abs: f64,
+    /// Relative tolerance, a fraction of `|baseline|`.
     #[serde(default)]
     pub rel: f64,
 }
@@ -122,8 +124,12 @@ impl Tolerances {
 /// One number of a result folder, named so that the same figure of a fresh run matches it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FigureValue {
+    /// Name within its folder, e.g. `experiment/<name>/<output>/final_error`: fresh and
+    /// baseline figures are matched by it.
     pub name: String,
+    /// Tolerance kind that applies (a key of the tolerance table, e.g. `fit_percent`).
     pub kind: &'static str,
+    /// The number; `None` where the folder reports it as missing (a failed fit).
     pub value: Option<f64>,
 }
 
@@ -216,6 +222,7 @@ fn labels(s: &Summary) -> Vec<(String, String)> {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CheckStatus {
+    /// Within its tolerance.
     Pass,
     /// Moved past its tolerance.
     Moved,
@@ -230,10 +237,15 @@ pub enum CheckStatus {
 pub struct Check {
     /// `<scenario>/<case>`.
     pub folder: String,
+    /// Figure name within the folder.
     pub figure: String,
+    /// Tolerance kind applied.
     pub kind: String,
+    /// Value in the baseline, if there.
     pub baseline: Option<f64>,
+    /// Value in the fresh results, if there.
     pub fresh: Option<f64>,
+    /// Outcome of the check.
     pub status: CheckStatus,
 }
 
@@ -246,6 +258,7 @@ impl Check {
 /// The outcome of `compare --baseline`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct BaselineReport {
+    /// Every figure checked, in folder and figure order.
     pub checks: Vec<Check>,
     /// Selected-model labels that changed: (folder/figure, baseline, fresh).
     pub label_changes: Vec<(String, String, String)>,

@@ -14,16 +14,20 @@ const MAX_DEPTH: usize = 6;
 /// One result folder: a run, or a case of a sweep.
 #[derive(Clone, Debug)]
 pub struct CaseResult {
+    /// The folder read.
     pub folder: PathBuf,
+    /// Scenario name from its summary (or its case file when it failed).
     pub scenario: String,
     /// The case id of a sweep case, `-` for a single run.
     pub case: String,
     /// The case's overrides other than the seed, e.g. `springs=3` (empty for none): cases
     /// that differ only in seed are replicates of one configuration.
     pub group: String,
+    /// Seed the case ran with.
     pub seed: u64,
     /// `None` for a failed case.
     pub summary: Option<Summary>,
+    /// The failure text of a failed case.
     pub error: Option<String>,
 }
 

@@ -36,9 +36,13 @@ fn metric(m: &LoopMetrics, name: &str) -> Option<f64> {
 pub struct ControllerRow {
     /// Scenario, with the case configuration when not the base one.
     pub scenario: String,
+    /// `[[control]]` entry name.
     pub control: String,
+    /// Output channel of the loop.
     pub output: String,
+    /// Controller set name.
     pub set: String,
+    /// Controller kind, e.g. `mrac_mit`.
     pub controller: String,
     /// Stats per metric name (absent where the metric does not apply, e.g. settling on a
     /// trajectory).
@@ -48,13 +52,21 @@ pub struct ControllerRow {
 /// `minuend - subtrahend` of one metric over the cases both ran in.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ControllerPair {
+    /// Scenario, with the case configuration when not the base one.
     pub scenario: String,
+    /// `[[control]]` entry name.
     pub control: String,
+    /// Output channel of the loop.
     pub output: String,
+    /// Controller set the difference is taken from.
     pub minuend: String,
+    /// Controller set subtracted.
     pub subtrahend: String,
+    /// Metric name, e.g. `iae`.
     pub metric: String,
+    /// Mean and interval of the paired differences.
     pub stats: Stats,
+    /// Where that interval lies against 0.
     pub verdict: Verdict,
 }
 

@@ -24,17 +24,24 @@ use crate::error::Result;
 /// A failed case, listed so that a missing replicate is visible.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FailedCase {
+    /// Scenario name of the case.
     pub scenario: String,
+    /// Case id (`springs=3,seed=8`), or the run folder's name for a single run.
     pub case: String,
+    /// Why it failed, as the case's `error` file says.
     pub error: String,
 }
 
 /// One scenario's result folders: how many, how many failed, which seeds.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Source {
+    /// Scenario name.
     pub scenario: String,
+    /// Result folders read for it.
     pub cases: usize,
+    /// How many of them hold a failure instead of results.
     pub failed: usize,
+    /// Seeds seen, in the order met.
     pub seeds: Vec<u64>,
 }
 
@@ -45,18 +52,26 @@ pub struct Comparison {
     pub cases: usize,
     /// Per scenario, the folders read.
     pub sources: Vec<Source>,
+    /// Fit % (NRMSE, MATLAB `compare` definition) by structure x robot/output.
     pub fit: StructureTable,
+    /// The SCARA study's error % (lower is better; linear models only), same layout.
     pub error: StructureTable,
+    /// Controller sets x metrics, mean and interval over cases.
     pub controllers: Vec<ControllerRow>,
+    /// Paired differences between controller sets evaluated on the same cases.
     pub controller_pairs: Vec<ControllerPair>,
+    /// Cases that failed, so a missing replicate is visible.
     pub failed: Vec<FailedCase>,
 }
 
 /// Output format of `compare`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
+    /// GitHub-flavoured Markdown tables.
     Md,
+    /// Long-format CSV, one row per figure.
     Csv,
+    /// The whole comparison as pretty-printed JSON.
     Json,
 }
 

@@ -10,7 +10,9 @@ pub const CONFIDENCE: f64 = 0.95;
 /// Mean and 95 % interval of `n` values.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Stats {
+    /// Number of values.
     pub n: usize,
+    /// Sample mean.
     pub mean: f64,
     /// Sample standard deviation (n - 1 in the denominator); 0 for one value.
     pub std: f64,
@@ -70,8 +72,11 @@ impl Stats {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Verdict {
+    /// The whole interval lies above 0: the difference is positive at 95 %.
     AboveZero,
+    /// The whole interval lies below 0: the difference is negative at 95 %.
     BelowZero,
+    /// The interval contains 0: no difference shown.
     ContainsZero,
     /// One case: no interval.
     OneCase,

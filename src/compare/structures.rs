@@ -33,12 +33,17 @@ struct Entry {
 /// One cell of the table.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Cell {
+    /// Robot or dataset, output and configuration.
     pub row: String,
+    /// Model structure (`ARX`, `ARMAX`, ..., `HW dead_zone/identity`).
     pub column: String,
+    /// Which figure the cell holds.
     pub figure: Figure,
+    /// Mean and 95 % interval over cases.
     pub stats: Stats,
     /// The orders chosen most often and in how many cases.
     pub orders: String,
+    /// In how many cases those orders were chosen.
     pub orders_count: usize,
     /// Cases in which this column was the row's best.
     pub best_count: usize,
@@ -49,21 +54,32 @@ pub struct Cell {
 /// A paired difference `minuend - subtrahend` over the cases both were fitted in.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Pair {
+    /// Row the difference is taken in.
     pub row: String,
+    /// Structure the difference is taken from.
     pub minuend: String,
+    /// Structure subtracted.
     pub subtrahend: String,
+    /// Which figure is differenced.
     pub figure: Figure,
+    /// Mean and interval of the paired differences.
     pub stats: Stats,
+    /// Where that interval lies against 0.
     pub verdict: Verdict,
 }
 
 /// The structures table of one figure.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct StructureTable {
+    /// Which figure the table holds.
     pub figure: Figure,
+    /// Row labels, in order.
     pub rows: Vec<String>,
+    /// Column (structure) labels, in order.
     pub columns: Vec<String>,
+    /// Every filled cell.
     pub cells: Vec<Cell>,
+    /// Paired differences between columns of each row.
     pub pairs: Vec<Pair>,
 }
 

@@ -18,24 +18,33 @@ pub const MIN_OVERLAP: usize = 3;
 /// Lags `-L..=L` in samples and the coefficient at each.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CrossCorrelation {
+    /// Lags in samples, `-L..=L`; positive lags mean the output follows the input.
     pub lags: Vec<i64>,
+    /// Normalised coefficient at each lag, in [-1, 1].
     pub coefficients: Vec<f64>,
 }
 
 /// The lag of largest `|r|` over `k >= 0` and its (signed) coefficient.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Delay {
+    /// Lag in samples.
     pub lag_samples: usize,
+    /// Signed coefficient at that lag.
     pub coefficient: f64,
 }
 
 /// A delay estimate from one input to one output of a dataset.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ChannelDelay {
+    /// Input channel name.
     pub input: String,
+    /// Output channel name.
     pub output: String,
+    /// Estimated delay in samples.
     pub lag_samples: usize,
+    /// The same delay [s].
     pub delay_secs: f64,
+    /// Signed correlation coefficient at that lag.
     pub coefficient: f64,
 }
 

@@ -24,24 +24,33 @@ pub enum Role {
 /// One channel's samples.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Series {
+    /// Name and unit.
     pub channel: Channel,
+    /// What the channel is in the record.
     pub role: Role,
+    /// One value per sample, in the channel's unit.
     pub values: Vec<f64>,
 }
 
 /// A sampled record. Sample `k` is at `t = k * sample_time_secs`; all series have equal length.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Dataset {
+    /// Record name, also its CSV file name (`<name>.csv`).
     pub name: String,
+    /// Sample time [s].
     pub sample_time_secs: f64,
+    /// Every channel, in CSV column order.
     pub series: Vec<Series>,
 }
 
 /// Column description in the JSON sidecar.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ColumnMeta {
+    /// Channel name, the CSV column header without its unit.
     pub name: String,
+    /// Unit of its values.
     pub unit: Unit,
+    /// What the channel is in the record.
     pub role: Role,
     /// The channel's note, e.g. how undefined values are filled (tendon phi).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -51,8 +60,11 @@ pub struct ColumnMeta {
 /// The JSON sidecar of a dataset CSV.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct DatasetMeta {
+    /// Record name.
     pub name: String,
+    /// Sample time [s].
     pub sample_time_secs: f64,
+    /// Number of samples (CSV rows).
     pub samples: usize,
     /// The CSV file this describes (same folder).
     pub csv: String,
@@ -66,6 +78,7 @@ impl Dataset {
         self.series.first().map_or(0, |s| s.values.len())
     }
 
+    /// Whether the record has no samples.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }

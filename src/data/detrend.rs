@@ -23,7 +23,9 @@ pub enum TrendKind {
 /// [`TrendKind::Mean`] the slope is 0 and the offset is the mean.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Trend {
+    /// Value of the trend at sample 0, in the channel's unit.
     pub offset: f64,
+    /// Change of the trend per sample, in the channel's unit.
     pub slope_per_sample: f64,
 }
 

@@ -56,7 +56,10 @@ pub enum Window {
     Blackman,
     /// Kaiser window promising a stop-band attenuation of `attenuation_db` (> 0; designed
     /// for `attenuation_db + 7`).
-    Kaiser { attenuation_db: f64 },
+    Kaiser {
+        /// Promised stop-band attenuation [dB], > 0.
+        attenuation_db: f64,
+    },
 }
 
 impl Window {
@@ -159,10 +162,13 @@ fn bessel_i0(x: f64) -> f64 {
 pub struct LowPass {
     /// The coefficients, odd in number and symmetric.
     pub taps: Vec<f64>,
+    /// Cut-off [Hz], the middle of the transition band (gain about 0.5).
     pub cutoff_hz: f64,
     /// Width of the transition band, centred on the cut-off.
     pub transition_hz: f64,
+    /// Window the ideal response was multiplied by.
     pub window: Window,
+    /// Sample time the filter was designed for [s].
     pub sample_time_secs: f64,
 }
 
@@ -301,10 +307,12 @@ impl LowPass {
         (self.taps.len() - 1) / 2
     }
 
+    /// Filter causally: output delayed by `delay_samples()`, as MATLAB `filter(b, 1, x)`.
     pub fn apply_causal(&self, x: &[f64]) -> Result<Vec<f64>> {
         apply_causal(&self.taps, x)
     }
 
+    /// Filter forwards and backwards: no delay, squared magnitude, as MATLAB `filtfilt`.
     pub fn apply_zero_phase(&self, x: &[f64]) -> Result<Vec<f64>> {
         apply_zero_phase(&self.taps, x)
     }

@@ -13,9 +13,13 @@ const STEP: &str = "split";
 /// sample `range.start + k` of the original). Names get `_est` / `_val` suffixes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Split {
+    /// The first part, for estimation (`<name>_est`).
     pub estimation: Dataset,
+    /// The second part, for validation (`<name>_val`).
     pub validation: Dataset,
+    /// Samples of the original record in the estimation part.
     pub estimation_range: Range<usize>,
+    /// Samples of the original record in the validation part.
     pub validation_range: Range<usize>,
 }
 

@@ -13,27 +13,41 @@ use crate::error::Result;
 pub struct LoopMetrics {
     /// `<control>-<set>`, also the dataset's name.
     pub run: String,
+    /// `[[control]]` entry name.
     pub control: String,
+    /// Controller set name.
     pub set: String,
     /// Controller kind, e.g. `mrac_mit`.
     pub controller: String,
     /// `robot` or `model`.
     pub plant: String,
+    /// Actuated input channel of the loop.
     pub input: String,
+    /// Controlled output channel.
     pub output: String,
+    /// Unit of the output (and of the error metrics).
     pub unit: String,
     /// Step metrics (MATLAB `stepinfo`) when the reference is a single step, else None.
     pub rise_time_secs: Option<f64>,
+    /// 2 % settling time [s].
     pub settling_time_secs: Option<f64>,
+    /// Overshoot [% of the step].
     pub overshoot_percent: Option<f64>,
+    /// Reference minus final output, in the output's unit.
     pub steady_state_error: Option<f64>,
+    /// `sum |e| ts` [unit s].
     pub iae: f64,
+    /// `sum e^2 ts` [unit^2 s].
     pub ise: f64,
+    /// `sum t |e| ts` [unit s^2]; punishes slow convergence.
     pub itae: f64,
+    /// Root mean square of the error [unit].
     pub rmse: f64,
     /// `sum u^2 Ts`.
     pub effort: f64,
+    /// Largest |u| [input unit].
     pub peak_abs_u: f64,
+    /// Fraction of samples with |u| at the actuator limit.
     pub saturated_fraction: f64,
     /// `sum |u(k+1) - u(k)|`: how much the actuation moves (smoothness).
     pub total_variation: f64,

@@ -20,7 +20,9 @@ pub struct StructureBest {
     pub label: String,
     /// Candidates of this structure, and how many failed.
     pub candidates: usize,
+    /// How many of those candidates failed to fit.
     pub failed: usize,
+    /// Its fit% on the estimation record [%].
     pub estimation_fit_percent: f64,
     /// Mean fit % over the entry's validation records (absent without any).
     #[serde(default)]
@@ -32,12 +34,17 @@ pub struct StructureBest {
 /// One (na, nb, nk): the ARX fit and the best ARMAX over nc.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EqualOrderPair {
+    /// Order of A.
     pub na: usize,
+    /// Order of each B.
     pub nb: usize,
+    /// Input delay in samples.
     pub nk: usize,
     /// The nc of the best ARMAX at these orders.
     pub nc: usize,
+    /// The ARX fit at these orders [%].
     pub arx_fit_percent: f64,
+    /// The best ARMAX fit at these orders [%].
     pub armax_fit_percent: f64,
     /// ARMAX minus ARX [fit points].
     pub difference: f64,
@@ -56,26 +63,34 @@ pub struct EqualOrders {
     /// diverges has a fit far below 0 %, so the mean can be dominated by a few triples: the
     /// median and quartiles, and the mean over triples where both fits are >= 0, say more.
     pub mean_difference: f64,
+    /// Smallest difference over the triples [fit points].
     pub min_difference: f64,
+    /// Largest difference over the triples [fit points].
     pub max_difference: f64,
+    /// Median difference over the triples [fit points].
     #[serde(default)]
     pub median_difference: f64,
+    /// Lower quartile of the differences [fit points].
     #[serde(default)]
     pub lower_quartile_difference: f64,
+    /// Upper quartile of the differences [fit points].
     #[serde(default)]
     pub upper_quartile_difference: f64,
     /// Triples where both fits are >= 0 %, and the mean difference over them.
     #[serde(default)]
     pub both_nonnegative: usize,
+    /// Mean difference over the triples where both fits are >= 0 % [fit points].
     #[serde(default)]
     pub both_nonnegative_mean_difference: Option<f64>,
     /// ARMAX candidates (every nc) compared on the estimation loss V with the ARX of their
     /// (na, nb, nk), and how many have V no larger (within 1e-6 relative).
     pub loss_compared: usize,
+    /// Of those, the ARMAX candidates whose V is no larger.
     pub loss_not_worse: usize,
     /// At the best ARX's orders, and at the best ARMAX's orders.
     #[serde(default)]
     pub at_arx_best: Option<EqualOrderPair>,
+    /// At the best ARMAX's orders.
     #[serde(default)]
     pub at_armax_best: Option<EqualOrderPair>,
 }

@@ -21,7 +21,9 @@ const MAX_ID_CHARS: usize = 64;
 /// One axis of a sweep: a key path and its values.
 #[derive(Clone, Debug)]
 pub struct Axis {
+    /// Where the values go in the scenario (or robot) file.
     pub path: KeyPath,
+    /// The values, one case (or zip position) each.
     pub values: Vec<serde_json::Value>,
     /// Name of the axis in case ids (the path's last key, or the whole path when two axes
     /// share a last key).
@@ -37,19 +39,24 @@ pub struct Case {
     pub id: String,
     /// `(key path, value)` as written, the seed last.
     pub values: Vec<(String, serde_json::Value)>,
+    /// The overrides applied to the scenario text before validation.
     pub overrides: Overrides,
 }
 
 /// A scenario's sweep, expanded.
 #[derive(Clone, Debug)]
 pub struct SweepPlan {
+    /// The scenario file swept.
     pub scenario: PathBuf,
     /// The scenario's `name`; results go to `<out>/<name>/`.
     pub name: String,
+    /// Override axes, in file order.
     pub axes: Vec<Axis>,
+    /// Seeds to replicate every configuration over; `None` keeps the scenario's seed.
     pub seeds: Option<Vec<u64>>,
     /// The scenario's own seed (the one it was tuned on).
     pub tuning_seed: u64,
+    /// Every case, in index order.
     pub cases: Vec<Case>,
 }
 

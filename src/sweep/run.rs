@@ -19,7 +19,9 @@ use crate::scenario::Scenario;
 /// Shard `index` of `count` (0-based): the cases whose index is `index` modulo `count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
+    /// This shard, 0-based.
     pub index: usize,
+    /// Number of shards, > 0.
     pub count: usize,
 }
 
@@ -70,11 +72,13 @@ pub struct SweepOptions {
     pub out_dir: PathBuf,
     /// Cases run at once (each case uses one thread).
     pub jobs: usize,
+    /// Which cases this process runs.
     pub shard: Shard,
     /// Skip cases whose folder is complete.
     pub resume: bool,
     /// Write each case's recording into its folder.
     pub record: bool,
+    /// Show a progress bar.
     pub progress: bool,
     /// Run at most this many cases, then stop (as a job killed midway would).
     pub limit: Option<usize>,
@@ -87,9 +91,13 @@ pub struct SweepOutcome {
     pub dir: PathBuf,
     /// Cases of this shard.
     pub selected: usize,
+    /// Cases run now.
     pub ran: usize,
+    /// Cases skipped because their folder was complete (`--resume`).
     pub skipped: usize,
+    /// Cases of this shard that failed.
     pub failed: usize,
+    /// The merged table over every case folder present.
     pub table: SweepTable,
 }
 

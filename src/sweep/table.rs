@@ -17,17 +17,22 @@ pub const CASE_FILE: &str = "case.json";
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CaseStatus {
+    /// Ran to the end; its results are in the folder.
     Ok,
+    /// Stopped with an error, kept in `case.json`.
     Failed,
 }
 
 /// What a case folder says about its case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CaseRecord {
+    /// Scenario name.
     pub scenario: String,
+    /// Case id, also the folder name.
     pub case: String,
     /// `(key path, value)` as written in `[sweep]`, the seed last.
     pub overrides: Vec<(String, serde_json::Value)>,
+    /// How the case ended.
     pub status: CaseStatus,
     /// Why the case failed (validation, divergence, ...).
     pub error: Option<String>,
@@ -44,7 +49,9 @@ impl CaseRecord {
 /// The sweep table: a header and one row of text cells per case.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepTable {
+    /// Column names: case, overrides, status, error, then the figures.
     pub header: Vec<String>,
+    /// One row per case, cells as text, in the header's order.
     pub rows: Vec<Vec<String>>,
 }
 
