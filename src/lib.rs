@@ -15,6 +15,7 @@ pub mod engine;
 pub mod error;
 pub mod excite;
 pub mod ident;
+pub mod linsys;
 pub mod plant;
 pub mod record;
 pub mod robot;

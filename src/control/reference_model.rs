@@ -2,9 +2,10 @@
 //! (zero-order hold), used by both MRAC flavours as the behaviour to follow and by the MIT rule
 //! as the filter that approximates the sensitivity derivatives.
 
-use nalgebra::{Matrix2, Matrix3, Vector2};
+use nalgebra::{Matrix2, Vector2};
 
 use crate::error::{Error, Result};
+use crate::linsys::zoh;
 
 /// A running ZOH-discretised second-order model with unit DC gain. Its state is driven only
 /// by its own input, never by the plant. Valid by construction: the fields are private and
@@ -41,15 +42,11 @@ impl ReferenceModel {
         }
         let w2 = wn_rad_s * wn_rad_s;
         let a = Matrix2::new(0.0, 1.0, -w2, -2.0 * zeta * wn_rad_s);
-        // exp([[A, b], [0, 0]] ts) = [[Phi, Gamma], [0, 1]] is the exact ZOH pair.
-        let mut m = Matrix3::zeros();
-        m.fixed_view_mut::<2, 2>(0, 0).copy_from(&(a * ts_secs));
-        m[(1, 2)] = w2 * ts_secs;
-        let e = m.exp();
+        let (phi, gamma) = zoh(&a, &Vector2::new(0.0, w2), ts_secs);
         Ok(Self {
             a,
-            phi: e.fixed_view::<2, 2>(0, 0).into_owned(),
-            gamma: e.fixed_view::<2, 1>(0, 2).into_owned(),
+            phi,
+            gamma,
             x: Vector2::zeros(),
         })
     }

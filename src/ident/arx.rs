@@ -12,6 +12,7 @@ use super::lsq::{self, LsFailure, LsSolution};
 use super::model::{PolyModel, PolyParts};
 use super::structure::{Orders, Structure};
 use crate::error::{Error, Result};
+use crate::linsys::regressor::{self, Column};
 
 /// ARX least squares. `first_row` (0-based) starts the estimation rows later than the first
 /// row where every regressor exists, e.g. to compare candidates on common rows.
@@ -112,13 +113,15 @@ pub(crate) fn check_data(structure: Structure, data: &IdData, orders: &Orders) -
     Ok(())
 }
 
-/// One regressor row `phi(t)` in column order (requires t >= max lag).
-pub(crate) fn regressor_row(data: &IdData, orders: &Orders, t: usize, out: &mut Vec<f64>) {
-    out.clear();
-    out.extend((1..=orders.na).map(|j| -data.output[t - j]));
-    for (i, (nb, nk)) in orders.nb.iter().zip(&orders.nk).enumerate() {
-        out.extend((0..*nb).map(|j| data.inputs[i][t - nk - j]));
-    }
+/// The regressor columns `phi(t)` of `orders` in column order (see the module notes).
+pub(crate) fn columns<'a>(data: &'a IdData, orders: &Orders) -> Vec<Column<'a>> {
+    regressor::columns(&regressor::arx_lags(
+        &data.output,
+        &data.inputs,
+        orders.na,
+        &orders.nb,
+        &orders.nk,
+    ))
 }
 
 /// `Phi` and `y` over rows `t0..N`.
@@ -127,18 +130,9 @@ pub(crate) fn regression(
     orders: &Orders,
     t0: usize,
 ) -> (DMatrix<f64>, DVector<f64>) {
-    let d = orders.n_params();
     let rows = data.len().saturating_sub(t0);
-    let mut phi = DMatrix::zeros(rows, d);
-    let mut row = Vec::with_capacity(d);
-    for r in 0..rows {
-        regressor_row(data, orders, t0 + r, &mut row);
-        for (j, v) in row.iter().enumerate() {
-            phi[(r, j)] = *v;
-        }
-    }
     (
-        phi,
+        regressor::matrix(&columns(data, orders), t0, data.len()),
         DVector::from_iterator(rows, data.output[t0..].iter().copied()),
     )
 }
@@ -363,7 +357,7 @@ pub(crate) mod tests {
             .simulate(&[u1.clone(), u2.clone()], Initial::Zero)
             .unwrap();
         // Equation noise: y = B/A u + 1/A e.
-        let ye = crate::ident::poly::filter(&[1.0], m.a(), &e);
+        let ye = crate::linsys::BfFilter::filter(&[1.0], m.a(), &e);
         for (yt, et) in y.iter_mut().zip(ye) {
             *yt += noise * et;
         }

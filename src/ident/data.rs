@@ -98,7 +98,7 @@ impl IdData {
     /// Subtract the means of `reference` (the estimation record), so validation data is
     /// centred the way the model was fitted.
     pub fn minus_means_of(&self, reference: &IdData) -> Self {
-        let mean = |v: &Vec<f64>| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let mean = |v: &Vec<f64>| crate::linsys::mean(v);
         let shift = |v: &Vec<f64>, m: f64| v.iter().map(|x| x - m).collect();
         Self {
             output_name: self.output_name.clone(),
@@ -116,7 +116,7 @@ impl IdData {
 
     pub fn remove_means(&self) -> Self {
         let centre = |v: &Vec<f64>| {
-            let m = v.iter().sum::<f64>() / v.len().max(1) as f64;
+            let m = crate::linsys::mean(v);
             v.iter().map(|x| x - m).collect()
         };
         Self {

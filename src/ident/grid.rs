@@ -23,13 +23,14 @@ use std::ops::RangeInclusive;
 
 use nalgebra::{DMatrix, DVector, QR};
 
-use super::arx::{self, check_data, regressor_row};
+use super::arx::{self, check_data};
 use super::data::IdData;
 use super::estimate::Estimate;
 use super::lsq;
 use super::scores::Criterion;
 use super::structure::{Orders, Structure};
 use crate::error::{Error, Result};
+use crate::linsys::regressor::{self, Column};
 
 /// The searched `nb` values.
 #[derive(Clone, Debug, PartialEq)]
@@ -158,33 +159,36 @@ impl ArxGrid {
         let lags = big_na.max(big_nb.iter().copied().max().unwrap_or(0));
         let mut col_y = Vec::new();
         let mut col_u: Vec<Vec<usize>> = vec![Vec::new(); big_nb.len()];
-        let mut p = 0;
+        let mut columns = Vec::new();
         for j in 0..lags {
             if j < big_na {
-                col_y.push(p);
-                p += 1;
+                col_y.push(columns.len());
+                columns.push(Column {
+                    signal: &data.output,
+                    sign: -1.0,
+                    lag: j + 1,
+                });
             }
             for (i, nb) in big_nb.iter().enumerate() {
                 if j < *nb {
-                    col_u[i].push(p);
-                    p += 1;
+                    col_u[i].push(columns.len());
+                    columns.push(Column {
+                        signal: &data.inputs[i],
+                        sign: 1.0,
+                        lag: self.nk[i] + j,
+                    });
                 }
             }
         }
+        let p = columns.len();
+        // The output itself is the last column of [Phi y].
+        columns.push(Column {
+            signal: &data.output,
+            sign: 1.0,
+            lag: 0,
+        });
         let n_full = data.len() - t_full;
-        let mut m = DMatrix::zeros(n_full, p + 1);
-        for r in 0..n_full {
-            let t = t_full + r;
-            for (j, c) in col_y.iter().enumerate() {
-                m[(r, *c)] = -data.output[t - j - 1];
-            }
-            for (i, cols) in col_u.iter().enumerate() {
-                for (j, c) in cols.iter().enumerate() {
-                    m[(r, *c)] = data.inputs[i][t - self.nk[i] - j];
-                }
-            }
-            m[(r, p)] = data.output[t];
-        }
+        let m = regressor::matrix(&columns, t_full, data.len());
         // Only R is needed: [R_S r_y] replaces [Phi_S y] for every candidate.
         let rf = QR::new(m).r();
         let rr = rf.nrows();
@@ -193,6 +197,7 @@ impl ArxGrid {
         let mut failed = Vec::new();
         let mut row = Vec::new();
         for c in self.candidates() {
+            let own = arx::columns(data, &c);
             let cols: Vec<usize> = col_y[..c.na]
                 .iter()
                 .chain(
@@ -218,7 +223,7 @@ impl ArxGrid {
             }
             for e in 0..extra {
                 let t = t0 + e;
-                regressor_row(data, &c, t, &mut row);
+                regressor::row(&own, t, &mut row);
                 for (jj, v) in row.iter().enumerate() {
                     k[(rr + e, jj)] = *v;
                 }

@@ -7,8 +7,8 @@
 use super::data::IdData;
 use super::hw::HwModel;
 use super::model::PolyModel;
-use super::poly;
 use crate::error::{Error, Result};
+use crate::linsys::poly;
 
 const INTEGRATOR: [f64; 2] = [1.0, -1.0];
 

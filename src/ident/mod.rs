@@ -17,7 +17,6 @@ mod lsq;
 mod model;
 mod pem;
 mod pem_init;
-pub mod poly;
 mod scores;
 pub mod search;
 mod stability;

@@ -31,6 +31,7 @@ use super::pem_init::{self, Polys};
 use super::stability::reflect_into_unit_circle;
 use super::structure::{Orders, Structure};
 use crate::error::{Error, Result};
+use crate::linsys::{mean_square, poly, BfFilter};
 
 /// Options of the PEM search.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -136,30 +137,6 @@ fn blank(orders: &Orders, m: usize) -> Polys {
     }
 }
 
-/// `out = num/den x` from rest (`den` monic), into a preallocated buffer.
-fn filter_into(num: &[f64], den: &[f64], x: &[f64], out: &mut [f64]) {
-    for t in 0..x.len() {
-        let mut acc = 0.0;
-        for (j, c) in num.iter().enumerate().take(t + 1) {
-            acc += c * x[t - j];
-        }
-        for (j, c) in den.iter().enumerate().take(t + 1).skip(1) {
-            acc -= c * out[t - j];
-        }
-        out[t] = acc;
-    }
-}
-
-fn mul_into(p: &[f64], r: &[f64], out: &mut Vec<f64>) {
-    out.clear();
-    out.resize(p.len() + r.len() - 1, 0.0);
-    for (i, a) in p.iter().enumerate() {
-        for (j, b) in r.iter().enumerate() {
-            out[i + j] += a * b;
-        }
-    }
-}
-
 /// The PEM criterion with preallocated signal buffers.
 pub(crate) struct PemProblem<'a> {
     data: &'a IdData,
@@ -204,21 +181,17 @@ impl<'a> PemProblem<'a> {
         unpack(self.orders, theta, &mut self.p);
         let (y, u) = (&self.data.output, &self.data.inputs);
         for i in 0..u.len() {
-            filter_into(&self.p.b[i], &self.p.f[i], &u[i], &mut self.w[i]);
+            BfFilter::filter_into(&self.p.b[i], &self.p.f[i], &u[i], &mut self.w[i]);
         }
-        for t in 0..y.len() {
-            let mut acc = 0.0;
-            for (j, c) in self.p.a.iter().enumerate().take(t + 1) {
-                acc += c * y[t - j];
+        // v = A y - sum_i w_i, subtracted input by input.
+        BfFilter::filter_into(&self.p.a, &[1.0], y, &mut self.v);
+        for w in &self.w {
+            for (v, w) in self.v.iter_mut().zip(w) {
+                *v -= w;
             }
-            for w in &self.w {
-                acc -= w[t];
-            }
-            self.v[t] = acc;
         }
-        filter_into(&self.p.d, &self.p.c, &self.v, &mut self.e);
-        let rows = &self.e[self.t0..];
-        let v = rows.iter().map(|x| x * x).sum::<f64>() / rows.len().max(1) as f64;
+        BfFilter::filter_into(&self.p.d, &self.p.c, &self.v, &mut self.e);
+        let v = mean_square(&self.e[self.t0..]);
         if v.is_finite() {
             v
         } else {
@@ -261,7 +234,7 @@ impl LsProblem for PemProblem<'_> {
             col += 1;
         };
         if o.na > 0 {
-            filter_into(&p.d, &p.c, y, &mut self.ya);
+            BfFilter::filter_into(&p.d, &p.c, y, &mut self.ya);
             for k in 1..=o.na {
                 put(j, &self.ya, 1.0, k);
             }
@@ -270,10 +243,10 @@ impl LsProblem for PemProblem<'_> {
             if o.nb[i] == 0 && o.nf_of(i) == 0 {
                 continue;
             }
-            mul_into(&p.c, &p.f[i], &mut self.cf);
-            filter_into(&p.d, &self.cf, &u[i], &mut self.ub[i]);
+            poly::mul_into(&p.c, &p.f[i], &mut self.cf);
+            BfFilter::filter_into(&p.d, &self.cf, &u[i], &mut self.ub[i]);
             if o.nf_of(i) > 0 {
-                filter_into(&p.d, &self.cf, &self.w[i], &mut self.wf[i]);
+                BfFilter::filter_into(&p.d, &self.cf, &self.w[i], &mut self.wf[i]);
             }
         }
         for i in 0..u.len() {
@@ -282,13 +255,13 @@ impl LsProblem for PemProblem<'_> {
             }
         }
         if o.nc > 0 {
-            filter_into(&[1.0], &p.c, &self.e, &mut self.ec);
+            BfFilter::filter_into(&[1.0], &p.c, &self.e, &mut self.ec);
             for k in 1..=o.nc {
                 put(j, &self.ec, -1.0, k);
             }
         }
         if o.nd > 0 {
-            filter_into(&[1.0], &p.c, &self.v, &mut self.vc);
+            BfFilter::filter_into(&[1.0], &p.c, &self.v, &mut self.vc);
             for k in 1..=o.nd {
                 put(j, &self.vc, 1.0, k);
             }
@@ -457,7 +430,6 @@ mod tests {
     use super::*;
     use crate::ident::arx::tests::{dryer, white};
     use crate::ident::model::Initial;
-    use crate::ident::poly;
     use crate::ident::scores::{score, Horizon};
     use crate::ident::stability::is_stable;
 
@@ -475,7 +447,7 @@ mod tests {
         };
         for (yt, v) in y
             .iter_mut()
-            .zip(poly::filter(m.c(), &poly::mul(m.a(), m.d()), &e))
+            .zip(BfFilter::filter(m.c(), &poly::mul(m.a(), m.d()), &e))
         {
             *yt += v;
         }
@@ -831,8 +803,10 @@ mod tests {
     fn dryer_armax_is_never_worse_than_arx_in_validation_simulation() {
         let data = dryer();
         let est = data.range(0..300);
-        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-        let (my, mu) = (mean(&est.output), mean(&est.inputs[0]));
+        let (my, mu) = (
+            crate::linsys::mean(&est.output),
+            crate::linsys::mean(&est.inputs[0]),
+        );
         let centre = |d: IdData| IdData {
             output: d.output.iter().map(|x| x - my).collect(),
             inputs: vec![d.inputs[0].iter().map(|x| x - mu).collect()],

@@ -13,13 +13,14 @@
 //!
 //! C, D and F_i are reflected into the unit circle; A is left as estimated.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 use super::data::IdData;
 use super::lsq;
-use super::poly;
 use super::stability::reflect_into_unit_circle;
 use super::structure::{Orders, Structure};
+use crate::linsys::regressor::{self, Lags};
+use crate::linsys::BfFilter;
 
 /// The polynomials of the general form, B_i with their nk_i leading zeros.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,50 +32,18 @@ pub(crate) struct Polys {
     pub f: Vec<Vec<f64>>,
 }
 
-/// Regressor block `sign * s(t - first) .. sign * s(t - first - count + 1)`.
-struct Lags<'a> {
-    s: &'a [f64],
-    sign: f64,
-    first: usize,
-    count: usize,
-}
-
-fn lag(l: &Lags<'_>) -> usize {
-    if l.count == 0 {
-        0
-    } else {
-        l.first + l.count - 1
-    }
-}
-
-fn matrix(regs: &[Lags<'_>], t0: usize, n: usize) -> DMatrix<f64> {
-    let d: usize = regs.iter().map(|l| l.count).sum();
-    let rows = n - t0;
-    let mut m = DMatrix::zeros(rows, d);
-    let mut col = 0;
-    for l in regs {
-        for k in 0..l.count {
-            for r in 0..rows {
-                m[(r, col)] = l.sign * l.s[t0 + r - l.first - k];
-            }
-            col += 1;
-        }
-    }
-    m
-}
-
 /// Least squares of `target` on `regs` over the rows where every regressor exists.
 fn ls(target: &[f64], regs: &[Lags<'_>]) -> Option<Vec<f64>> {
     let n = target.len();
-    let t0 = regs.iter().map(lag).max().unwrap_or(0);
-    let d: usize = regs.iter().map(|l| l.count).sum();
+    let cols = regressor::columns(regs);
+    let (t0, d) = (regressor::first_row(&cols), cols.len());
     if d == 0 {
         return Some(Vec::new());
     }
     if n <= t0 + d {
         return None;
     }
-    let phi = matrix(regs, t0, n);
+    let phi = regressor::matrix(&cols, t0, n);
     let y = DVector::from_column_slice(&target[t0..]);
     lsq::solve(phi, y, n - t0)
         .ok()
@@ -84,13 +53,14 @@ fn ls(target: &[f64], regs: &[Lags<'_>]) -> Option<Vec<f64>> {
 /// Instrumental variables: `(Z^T Phi) theta = Z^T y`.
 fn iv(target: &[f64], regs: &[Lags<'_>], instruments: &[Lags<'_>]) -> Option<Vec<f64>> {
     let n = target.len();
-    let t0 = regs.iter().chain(instruments).map(lag).max().unwrap_or(0);
-    let d: usize = regs.iter().map(|l| l.count).sum();
+    let (cols, inst) = (regressor::columns(regs), regressor::columns(instruments));
+    let t0 = regressor::first_row(&cols).max(regressor::first_row(&inst));
+    let d = cols.len();
     if n <= t0 + d {
         return None;
     }
-    let phi = matrix(regs, t0, n);
-    let z = matrix(instruments, t0, n);
+    let phi = regressor::matrix(&cols, t0, n);
+    let z = regressor::matrix(&inst, t0, n);
     let y = DVector::from_column_slice(&target[t0..]);
     let theta = (z.transpose() * &phi).lu().solve(&(z.transpose() * y))?;
     theta
@@ -102,13 +72,9 @@ fn iv(target: &[f64], regs: &[Lags<'_>], instruments: &[Lags<'_>]) -> Option<Vec
 /// `target - regs theta` at every sample, zero before the first.
 fn residual(target: &[f64], regs: &[Lags<'_>], theta: &[f64]) -> Vec<f64> {
     let mut r = target.to_vec();
-    let mut col = 0;
-    for l in regs {
-        for k in 0..l.count {
-            for t in (l.first + k)..r.len() {
-                r[t] -= theta[col] * l.sign * l.s[t - l.first - k];
-            }
-            col += 1;
+    for (c, th) in regressor::columns(regs).iter().zip(theta) {
+        for t in c.lag..r.len() {
+            r[t] -= th * c.sign * c.signal[t - c.lag];
         }
     }
     r
@@ -130,31 +96,6 @@ fn with_delay(theta: &[f64], nk: usize) -> Vec<f64> {
 fn stable(mut p: Vec<f64>) -> Option<Vec<f64>> {
     reflect_into_unit_circle(&mut p)?;
     Some(p)
-}
-
-/// ARX regressors: `-y(t-1..na)` then `u_i(t-nk_i ..)` for `nb_i` lags of each input.
-fn arx_lags<'a>(
-    y: &'a [f64],
-    inputs: &'a [Vec<f64>],
-    na: usize,
-    nb: &[usize],
-    nk: &[usize],
-) -> Vec<Lags<'a>> {
-    let mut regs = vec![Lags {
-        s: y,
-        sign: -1.0,
-        first: 1,
-        count: na,
-    }];
-    for ((u, &count), &first) in inputs.iter().zip(nb).zip(nk) {
-        regs.push(Lags {
-            s: u,
-            sign: 1.0,
-            first,
-            count,
-        });
-    }
-    regs
 }
 
 /// Split ARX parameters into monic A, each B_i (with its delay zeros) and the rest.
@@ -180,7 +121,7 @@ fn high_order_arx(
     nh: usize,
 ) -> Option<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>)> {
     let nb = vec![nh; nk.len()];
-    let regs = arx_lags(&data.output, &data.inputs, nh, &nb, nk);
+    let regs = regressor::arx_lags(&data.output, &data.inputs, nh, &nb, nk);
     let theta = ls(&data.output, &regs)?;
     let e = residual(&data.output, &regs, &theta);
     let (a, b, _) = split_ab(&theta, nh, &nb, nk);
@@ -193,7 +134,7 @@ fn arma(v: &[f64], nc: usize, nd: usize, nh: usize) -> Option<(Vec<f64>, Vec<f64
         let theta = ls(
             v,
             &[Lags {
-                s: v,
+                signal: v,
                 sign: -1.0,
                 first: 1,
                 count: nd,
@@ -202,7 +143,7 @@ fn arma(v: &[f64], nc: usize, nd: usize, nh: usize) -> Option<(Vec<f64>, Vec<f64
         return Some((vec![1.0], stable(monic(&theta, nd).0)?));
     }
     let ar = [Lags {
-        s: v,
+        signal: v,
         sign: -1.0,
         first: 1,
         count: nh,
@@ -212,13 +153,13 @@ fn arma(v: &[f64], nc: usize, nd: usize, nh: usize) -> Option<(Vec<f64>, Vec<f64
         v,
         &[
             Lags {
-                s: v,
+                signal: v,
                 sign: -1.0,
                 first: 1,
                 count: nd,
             },
             Lags {
-                s: &e,
+                signal: &e,
                 sign: 1.0,
                 first: 1,
                 count: nc,
@@ -243,7 +184,7 @@ pub(crate) fn initial(
     match structure {
         Structure::Armax | Structure::Arma => {
             let (_, _, e) = high_order_arx(data, &orders.nk, nh)?;
-            let mut regs = arx_lags(
+            let mut regs = regressor::arx_lags(
                 &data.output,
                 &data.inputs,
                 orders.na,
@@ -251,7 +192,7 @@ pub(crate) fn initial(
                 &orders.nk,
             );
             regs.push(Lags {
-                s: &e,
+                signal: &e,
                 sign: 1.0,
                 first: 1,
                 count: orders.nc,
@@ -272,7 +213,7 @@ pub(crate) fn initial(
             ))
         }
         Structure::Ararx | Structure::Ararmax => {
-            let regs = arx_lags(
+            let regs = regressor::arx_lags(
                 &data.output,
                 &data.inputs,
                 orders.na,
@@ -285,11 +226,11 @@ pub(crate) fn initial(
             let a0 = stable(a0)?;
             let mut x = vec![0.0; data.len()];
             for (bi, u) in b0.iter().zip(&data.inputs) {
-                for (xt, v) in x.iter_mut().zip(poly::filter(bi, &a0, u)) {
+                for (xt, v) in x.iter_mut().zip(BfFilter::filter(bi, &a0, u)) {
                     *xt += v;
                 }
             }
-            let inst = arx_lags(&x, &data.inputs, orders.na, &orders.nb, &orders.nk);
+            let inst = regressor::arx_lags(&x, &data.inputs, orders.na, &orders.nb, &orders.nk);
             let theta = iv(&data.output, &regs, &inst)?;
             let v = residual(&data.output, &regs, &theta);
             let (a, b, _) = split_ab(&theta, orders.na, &orders.nb, &orders.nk);
@@ -310,17 +251,17 @@ pub(crate) fn initial(
             let mut f = Vec::new();
             let mut v = data.output.clone();
             for (i, u) in data.inputs.iter().enumerate() {
-                let x = poly::filter(&bh[i], &ah, u);
+                let x = BfFilter::filter(&bh[i], &ah, u);
                 let nf = orders.nf_of(i);
                 let regs = [
                     Lags {
-                        s: &x,
+                        signal: &x,
                         sign: -1.0,
                         first: 1,
                         count: nf,
                     },
                     Lags {
-                        s: u,
+                        signal: u,
                         sign: 1.0,
                         first: orders.nk[i],
                         count: orders.nb[i],
@@ -330,7 +271,7 @@ pub(crate) fn initial(
                 let (fi, rest) = monic(&theta, nf);
                 let fi = stable(fi)?;
                 let bi = with_delay(rest, orders.nk[i]);
-                for (vt, w) in v.iter_mut().zip(poly::filter(&bi, &fi, u)) {
+                for (vt, w) in v.iter_mut().zip(BfFilter::filter(&bi, &fi, u)) {
                     *vt -= w;
                 }
                 b.push(bi);

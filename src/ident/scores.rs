@@ -126,7 +126,7 @@ pub struct Scores {
 
 /// `100 (1 - ||y - yhat|| / ||y - mean(y)||)`.
 pub fn fit_percent(y: &[f64], yhat: &[f64]) -> f64 {
-    let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
+    let mean = crate::linsys::mean(y);
     let num: f64 = y
         .iter()
         .zip(yhat)

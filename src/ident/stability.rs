@@ -6,7 +6,7 @@
 
 use nalgebra::Complex;
 
-use super::poly;
+use crate::linsys::analysis;
 
 /// Largest root radius kept after reflection: roots on (or reflected onto) the unit circle are
 /// pulled in to this radius so the inverse filters stay strictly stable.
@@ -19,7 +19,7 @@ pub(crate) fn reflect_into_unit_circle(p: &mut [f64]) -> Option<bool> {
     if p.len() <= 1 {
         return Some(false);
     }
-    let roots = poly::roots(p)?;
+    let roots = analysis::roots(p)?;
     if roots.iter().all(|z| z.norm() < MAX_RADIUS) {
         return Some(false);
     }
@@ -61,7 +61,7 @@ fn from_roots(roots: &[Complex<f64>]) -> Vec<f64> {
 /// True when every root of the monic `p` is strictly inside the unit circle.
 #[cfg(test)]
 pub(crate) fn is_stable(p: &[f64]) -> bool {
-    p.len() <= 1 || poly::roots(p).is_some_and(|r| r.iter().all(|z| z.norm() < 1.0))
+    p.len() <= 1 || analysis::roots(p).is_some_and(|r| r.iter().all(|z| z.norm() < 1.0))
 }
 
 #[cfg(test)]

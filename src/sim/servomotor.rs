@@ -2,13 +2,14 @@
 //! state space (`robot::servomotor`) is discretised with a zero-order hold on the input
 //! (matrix exponential), with no integration error at any sample time.
 
-use nalgebra::{Matrix4, Matrix5, Vector4};
+use nalgebra::{Matrix4, Vector4};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use crate::channel::{Channel, Unit};
 use crate::engine::streams::{sensor_noise, RecordStreams};
 use crate::error::{Error, Result};
+use crate::linsys::zoh;
 use crate::plant::{check_inputs, Plant};
 use crate::robot::servomotor::{ServoInput, ServomotorDescription};
 
@@ -37,15 +38,7 @@ impl ServomotorPlant {
         streams: &RecordStreams,
     ) -> Result<Self> {
         let (a, b) = desc.state_space();
-        // exp([[A, B], [0, 0]] T) = [[Phi, Gamma], [0, 1]].
-        let mut m = Matrix5::zeros();
-        m.fixed_view_mut::<4, 4>(0, 0)
-            .copy_from(&(a * sample_time_secs));
-        m.fixed_view_mut::<4, 1>(0, 4)
-            .copy_from(&(b * sample_time_secs));
-        let e = m.exp();
-        let phi = e.fixed_view::<4, 4>(0, 0).into_owned();
-        let gamma = e.fixed_view::<4, 1>(0, 4).into_owned();
+        let (phi, gamma) = zoh(&a, &b, sample_time_secs);
         if !phi.iter().chain(gamma.iter()).all(|v| v.is_finite()) {
             return Err(Error::invalid(
                 &desc.path,

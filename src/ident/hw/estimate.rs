@@ -31,9 +31,9 @@ use super::nonlinearity::Nonlinearity;
 use crate::error::{Error, Result};
 use crate::ident::data::IdData;
 use crate::ident::lm::{self, LmOptions, LsProblem};
-use crate::ident::poly;
 use crate::ident::scores::fit_percent;
 use crate::ident::stability::reflect_into_unit_circle;
+use crate::linsys::BfFilter;
 
 /// Options of [`estimate`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -191,7 +191,7 @@ impl<'a> HwProblem<'a> {
         let layout = Layout::of(start);
         let theta0 = layout.pack(start);
         let n = data.output.len() as f64;
-        let mean = data.output.iter().sum::<f64>() / n.max(1.0);
+        let mean = crate::linsys::mean(&data.output);
         let var = data.output.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / n.max(1.0);
         Self {
             model: start.clone(),
@@ -278,12 +278,12 @@ impl LsProblem for HwProblem<'_> {
         j.fill(0.0);
         let mut col = 0;
         for i in 0..model.n_inputs() {
-            let wf = poly::filter(&[1.0], &model.f[i], &tr.w[i]);
+            let wf = BfFilter::filter(&[1.0], &model.f[i], &tr.w[i]);
             for k in &self.layout.b_idx[i] {
                 put_shifted(j, col, &wf, *k, &gp, 1.0);
                 col += 1;
             }
-            let vf = poly::filter(&[1.0], &model.f[i], &tr.v[i]);
+            let vf = BfFilter::filter(&[1.0], &model.f[i], &tr.v[i]);
             for k in 1..=self.layout.nf[i] {
                 put_shifted(j, col, &vf, k, &gp, -1.0);
                 col += 1;
@@ -299,7 +299,7 @@ impl LsProblem for HwProblem<'_> {
                     }
                 }
                 for s in &grads {
-                    let sx = poly::filter(&model.b[i], &model.f[i], s);
+                    let sx = BfFilter::filter(&model.b[i], &model.f[i], s);
                     put_shifted(j, col, &sx, 0, &gp, 1.0);
                     col += 1;
                 }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::nonlinearity::Nonlinearity;
 use crate::error::{Cause, Error, Result};
 use crate::ident::model::PolyModel;
-use crate::ident::poly;
+use crate::linsys::{analysis, BfFilter};
 
 /// A Hammerstein-Wiener model. Fields are public (it is also the JSON form);
 /// [`HwModel::check`] validates, and every constructor and `from_json` call it.
@@ -189,7 +189,7 @@ impl HwModel {
         let v: Vec<Vec<f64>> = w
             .iter()
             .enumerate()
-            .map(|(i, wi)| poly::filter(&self.b[i], &self.f[i], wi))
+            .map(|(i, wi)| BfFilter::filter(&self.b[i], &self.f[i], wi))
             .collect();
         let mut x = vec![0.0; n];
         for vi in &v {
@@ -202,38 +202,13 @@ impl HwModel {
     /// Poles per input: roots (in z) of each `F_i`. The nonlinearities do not move them, so
     /// they say whether the linear block is stable (all inside the unit circle).
     pub fn poles(&self) -> Result<Vec<Vec<Complex<f64>>>> {
-        self.f
-            .iter()
-            .map(|f| {
-                poly::roots(f).ok_or_else(|| {
-                    Error::ident(
-                        self.label(),
-                        "pole computation (companion eigenvalues) did not converge",
-                    )
-                })
-            })
-            .collect()
+        analysis::poles(&self.f).map_err(|e| Error::ident(self.label(), e.message()))
     }
 
     /// Zeros per input: roots of `B_i` without its `nk_i` delay zeros (as
     /// [`PolyModel::zeros`]); none for an all-zero numerator.
     pub fn zeros(&self) -> Result<Vec<Vec<Complex<f64>>>> {
-        self.b
-            .iter()
-            .zip(&self.nk)
-            .map(|(b, nk)| {
-                let b = b.get(*nk..).unwrap_or_default();
-                if b.iter().all(|c| *c == 0.0) {
-                    return Ok(Vec::new());
-                }
-                poly::roots(b).ok_or_else(|| {
-                    Error::ident(
-                        self.label(),
-                        "zero computation (companion eigenvalues) did not converge",
-                    )
-                })
-            })
-            .collect()
+        analysis::zeros(&self.b, &self.nk).map_err(|e| Error::ident(self.label(), e.message()))
     }
 
     /// Static gain `B_i(1) / F_i(1)` of the linear block from `w_i` to `x` (the
@@ -242,7 +217,7 @@ impl HwModel {
     pub fn dc_gain(&self, input: usize) -> Option<f64> {
         let b = self.b.get(input)?;
         let f = self.f.get(input)?;
-        Some(poly::at_one(b) / poly::at_one(f))
+        Some(analysis::dc_gain(b, &[f]))
     }
 
     /// The ranges the nonlinearities see when `u` drives the model: per input `[min, max]`

@@ -1,15 +1,16 @@
 //! `HwPlant`: identified Hammerstein-Wiener models run as a [`Plant`], so controllers can be
 //! designed and evaluated on them. One model per output; the models may share inputs.
 //! Models are usually fitted with means removed, so the plant adds an operating point:
-//! `y_j = y0_j + model_j(u - u0)`. The recursion is stepped sample by sample with its own
-//! history buffers and gives exactly the output of [`HwModel::simulate`] (same operations in
-//! the same order), zero initial conditions included.
+//! `y_j = y0_j + model_j(u - u0)`. Each linear path is the same [`BfFilter`] that
+//! [`HwModel::simulate`] runs over a record, stepped sample by sample, so the plant gives
+//! exactly the simulated output, zero initial conditions included.
 
 use std::path::Path;
 
 use super::model::HwModel;
 use crate::channel::Channel;
 use crate::error::{Error, Result};
+use crate::linsys::BfFilter;
 use crate::plant::{check_inputs, Plant};
 
 /// History of one input path `w_i = f_i(u_i)`, `v_i = B_i/F_i w_i` of one model.
@@ -17,10 +18,9 @@ use crate::plant::{check_inputs, Plant};
 struct PathState {
     /// Plant input index feeding this path.
     input: usize,
-    /// `w[j] = w_i(k - 1 - j)`: the last `len(B_i) - 1` nonlinearity outputs.
-    w: Vec<f64>,
-    /// `v[j] = v_i(k - 1 - j)`: the last `len(F_i) - 1` path outputs.
-    v: Vec<f64>,
+    /// `B_i/F_i` one sample ahead: the numerator without its leading delay zero
+    /// (`nk_i >= 1`), so stepping it with `w_i(k)` gives `v_i(k+1)`.
+    ahead: BfFilter,
     /// `v_i(k)`, already determined by the past since `nk_i >= 1`.
     now: f64,
 }
@@ -106,8 +106,7 @@ impl HwPlant {
                 used[at] = true;
                 ps.push(PathState {
                     input: at,
-                    w: vec![0.0; m.b[i].len() - 1],
-                    v: vec![0.0; m.f[i].len() - 1],
+                    ahead: BfFilter::new(&m.b[i][1..], &m.f[i]),
                     now: 0.0,
                 });
             }
@@ -198,8 +197,7 @@ impl HwPlant {
     /// Back to zero initial conditions at sample 0.
     pub fn reset(&mut self) {
         for p in self.paths.iter_mut().flatten() {
-            p.w.iter_mut().for_each(|x| *x = 0.0);
-            p.v.iter_mut().for_each(|x| *x = 0.0);
+            p.ahead.reset();
             p.now = 0.0;
         }
         self.sample = 0;
@@ -219,14 +217,6 @@ impl HwPlant {
                 y0 + m.output_nl.eval(x)
             })
             .collect()
-    }
-}
-
-/// Pushes `x` onto the front of a history, dropping the oldest entry.
-fn push_front(hist: &mut [f64], x: f64) {
-    if !hist.is_empty() {
-        hist.rotate_right(1);
-        hist[0] = x;
     }
 }
 
@@ -257,18 +247,8 @@ impl Plant for HwPlant {
         for (m, ps) in self.models.iter().zip(self.paths.iter_mut()) {
             for (i, p) in ps.iter_mut().enumerate() {
                 let w = m.input_nl[i].eval(u[p.input] - self.input_offsets[p.input]);
-                push_front(&mut p.w, w);
-                push_front(&mut p.v, p.now);
                 // v(k+1) = sum_{j>=1} b_j w(k+1-j) - sum_{j>=1} f_j v(k+1-j); b_0 = 0.
-                let (b, f) = (&m.b[i], &m.f[i]);
-                let mut acc = 0.0;
-                for (c, w) in b.iter().skip(1).zip(&p.w) {
-                    acc += c * w;
-                }
-                for (c, v) in f.iter().skip(1).zip(&p.v) {
-                    acc -= c * v;
-                }
-                p.now = acc;
+                p.now = p.ahead.step(w);
             }
         }
         self.sample += 1;

@@ -1,21 +1,31 @@
 //! Polynomials in the backward shift `q^-1`, stored as coefficient vectors
 //! `p[0] + p[1] q^-1 + ... + p[n] q^-n` (MATLAB's row-vector convention), and the few
-//! operations models need: products, filtering, evaluation on the unit circle, roots.
+//! operations models need: products, evaluation on the unit circle, impulse responses and
+//! MATLAB-like printing. Filtering is [`super::BfFilter`], roots are in [`super::analysis`].
 
-use nalgebra::{Complex, DMatrix};
+use nalgebra::Complex;
+
+use super::BfFilter;
 
 /// `p * r` (convolution of coefficient vectors).
 pub fn mul(p: &[f64], r: &[f64]) -> Vec<f64> {
+    let mut out = Vec::new();
+    mul_into(p, r, &mut out);
+    out
+}
+
+/// [`mul`] into a reused buffer (cleared first); empty if either factor is empty.
+pub fn mul_into(p: &[f64], r: &[f64], out: &mut Vec<f64>) {
+    out.clear();
     if p.is_empty() || r.is_empty() {
-        return Vec::new();
+        return;
     }
-    let mut out = vec![0.0; p.len() + r.len() - 1];
+    out.resize(p.len() + r.len() - 1, 0.0);
     for (i, a) in p.iter().enumerate() {
         for (j, b) in r.iter().enumerate() {
             out[i + j] += a * b;
         }
     }
-    out
 }
 
 /// `p - r`, padding the shorter with zeros.
@@ -45,53 +55,7 @@ pub fn impulse(num: &[f64], den: &[f64], n: usize) -> Vec<f64> {
     if let Some(first) = x.first_mut() {
         *first = 1.0;
     }
-    filter(num, den, &x)
-}
-
-/// `y = num/den x` with zero initial conditions; `den` is monic (`den[0] = 1`).
-/// Direct form: `y(t) = sum_j num_j x(t-j) - sum_{j>=1} den_j y(t-j)`.
-pub fn filter(num: &[f64], den: &[f64], x: &[f64]) -> Vec<f64> {
-    let mut y = vec![0.0; x.len()];
-    for t in 0..x.len() {
-        let mut acc = 0.0;
-        for (j, c) in num.iter().enumerate().take(t + 1) {
-            acc += c * x[t - j];
-        }
-        for (j, c) in den.iter().enumerate().skip(1).take(t) {
-            acc -= c * y[t - j];
-        }
-        y[t] = acc;
-    }
-    y
-}
-
-/// Roots in `z` of `p(q^-1)` multiplied through by `z^n`, i.e. of
-/// `p0 z^n + p1 z^(n-1) + ... + pn`, from the eigenvalues of the companion matrix.
-/// Leading zero coefficients (roots at infinity) are dropped. `None` if the eigenvalue
-/// iteration does not converge or the coefficients are not finite.
-pub fn roots(p: &[f64]) -> Option<Vec<Complex<f64>>> {
-    if p.iter().any(|c| !c.is_finite()) {
-        return None;
-    }
-    let start = p.iter().position(|c| *c != 0.0)?;
-    let p = &p[start..];
-    let n = p.len() - 1;
-    if n == 0 {
-        return Some(Vec::new());
-    }
-    let lead = p[0];
-    let mut m = DMatrix::<f64>::zeros(n, n);
-    for j in 0..n {
-        m[(0, j)] = -p[j + 1] / lead;
-    }
-    for i in 1..n {
-        m[(i, i - 1)] = 1.0;
-    }
-    // A bounded iteration count so a pathological polynomial yields None, not a hang.
-    let schur = nalgebra::linalg::Schur::try_new(m, f64::EPSILON, 10_000 * n.max(1))?;
-    let mut r: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
-    r.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
-    Some(r)
+    BfFilter::filter(num, den, &x)
 }
 
 /// MATLAB-like `%.4g` formatting of a coefficient.
@@ -149,24 +113,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn roots_of_a_product_of_first_order_factors() {
-        let a = mul(&[1.0, -0.5], &[1.0, -0.8]);
-        let r = roots(&a).unwrap_or_default();
-        assert_eq!(r.len(), 2);
-        assert!((r[0].re - 0.5).abs() < 1e-12 && r[0].im.abs() < 1e-12);
-        assert!((r[1].re - 0.8).abs() < 1e-12 && r[1].im.abs() < 1e-12);
-        // Complex pair: 1 - 2 r cos(w) q^-1 + r^2 q^-2.
-        let r = roots(&[1.0, -2.0 * 0.9 * 0.3f64.cos(), 0.81]).unwrap_or_default();
-        assert!((r[0].norm() - 0.9).abs() < 1e-12 && (r[0].arg().abs() - 0.3).abs() < 1e-12);
-        // Leading zeros (delay) are not roots; trailing zeros are roots at the origin.
-        assert_eq!(roots(&[0.0, 0.0, 2.0, 1.0]).unwrap_or_default().len(), 1);
-        assert!(roots(&[1.0, f64::NAN]).is_none());
-    }
-
-    #[test]
-    fn filter_matches_the_recursion_and_formatting_is_matlab_like() {
-        let y = filter(&[0.0, 1.0], &[1.0, -0.5], &[1.0, 0.0, 0.0, 0.0]);
-        assert_eq!(y, vec![0.0, 1.0, 0.5, 0.25]);
+    fn impulse_products_and_matlab_like_formatting() {
+        assert_eq!(
+            impulse(&[0.0, 1.0], &[1.0, -0.5], 4),
+            vec![0.0, 1.0, 0.5, 0.25]
+        );
+        assert_eq!(mul(&[1.0, -0.5], &[1.0, 2.0]), vec![1.0, 1.5, -1.0]);
+        assert_eq!(sub(&[1.0, 2.0], &[0.5]), vec![0.5, 2.0]);
+        assert_eq!(at_one(&[1.0, -0.5, 0.25]), 0.75);
         assert_eq!(fmt_g4(0.0666), "0.0666");
         assert_eq!(fmt_g4(0.0444819), "0.04448");
         assert_eq!(fmt_g4(2.18649), "2.186");
