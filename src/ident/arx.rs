@@ -2,7 +2,7 @@
 //! regression `y(t) = phi(t)^T theta + e(t)` with
 //! `phi(t) = [-y(t-1) .. -y(t-na), u_1(t-nk_1) .. u_1(t-nk_1-nb_1+1), u_2(..) ..]`.
 //! Only rows where every regressor exists are used (t >= max(na, max_i(nk_i+nb_i-1))), so
-//! no pre-sample values are invented; the problem is solved by QR of `Phi`.
+//! no pre-sample values are invented; the problem is solved by column-pivoted QR of `Phi`.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -270,7 +270,8 @@ fn fit(
     let t0 = rows_for(structure, data, orders, first_row)?;
     let (phi, y) = regression(data, orders, t0);
     let n_rows = y.len();
-    let sol = lsq::solve(phi, y, n_rows).map_err(|f| rank_error(structure, data, orders, f))?;
+    let sol =
+        lsq::solve_pivoted(phi, y, n_rows).map_err(|f| rank_error(structure, data, orders, f))?;
     finish(
         structure,
         data,
@@ -278,7 +279,7 @@ fn fit(
         &sol,
         t0,
         n_rows,
-        "least squares, QR",
+        "least squares, column-pivoted QR",
         Vec::new(),
     )
 }
@@ -338,7 +339,7 @@ pub(crate) mod tests {
         assert!(close(e.loss_v, 0.00168531), "V = {}", e.loss_v);
         assert!(close(e.fpe, 0.00173148), "FPE = {}", e.fpe);
         assert_eq!((e.n_rows, e.n_params, e.first_row), (296, 4, 4));
-        assert_eq!(e.method.name, "least squares, QR");
+        assert_eq!(e.method.name, "least squares, column-pivoted QR");
     }
 
     /// y(t) - 1.5 y(t-1) + 0.7 y(t-2) = 1.0 u1(t-1) + 0.5 u1(t-2) - 0.8 u2(t-2) + e(t).
@@ -448,6 +449,8 @@ pub(crate) mod tests {
         k.inputs[1] = k.inputs[0].iter().map(|x| 2.0 * x).collect();
         let m = message(Arx::default().estimate(&k, &Orders::arx(1, &[1, 1], &[1, 1])));
         assert!(m.contains("ARX na=1") && m.contains("combination"), "{m}");
+        // The pivoted QR blames one of the two collinear regressors.
+        assert!(m.contains("`u1(t-1)`") || m.contains("`u2(t-1)`"), "{m}");
         // Orders for the wrong number of inputs.
         let m = message(Arx::default().estimate(&data, &Orders::arx(2, &[2], &[1])));
         assert!(m.contains("one entry per input"), "{m}");

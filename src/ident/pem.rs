@@ -17,7 +17,7 @@
 //! roots of C, D, F_i reflected into the unit circle ([`super::stability`]) *before* their
 //! cost is evaluated, so accepted steps are both stable and cost-decreasing; A may be
 //! unstable. Starting values: [`super::pem_init`]. Covariance `V (J^T J)^-1` at the optimum,
-//! from the QR factor of J.
+//! from the column-pivoted QR factor of J.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -377,11 +377,14 @@ fn fit(
         format!("Levenberg-Marquardt stopped: {}", r.reason),
         format!("cost history (accepted steps): {:?}", r.history),
     ];
-    let (covariance, std_devs) = match lsq::solve(r.j, r.e, n_rows) {
+    let (covariance, std_devs) = match lsq::solve_pivoted(r.j, r.e, n_rows) {
         Ok(sol) => {
             let cov = sol.covariance(v);
             let sd = (0..d).map(|k| cov[(k, k)].max(0.0).sqrt()).collect();
-            notes.push("covariance V (J^T J)^-1 at the optimum, from the QR factor of J".into());
+            notes.push(
+                "covariance V (J^T J)^-1 at the optimum, from the column-pivoted QR factor of J"
+                    .into(),
+            );
             (Some(cov), Some(sd))
         }
         Err(_) => {

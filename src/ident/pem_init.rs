@@ -45,7 +45,7 @@ fn ls(target: &[f64], regs: &[Lags<'_>]) -> Option<Vec<f64>> {
     }
     let phi = regressor::matrix(&cols, t0, n);
     let y = DVector::from_column_slice(&target[t0..]);
-    lsq::solve(phi, y, n - t0)
+    lsq::solve_pivoted(phi, y, n - t0)
         .ok()
         .map(|s| s.theta.as_slice().to_vec())
 }
