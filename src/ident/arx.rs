@@ -18,12 +18,14 @@ use crate::linsys::regressor::{self, Column};
 /// row where every regressor exists, e.g. to compare candidates on common rows.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Arx {
+    /// First estimation row (0-based); `None`: the largest lag.
     pub first_row: Option<usize>,
 }
 
 /// FIR least squares (ARX with na = 0).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Fir {
+    /// First estimation row (0-based); `None`: the largest lag.
     pub first_row: Option<usize>,
 }
 
@@ -217,6 +219,8 @@ pub(crate) fn rank_error(
 }
 
 /// An `Estimate` from a least-squares solution over `n_rows` rows starting at `t0`.
+// The plain and the grid fit both pass their own rows, method and notes.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn finish(
     structure: Structure,
     data: &IdData,

@@ -65,7 +65,7 @@ mod tests {
         let m = PolyModel::arx(vec![1.0, -0.5], vec![vec![0.0, 0.4]], vec![1], 0.1).expect("model");
         let u: Vec<f64> = (0..50).map(|k| ((k as f64) * 0.3).sin()).collect();
         let dy = m
-            .simulate(&[u.clone()], crate::ident::Initial::Zero)
+            .simulate(std::slice::from_ref(&u), crate::ident::Initial::Zero)
             .expect("simulates");
         let y = integrated(&m)
             .expect("integrates")

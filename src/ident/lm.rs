@@ -31,6 +31,7 @@ pub(crate) trait LsProblem {
 /// Stopping rules and damping of the minimiser.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LmOptions {
+    /// Stop after this many accepted steps.
     pub max_iterations: usize,
     /// Stop when an accepted step lowers the cost by less than this fraction.
     pub cost_tolerance: f64,

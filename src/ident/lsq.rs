@@ -7,7 +7,7 @@
 //! deficiency and name the culprit column. [`solve`] keeps the columns in order; the ARX
 //! order grid needs that, as its candidates are leading column subsets of one factor.
 
-use nalgebra::{ColPivQR, DMatrix, DVector, QR};
+use nalgebra::{ColPivQR, DMatrix, DVector, Dyn, PermutationSequence, QR};
 
 /// The solution of one least-squares problem.
 #[derive(Clone, Debug)]
@@ -37,35 +37,10 @@ pub(crate) fn solve(
     mut y: DVector<f64>,
     n_rows_for_tol: usize,
 ) -> Result<LsSolution, LsFailure> {
-    let d = phi.ncols();
-    if phi.nrows() < d || y.len() != phi.nrows() {
-        return Err(LsFailure::RankDeficient(phi.nrows().min(d)));
-    }
+    check_shape(&phi, &y)?;
     let qr = QR::new(phi);
-    let r = qr.r();
     qr.q_tr_mul(&mut y);
-    let diag: Vec<f64> = (0..d).map(|j| r[(j, j)].abs()).collect();
-    let max = diag.iter().copied().fold(0.0, f64::max);
-    let tol = n_rows_for_tol.max(d) as f64 * f64::EPSILON * max;
-    if let Some(j) = diag.iter().position(|x| !(*x > tol)) {
-        return Err(LsFailure::RankDeficient(j));
-    }
-    let r = r.view((0, 0), (d, d)).into_owned();
-    let qty = y.rows(0, d).into_owned();
-    let theta = r
-        .solve_upper_triangular(&qty)
-        .ok_or(LsFailure::RankDeficient(0))?;
-    let r_inv = r
-        .solve_upper_triangular(&DMatrix::identity(d, d))
-        .ok_or(LsFailure::RankDeficient(0))?;
-    let rss = y.rows(d, y.len() - d).norm_squared();
-    let min = diag.iter().copied().fold(f64::INFINITY, f64::min);
-    Ok(LsSolution {
-        theta,
-        rss,
-        r_inv,
-        diag_ratio: if max > 0.0 { min / max } else { 0.0 },
-    })
+    from_factor(qr.r(), y, None, n_rows_for_tol)
 }
 
 /// [`solve`] by column-pivoted QR. The rank tolerance is the same; a rank deficiency names
@@ -76,33 +51,55 @@ pub(crate) fn solve_pivoted(
     mut y: DVector<f64>,
     n_rows_for_tol: usize,
 ) -> Result<LsSolution, LsFailure> {
+    check_shape(&phi, &y)?;
+    let qr = ColPivQR::new(phi);
+    qr.q_tr_mul(&mut y);
+    from_factor(qr.r(), y, Some(qr.p()), n_rows_for_tol)
+}
+
+fn check_shape(phi: &DMatrix<f64>, y: &DVector<f64>) -> Result<(), LsFailure> {
     let d = phi.ncols();
     if phi.nrows() < d || y.len() != phi.nrows() {
         return Err(LsFailure::RankDeficient(phi.nrows().min(d)));
     }
-    let qr = ColPivQR::new(phi);
-    let r = qr.r();
-    qr.q_tr_mul(&mut y);
+    Ok(())
+}
+
+/// The solution from `R` and `Q^T y` of `Phi P = Q R` (`p = None`: no pivoting).
+fn from_factor(
+    r: DMatrix<f64>,
+    y: DVector<f64>,
+    p: Option<&PermutationSequence<Dyn>>,
+    n_rows_for_tol: usize,
+) -> Result<LsSolution, LsFailure> {
+    let d = r.ncols();
     // order[j]: the original column at pivot position j.
     let mut order = DMatrix::from_fn(1, d, |_, j| j);
-    qr.p().permute_columns(&mut order);
+    if let Some(p) = p {
+        p.permute_columns(&mut order);
+    }
     let diag: Vec<f64> = (0..d).map(|j| r[(j, j)].abs()).collect();
     let max = diag.iter().copied().fold(0.0, f64::max);
     let tol = n_rows_for_tol.max(d) as f64 * f64::EPSILON * max;
-    if let Some(j) = diag.iter().position(|x| !(*x > tol)) {
+    // Not above the tolerance, NaN included.
+    let tiny = |x: &f64| x.partial_cmp(&tol) != Some(std::cmp::Ordering::Greater);
+    if let Some(j) = diag.iter().position(tiny) {
         return Err(LsFailure::RankDeficient(order[j]));
     }
+    let first = order.get(0).copied().unwrap_or(0);
     let r = r.view((0, 0), (d, d)).into_owned();
     let qty = y.rows(0, d).into_owned();
     let mut theta = r
         .solve_upper_triangular(&qty)
-        .ok_or(LsFailure::RankDeficient(order[0]))?;
+        .ok_or(LsFailure::RankDeficient(first))?;
     let mut r_inv = r
         .solve_upper_triangular(&DMatrix::identity(d, d))
-        .ok_or(LsFailure::RankDeficient(order[0]))?;
-    // theta = P z and P R^-1: undo the column swaps on the rows, last swap first.
-    qr.p().inv_permute_rows(&mut theta);
-    qr.p().inv_permute_rows(&mut r_inv);
+        .ok_or(LsFailure::RankDeficient(first))?;
+    if let Some(p) = p {
+        // theta = P z and P R^-1: undo the column swaps on the rows, last swap first.
+        p.inv_permute_rows(&mut theta);
+        p.inv_permute_rows(&mut r_inv);
+    }
     let rss = y.rows(d, y.len() - d).norm_squared();
     let min = diag.iter().copied().fold(f64::INFINITY, f64::min);
     Ok(LsSolution {
@@ -141,8 +138,8 @@ mod tests {
         y[4] += 0.1;
         let a = solve(phi.clone(), y.clone(), 12).unwrap();
         let b = solve_pivoted(phi.clone(), y.clone(), 12).unwrap();
-        for k in 0..3 {
-            assert!((a.theta[k] - b.theta[k]).abs() < 1e-12 * (1.0 + theta[k].abs()));
+        for (k, t) in theta.iter().enumerate() {
+            assert!((a.theta[k] - b.theta[k]).abs() < 1e-12 * (1.0 + t.abs()));
         }
         assert!((a.rss - b.rss).abs() < 1e-12);
         let (ca, cb) = (a.covariance(1.0), b.covariance(1.0));

@@ -34,32 +34,27 @@ use crate::error::{Error, Result};
 use crate::linsys::{mean_square, poly, BfFilter};
 
 /// Options of the PEM search.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PemOptions {
+    /// Stopping rules and damping of the minimiser.
     pub lm: LmOptions,
     /// Order of the high-order ARX/AR models of the initialisation; `None`:
     /// `max(largest order + 2, min(20, N / (10 (m + 1))))` for m inputs.
     pub high_order: Option<usize>,
 }
 
-impl Default for PemOptions {
-    fn default() -> Self {
-        Self {
-            lm: LmOptions::default(),
-            high_order: None,
-        }
-    }
-}
-
 /// PEM estimator of one structure. ARX and FIR are delegated to least squares (their
 /// prediction error is linear in the parameters, so PEM's optimum is the LS solution).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pem {
+    /// The structure estimated (ARX and FIR go to least squares).
     pub structure: Structure,
+    /// Search options.
     pub options: PemOptions,
 }
 
 impl Pem {
+    /// PEM of `structure` with default options.
     pub fn new(structure: Structure) -> Self {
         Self {
             structure,
@@ -180,8 +175,8 @@ impl<'a> PemProblem<'a> {
     fn errors(&mut self, theta: &[f64]) -> f64 {
         unpack(self.orders, theta, &mut self.p);
         let (y, u) = (&self.data.output, &self.data.inputs);
-        for i in 0..u.len() {
-            BfFilter::filter_into(&self.p.b[i], &self.p.f[i], &u[i], &mut self.w[i]);
+        for (((b, f), ui), w) in self.p.b.iter().zip(&self.p.f).zip(u).zip(&mut self.w) {
+            BfFilter::filter_into(b, f, ui, w);
         }
         // v = A y - sum_i w_i, subtracted input by input.
         BfFilter::filter_into(&self.p.a, &[1.0], y, &mut self.v);
@@ -239,12 +234,12 @@ impl LsProblem for PemProblem<'_> {
                 put(j, &self.ya, 1.0, k);
             }
         }
-        for i in 0..u.len() {
+        for (i, ui) in u.iter().enumerate() {
             if o.nb[i] == 0 && o.nf_of(i) == 0 {
                 continue;
             }
             poly::mul_into(&p.c, &p.f[i], &mut self.cf);
-            BfFilter::filter_into(&p.d, &self.cf, &u[i], &mut self.ub[i]);
+            BfFilter::filter_into(&p.d, &self.cf, ui, &mut self.ub[i]);
             if o.nf_of(i) > 0 {
                 BfFilter::filter_into(&p.d, &self.cf, &self.w[i], &mut self.wf[i]);
             }

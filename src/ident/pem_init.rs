@@ -73,8 +73,8 @@ fn iv(target: &[f64], regs: &[Lags<'_>], instruments: &[Lags<'_>]) -> Option<Vec
 fn residual(target: &[f64], regs: &[Lags<'_>], theta: &[f64]) -> Vec<f64> {
     let mut r = target.to_vec();
     for (c, th) in regressor::columns(regs).iter().zip(theta) {
-        for t in c.lag..r.len() {
-            r[t] -= th * c.sign * c.signal[t - c.lag];
+        for (rt, s) in r.iter_mut().skip(c.lag).zip(c.signal) {
+            *rt -= th * c.sign * s;
         }
     }
     r
@@ -114,12 +114,11 @@ fn split_ab<'t>(
     (a, b, rest)
 }
 
+/// `(A_h, [B_h,i], residuals)` of a high-order ARX fit.
+type ArxFit = (Vec<f64>, Vec<Vec<f64>>, Vec<f64>);
+
 /// High-order ARX `A_h y = sum B_h,i u_i + e` of order `nh`, and its residuals.
-fn high_order_arx(
-    data: &IdData,
-    nk: &[usize],
-    nh: usize,
-) -> Option<(Vec<f64>, Vec<Vec<f64>>, Vec<f64>)> {
+fn high_order_arx(data: &IdData, nk: &[usize], nh: usize) -> Option<ArxFit> {
     let nb = vec![nh; nk.len()];
     let regs = regressor::arx_lags(&data.output, &data.inputs, nh, &nb, nk);
     let theta = ls(&data.output, &regs)?;

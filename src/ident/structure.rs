@@ -175,7 +175,7 @@ impl Orders {
             })
         };
         let nf_sum = self.nf.iter().sum::<usize>();
-        for m in [
+        if let Some(m) = [
             unused("na", self.na, structure.uses_a()),
             unused("nc", self.nc, structure.uses_c()),
             unused("nd", self.nd, structure.uses_d()),
@@ -183,6 +183,7 @@ impl Orders {
         ]
         .into_iter()
         .flatten()
+        .next()
         {
             return fail(m);
         }

@@ -277,7 +277,7 @@ impl LsProblem for HwProblem<'_> {
                 .collect();
         j.fill(0.0);
         let mut col = 0;
-        for i in 0..model.n_inputs() {
+        for (i, ui) in u.iter().enumerate().take(model.n_inputs()) {
             let wf = BfFilter::filter(&[1.0], &model.f[i], &tr.w[i]);
             for k in &self.layout.b_idx[i] {
                 put_shifted(j, col, &wf, *k, &gp, 1.0);
@@ -293,7 +293,7 @@ impl LsProblem for HwProblem<'_> {
                 let mut grads = vec![vec![0.0; n]; np];
                 let mut g = vec![0.0; np];
                 for t in 0..n {
-                    model.input_nl[i].param_gradient(u[i][t], &mut g);
+                    model.input_nl[i].param_gradient(ui[t], &mut g);
                     for p in 0..np {
                         grads[p][t] = g[p];
                     }

@@ -20,10 +20,15 @@ pub struct HwModel {
     pub b: Vec<Vec<f64>>,
     /// Monic denominators `F_i`.
     pub f: Vec<Vec<f64>>,
+    /// Input delay nk_i in samples per input.
     pub nk: Vec<usize>,
+    /// The output nonlinearity g.
     pub output_nl: Nonlinearity,
+    /// Sample time [s].
     pub sample_time_secs: f64,
+    /// Channel name per input.
     pub input_names: Vec<String>,
+    /// Name of the output channel.
     pub output_name: String,
 }
 
@@ -81,6 +86,7 @@ impl HwModel {
         Ok(self)
     }
 
+    /// Number of inputs.
     pub fn n_inputs(&self) -> usize {
         self.b.len()
     }
@@ -316,6 +322,7 @@ impl HwModel {
         self.nonlinearity_grid(points, &r.inputs, r.x)
     }
 
+    /// JSON text of the model.
     pub fn to_json(&self) -> Result<String> {
         serde_json::to_string_pretty(self).map_err(|e| Error::Encode {
             path: format!("{}.json", self.output_name).into(),
@@ -324,6 +331,7 @@ impl HwModel {
         })
     }
 
+    /// A model from JSON text (checked).
     pub fn from_json(text: &str) -> Result<Self> {
         let m: Self = serde_json::from_str(text).map_err(|e| Error::Encode {
             path: "Hammerstein-Wiener model".into(),
@@ -351,7 +359,9 @@ pub struct GridTable {
     pub block: String,
     /// The signal the block reads: the input's name, or `x` for `g`.
     pub signal: String,
+    /// Grid points (the block's input).
     pub x: Vec<f64>,
+    /// The nonlinearity at each grid point.
     pub value: Vec<f64>,
 }
 
@@ -360,7 +370,9 @@ pub struct GridTable {
 pub struct NonlinearityGrid {
     /// The model's label.
     pub model: String,
+    /// Name of the output channel.
     pub output_name: String,
+    /// One table per block: f1, f2, .., then g.
     pub tables: Vec<GridTable>,
 }
 

@@ -190,6 +190,7 @@ impl HwPlant {
         Ok(self)
     }
 
+    /// The models, one per output in output order.
     pub fn models(&self) -> &[HwModel] {
         &self.models
     }

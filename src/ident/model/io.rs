@@ -25,10 +25,12 @@ impl PolyModel {
         })
     }
 
+    /// Writes the JSON form to `path`.
     pub fn save(&self, path: &Path) -> Result<()> {
         std::fs::write(path, self.to_json()?).map_err(|e| Error::io(path, "write", e))
     }
 
+    /// Reads and validates a model written by [`PolyModel::save`].
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
         Self::from_json(&text)

@@ -17,15 +17,25 @@ mod simulate;
 /// also the JSON form of a model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PolyParts {
+    /// Which polynomials are free (the rest are 1).
     pub structure: Structure,
+    /// Monic output polynomial A.
     pub a: Vec<f64>,
+    /// Numerator B_i per input, with its nk_i leading delay zeros.
     pub b: Vec<Vec<f64>>,
+    /// Monic noise numerator C.
     pub c: Vec<f64>,
+    /// Monic noise denominator D.
     pub d: Vec<f64>,
+    /// Monic input denominator F_i per input.
     pub f: Vec<Vec<f64>>,
+    /// Input delay nk_i in samples per input.
     pub nk: Vec<usize>,
+    /// Sample time [s].
     pub sample_time_secs: f64,
+    /// Channel name per input.
     pub input_names: Vec<String>,
+    /// Name of the output channel.
     pub output_name: String,
     /// Variance of the innovations `e` (the estimation loss V for identified models).
     pub noise_variance: f64,
@@ -209,12 +219,15 @@ impl PolyModel {
         Self::new(self.parts)
     }
 
+    /// The polynomials and metadata.
     pub fn parts(&self) -> &PolyParts {
         &self.parts
     }
+    /// The model structure.
     pub fn structure(&self) -> Structure {
         self.parts.structure
     }
+    /// The monic A polynomial.
     pub fn a(&self) -> &[f64] {
         &self.parts.a
     }
@@ -222,33 +235,43 @@ impl PolyModel {
     pub fn b(&self) -> &[Vec<f64>] {
         &self.parts.b
     }
+    /// The monic C polynomial.
     pub fn c(&self) -> &[f64] {
         &self.parts.c
     }
+    /// The monic D polynomial.
     pub fn d(&self) -> &[f64] {
         &self.parts.d
     }
+    /// F_i of every input (monic).
     pub fn f(&self) -> &[Vec<f64>] {
         &self.parts.f
     }
+    /// Input delays in samples.
     pub fn nk(&self) -> &[usize] {
         &self.parts.nk
     }
+    /// Sample time [s].
     pub fn sample_time_secs(&self) -> f64 {
         self.parts.sample_time_secs
     }
+    /// Channel name per input.
     pub fn input_names(&self) -> &[String] {
         &self.parts.input_names
     }
+    /// Name of the output channel.
     pub fn output_name(&self) -> &str {
         &self.parts.output_name
     }
+    /// Variance of the innovations.
     pub fn noise_variance(&self) -> f64 {
         self.parts.noise_variance
     }
+    /// Number of inputs (0 for a time-series model).
     pub fn n_inputs(&self) -> usize {
         self.parts.b.len()
     }
+    /// The orders implied by the polynomial lengths.
     pub fn orders(&self) -> Orders {
         orders_of(&self.parts)
     }

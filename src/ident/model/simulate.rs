@@ -208,12 +208,12 @@ pub(super) mod tests {
         for parts in [armax, bj] {
             let m = PolyModel::new(parts).unwrap();
             let ad = poly::mul(m.a(), m.d());
-            let mut y = m.simulate(&[u.clone()], Initial::Zero).unwrap();
+            let mut y = m.simulate(std::slice::from_ref(&u), Initial::Zero).unwrap();
             for (yt, v) in y.iter_mut().zip(BfFilter::filter(m.c(), &ad, &e)) {
                 *yt += v;
             }
             for k in [1, 3] {
-                let p = m.predict(&y, &[u.clone()], k).unwrap();
+                let p = m.predict(&y, std::slice::from_ref(&u), k).unwrap();
                 let hbar = poly::impulse(m.c(), &ad, k);
                 let expected = BfFilter::filter(&hbar, &[1.0], &e);
                 for t in 0..n {
@@ -240,14 +240,14 @@ pub(super) mod tests {
         let u: Vec<f64> = (0..n).map(|t| ((t * 7919) % 13) as f64 - 6.0).collect();
         let y: Vec<f64> = (0..n).map(|t| ((t * 104729) % 17) as f64 * 0.1).collect();
         // One step: the regression.
-        let p1 = m.predict(&y, &[u.clone()], 1).unwrap();
+        let p1 = m.predict(&y, std::slice::from_ref(&u), 1).unwrap();
         for t in 2..n {
             let r = 1.2 * y[t - 1] - 0.5 * y[t - 2] + u[t - 1] + 0.4 * u[t - 2];
             assert!((p1[t] - r).abs() < 1e-12);
         }
         // k steps: iterate the noise-free recursion from measured data up to t-k.
         let k = 3;
-        let pk = m.predict(&y, &[u.clone()], k).unwrap();
+        let pk = m.predict(&y, std::slice::from_ref(&u), k).unwrap();
         for t in 10..n {
             let mut z = y.clone();
             for s in (t - k + 1)..=t {
@@ -255,9 +255,9 @@ pub(super) mod tests {
             }
             assert!((pk[t] - z[t]).abs() < 1e-10, "t={t}");
         }
-        assert!(m.predict(&y, &[u.clone()], 0).is_err());
+        assert!(m.predict(&y, std::slice::from_ref(&u), 0).is_err());
         // Past-data simulation reproduces a noise-free record exactly.
-        let sim = m.simulate(&[u.clone()], Initial::Zero).unwrap();
+        let sim = m.simulate(std::slice::from_ref(&u), Initial::Zero).unwrap();
         let again = m.simulate(&[u], Initial::PastData(&sim)).unwrap();
         assert!(sim.iter().zip(&again).all(|(a, b)| (a - b).abs() < 1e-9));
     }
