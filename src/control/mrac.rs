@@ -234,7 +234,7 @@ impl Controller for MitMrac {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use nalgebra::{Matrix3, Vector2};
+    use nalgebra::Vector2;
 
     /// Exact ZOH discretisation of the DC-motor position plant `K / (s (tau s + 1))`.
     pub(crate) struct Motor {
@@ -245,14 +245,11 @@ pub(crate) mod tests {
 
     impl Motor {
         pub(crate) fn new(gain: f64, tau_secs: f64, ts_secs: f64) -> Self {
-            let mut m = Matrix3::zeros();
-            m[(0, 1)] = ts_secs;
-            m[(1, 1)] = -ts_secs / tau_secs;
-            m[(1, 2)] = gain / tau_secs * ts_secs;
-            let e = m.exp();
+            let a = nalgebra::Matrix2::new(0.0, 1.0, 0.0, -1.0 / tau_secs);
+            let (phi, gamma) = crate::linsys::zoh(&a, &Vector2::new(0.0, gain / tau_secs), ts_secs);
             Self {
-                phi: e.fixed_view::<2, 2>(0, 0).into_owned(),
-                gamma: e.fixed_view::<2, 1>(0, 2).into_owned(),
+                phi,
+                gamma,
                 x: Vector2::zeros(),
             }
         }

@@ -689,6 +689,22 @@ fn hw_plant_steps_exactly_like_simulate() {
         assert!(r1.iter().chain(&r2).any(|v| v.abs() > 0.5));
         plant.reset();
     }
+    // With a zero operating point the plant and the batch simulation run the same stepper
+    // on the same numbers, so they agree to the last bit.
+    let mut bare = HwPlant::new(
+        "bare",
+        vec![y1.clone()],
+        vec![Channel::new("u1", Unit::V)],
+        vec![Channel::new("y", Unit::Rad)],
+    )
+    .unwrap();
+    let exact = y1.simulate(std::slice::from_ref(&u1)).unwrap();
+    let mut stepped = vec![bare.observe()[0]];
+    for x in &u1[..n - 1] {
+        stepped.push(bare.step(&[*x]).unwrap()[0]);
+    }
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&stepped), bits(&exact));
     // The plant contract: wrong count and non-finite inputs are refused.
     assert!(matches!(
         plant.step(&[1.0]),
