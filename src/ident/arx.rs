@@ -2,7 +2,7 @@
 //! regression `y(t) = phi(t)^T theta + e(t)` with
 //! `phi(t) = [-y(t-1) .. -y(t-na), u_1(t-nk_1) .. u_1(t-nk_1-nb_1+1), u_2(..) ..]`.
 //! Only rows where every regressor exists are used (t >= max(na, max_i(nk_i+nb_i-1))), so
-//! no pre-sample values are invented; the problem is solved by QR of `Phi`.
+//! no pre-sample values are invented; the problem is solved by column-pivoted QR of `Phi`.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -12,17 +12,20 @@ use super::lsq::{self, LsFailure, LsSolution};
 use super::model::{PolyModel, PolyParts};
 use super::structure::{Orders, Structure};
 use crate::error::{Error, Result};
+use crate::linsys::regressor::{self, Column};
 
 /// ARX least squares. `first_row` (0-based) starts the estimation rows later than the first
 /// row where every regressor exists, e.g. to compare candidates on common rows.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Arx {
+    /// First estimation row (0-based); `None`: the largest lag.
     pub first_row: Option<usize>,
 }
 
 /// FIR least squares (ARX with na = 0).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Fir {
+    /// First estimation row (0-based); `None`: the largest lag.
     pub first_row: Option<usize>,
 }
 
@@ -112,13 +115,15 @@ pub(crate) fn check_data(structure: Structure, data: &IdData, orders: &Orders) -
     Ok(())
 }
 
-/// One regressor row `phi(t)` in column order (requires t >= max lag).
-pub(crate) fn regressor_row(data: &IdData, orders: &Orders, t: usize, out: &mut Vec<f64>) {
-    out.clear();
-    out.extend((1..=orders.na).map(|j| -data.output[t - j]));
-    for (i, (nb, nk)) in orders.nb.iter().zip(&orders.nk).enumerate() {
-        out.extend((0..*nb).map(|j| data.inputs[i][t - nk - j]));
-    }
+/// The regressor columns `phi(t)` of `orders` in column order (see the module notes).
+pub(crate) fn columns<'a>(data: &'a IdData, orders: &Orders) -> Vec<Column<'a>> {
+    regressor::columns(&regressor::arx_lags(
+        &data.output,
+        &data.inputs,
+        orders.na,
+        &orders.nb,
+        &orders.nk,
+    ))
 }
 
 /// `Phi` and `y` over rows `t0..N`.
@@ -127,18 +132,9 @@ pub(crate) fn regression(
     orders: &Orders,
     t0: usize,
 ) -> (DMatrix<f64>, DVector<f64>) {
-    let d = orders.n_params();
     let rows = data.len().saturating_sub(t0);
-    let mut phi = DMatrix::zeros(rows, d);
-    let mut row = Vec::with_capacity(d);
-    for r in 0..rows {
-        regressor_row(data, orders, t0 + r, &mut row);
-        for (j, v) in row.iter().enumerate() {
-            phi[(r, j)] = *v;
-        }
-    }
     (
-        phi,
+        regressor::matrix(&columns(data, orders), t0, data.len()),
         DVector::from_iterator(rows, data.output[t0..].iter().copied()),
     )
 }
@@ -223,6 +219,8 @@ pub(crate) fn rank_error(
 }
 
 /// An `Estimate` from a least-squares solution over `n_rows` rows starting at `t0`.
+// The plain and the grid fit both pass their own rows, method and notes.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn finish(
     structure: Structure,
     data: &IdData,
@@ -276,7 +274,8 @@ fn fit(
     let t0 = rows_for(structure, data, orders, first_row)?;
     let (phi, y) = regression(data, orders, t0);
     let n_rows = y.len();
-    let sol = lsq::solve(phi, y, n_rows).map_err(|f| rank_error(structure, data, orders, f))?;
+    let sol =
+        lsq::solve_pivoted(phi, y, n_rows).map_err(|f| rank_error(structure, data, orders, f))?;
     finish(
         structure,
         data,
@@ -284,7 +283,7 @@ fn fit(
         &sol,
         t0,
         n_rows,
-        "least squares, QR",
+        "least squares, column-pivoted QR",
         Vec::new(),
     )
 }
@@ -344,7 +343,7 @@ pub(crate) mod tests {
         assert!(close(e.loss_v, 0.00168531), "V = {}", e.loss_v);
         assert!(close(e.fpe, 0.00173148), "FPE = {}", e.fpe);
         assert_eq!((e.n_rows, e.n_params, e.first_row), (296, 4, 4));
-        assert_eq!(e.method.name, "least squares, QR");
+        assert_eq!(e.method.name, "least squares, column-pivoted QR");
     }
 
     /// y(t) - 1.5 y(t-1) + 0.7 y(t-2) = 1.0 u1(t-1) + 0.5 u1(t-2) - 0.8 u2(t-2) + e(t).
@@ -363,7 +362,7 @@ pub(crate) mod tests {
             .simulate(&[u1.clone(), u2.clone()], Initial::Zero)
             .unwrap();
         // Equation noise: y = B/A u + 1/A e.
-        let ye = crate::ident::poly::filter(&[1.0], m.a(), &e);
+        let ye = crate::linsys::BfFilter::filter(&[1.0], m.a(), &e);
         for (yt, et) in y.iter_mut().zip(ye) {
             *yt += noise * et;
         }
@@ -454,6 +453,8 @@ pub(crate) mod tests {
         k.inputs[1] = k.inputs[0].iter().map(|x| 2.0 * x).collect();
         let m = message(Arx::default().estimate(&k, &Orders::arx(1, &[1, 1], &[1, 1])));
         assert!(m.contains("ARX na=1") && m.contains("combination"), "{m}");
+        // The pivoted QR blames one of the two collinear regressors.
+        assert!(m.contains("`u1(t-1)`") || m.contains("`u2(t-1)`"), "{m}");
         // Orders for the wrong number of inputs.
         let m = message(Arx::default().estimate(&data, &Orders::arx(2, &[2], &[1])));
         assert!(m.contains("one entry per input"), "{m}");

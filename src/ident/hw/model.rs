@@ -9,7 +9,7 @@ use super::nonlinearity::Nonlinearity;
 use crate::csv_table::{rows_to_csv, Shortest};
 use crate::error::{Error, Result};
 use crate::ident::model::PolyModel;
-use crate::ident::poly;
+use crate::linsys::{analysis, BfFilter};
 
 /// A Hammerstein-Wiener model. Fields are public (it is also the JSON form);
 /// [`HwModel::check`] validates, and every constructor and `from_json` call it.
@@ -21,10 +21,15 @@ pub struct HwModel {
     pub b: Vec<Vec<f64>>,
     /// Monic denominators `F_i`.
     pub f: Vec<Vec<f64>>,
+    /// Input delay nk_i in samples per input.
     pub nk: Vec<usize>,
+    /// The output nonlinearity g.
     pub output_nl: Nonlinearity,
+    /// Sample time [s].
     pub sample_time_secs: f64,
+    /// Channel name per input.
     pub input_names: Vec<String>,
+    /// Name of the output channel.
     pub output_name: String,
 }
 
@@ -82,6 +87,7 @@ impl HwModel {
         Ok(self)
     }
 
+    /// Number of inputs.
     pub fn n_inputs(&self) -> usize {
         self.b.len()
     }
@@ -190,7 +196,7 @@ impl HwModel {
         let v: Vec<Vec<f64>> = w
             .iter()
             .enumerate()
-            .map(|(i, wi)| poly::filter(&self.b[i], &self.f[i], wi))
+            .map(|(i, wi)| BfFilter::filter(&self.b[i], &self.f[i], wi))
             .collect();
         let mut x = vec![0.0; n];
         for vi in &v {
@@ -203,38 +209,13 @@ impl HwModel {
     /// Poles per input: roots (in z) of each `F_i`. The nonlinearities do not move them, so
     /// they say whether the linear block is stable (all inside the unit circle).
     pub fn poles(&self) -> Result<Vec<Vec<Complex<f64>>>> {
-        self.f
-            .iter()
-            .map(|f| {
-                poly::roots(f).ok_or_else(|| {
-                    Error::ident(
-                        self.label(),
-                        "pole computation (companion eigenvalues) did not converge",
-                    )
-                })
-            })
-            .collect()
+        analysis::poles(&self.f).map_err(|e| Error::ident(self.label(), e.message()))
     }
 
     /// Zeros per input: roots of `B_i` without its `nk_i` delay zeros (as
     /// [`PolyModel::zeros`]); none for an all-zero numerator.
     pub fn zeros(&self) -> Result<Vec<Vec<Complex<f64>>>> {
-        self.b
-            .iter()
-            .zip(&self.nk)
-            .map(|(b, nk)| {
-                let b = b.get(*nk..).unwrap_or_default();
-                if b.iter().all(|c| *c == 0.0) {
-                    return Ok(Vec::new());
-                }
-                poly::roots(b).ok_or_else(|| {
-                    Error::ident(
-                        self.label(),
-                        "zero computation (companion eigenvalues) did not converge",
-                    )
-                })
-            })
-            .collect()
+        analysis::zeros(&self.b, &self.nk).map_err(|e| Error::ident(self.label(), e.message()))
     }
 
     /// Static gain `B_i(1) / F_i(1)` of the linear block from `w_i` to `x` (the
@@ -243,7 +224,7 @@ impl HwModel {
     pub fn dc_gain(&self, input: usize) -> Option<f64> {
         let b = self.b.get(input)?;
         let f = self.f.get(input)?;
-        Some(poly::at_one(b) / poly::at_one(f))
+        Some(analysis::dc_gain(b, &[f]))
     }
 
     /// The ranges the nonlinearities see when `u` drives the model: per input `[min, max]`
@@ -342,6 +323,7 @@ impl HwModel {
         self.nonlinearity_grid(points, &r.inputs, r.x)
     }
 
+    /// JSON text of the model.
     pub fn to_json(&self) -> Result<String> {
         serde_json::to_string_pretty(self).map_err(|e| Error::Encode {
             path: format!("{}.json", self.output_name).into(),
@@ -350,6 +332,7 @@ impl HwModel {
         })
     }
 
+    /// A model from JSON text (checked).
     pub fn from_json(text: &str) -> Result<Self> {
         let m: Self = serde_json::from_str(text).map_err(|e| Error::Encode {
             path: "Hammerstein-Wiener model".into(),
@@ -377,7 +360,9 @@ pub struct GridTable {
     pub block: String,
     /// The signal the block reads: the input's name, or `x` for `g`.
     pub signal: String,
+    /// Grid points (the block's input).
     pub x: Vec<f64>,
+    /// The nonlinearity at each grid point.
     pub value: Vec<f64>,
 }
 
@@ -386,7 +371,9 @@ pub struct GridTable {
 pub struct NonlinearityGrid {
     /// The model's label.
     pub model: String,
+    /// Name of the output channel.
     pub output_name: String,
+    /// One table per block: f1, f2, .., then g.
     pub tables: Vec<GridTable>,
 }
 
