@@ -20,6 +20,8 @@ use crate::error::{Error, Result};
 
 /// Any robot a scenario can name.
 #[derive(Clone, Debug)]
+// Built once per scenario and passed by reference: boxing the tendon file buys nothing.
+#[allow(clippy::large_enum_variant)]
 pub enum Robot {
     /// A URDF arm with its actuator sidecar (`kind = "arm"`, the default).
     Arm(RobotDescription),

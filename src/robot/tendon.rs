@@ -17,6 +17,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::tendon_disturbances::DisturbanceSpec;
+use crate::channel::Unit;
 use crate::config::{parse_toml, Check};
 use crate::error::{Error, Result};
 
@@ -241,34 +242,98 @@ pub struct TendonDescription {
     pub file: TendonFile,
 }
 
-/// Output names the plant understands, for `springs` springs.
-pub fn known_output(name: &str, springs: usize) -> bool {
-    const FIXED: [&str; 15] = [
-        "theta",
-        "phi",
-        "curvature",
-        "arc_length",
-        "theta_true",
-        "phi_true",
-        "tip_x",
-        "tip_y",
-        "tip_z",
-        "length1",
-        "length2",
-        "length3",
-        "tension1",
-        "tension2",
-        "tension3",
-    ];
-    if FIXED.contains(&name) {
-        return true;
+/// One output channel of the tendon plant, parsed from its name in the robot file once, when
+/// the file is validated and again when the plant is built (so per-sample code matches on
+/// this, never on strings). Spring indices are 0-based here, 1-based in names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TendonOutput {
+    /// `theta`: bending angle of the section as the camera reads it [rad].
+    Theta,
+    /// `phi`: bending direction of the section as the camera reads it [rad].
+    Phi,
+    /// `curvature`: theta over arc length [1/m].
+    Curvature,
+    /// `arc_length`: PCC arc length of the section [m].
+    ArcLength,
+    /// `theta_true`: noise-free bending angle [rad].
+    ThetaTrue,
+    /// `phi_true`: noise-free bending direction [rad].
+    PhiTrue,
+    /// `tip_x`: tip position relative to the base, x [m].
+    TipX,
+    /// `tip_y`: tip position relative to the base, y [m].
+    TipY,
+    /// `tip_z`: tip position relative to the base, z [m].
+    TipZ,
+    /// `length<i>`: path length of tendon i (index 0..3) [m].
+    Length(usize),
+    /// `tension<i>`: tension of tendon i (index 0..3) [N].
+    Tension(usize),
+    /// `theta_s<i>`: bending angle of spring i (index from 0) [rad].
+    SpringTheta(usize),
+    /// `phi_s<i>`: bending direction of spring i (index from 0) [rad].
+    SpringPhi(usize),
+}
+
+impl TendonOutput {
+    /// The output named `name` of a chain of `springs` springs; `None` for any other name.
+    pub fn from_name(name: &str, springs: usize) -> Option<Self> {
+        let fixed = match name {
+            "theta" => Some(Self::Theta),
+            "phi" => Some(Self::Phi),
+            "curvature" => Some(Self::Curvature),
+            "arc_length" => Some(Self::ArcLength),
+            "theta_true" => Some(Self::ThetaTrue),
+            "phi_true" => Some(Self::PhiTrue),
+            "tip_x" => Some(Self::TipX),
+            "tip_y" => Some(Self::TipY),
+            "tip_z" => Some(Self::TipZ),
+            _ => None,
+        };
+        // `1..=n` names, as 0-based indices; "01" or "+1" are not names.
+        let index = |prefix: &str, n: usize| {
+            let digits = name.strip_prefix(prefix)?;
+            let i = digits.parse::<usize>().ok()?;
+            (i.to_string() == digits && (1..=n).contains(&i)).then(|| i - 1)
+        };
+        fixed
+            .or_else(|| index("length", 3).map(Self::Length))
+            .or_else(|| index("tension", 3).map(Self::Tension))
+            .or_else(|| index("theta_s", springs).map(Self::SpringTheta))
+            .or_else(|| index("phi_s", springs).map(Self::SpringPhi))
     }
-    let spring = name
-        .strip_prefix("theta_s")
-        .or_else(|| name.strip_prefix("phi_s"));
-    spring
-        .and_then(|i| i.parse::<usize>().ok())
-        .is_some_and(|i| (1..=springs).contains(&i))
+
+    /// Parse `outputs` of a chain of `springs` springs; an unknown name is an error at
+    /// `outputs[i]` naming it.
+    pub fn parse_all(check: &Check, outputs: &[String], springs: usize) -> Result<Vec<Self>> {
+        outputs
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                Self::from_name(o, springs).ok_or_else(|| {
+                    check.error(
+                        &format!("outputs[{i}]"),
+                        format!(
+                            "unknown output `{o}`; known: theta, phi, curvature, arc_length, \
+                             theta_true, phi_true, tip_x, tip_y, tip_z, length1..3, tension1..3, \
+                             theta_s1..{springs}, phi_s1..{springs}"
+                        ),
+                    )
+                })
+            })
+            .collect()
+    }
+
+    /// The output's unit.
+    pub fn unit(self) -> Unit {
+        match self {
+            Self::Curvature => Unit::PerM,
+            Self::TipX | Self::TipY | Self::TipZ | Self::Length(_) | Self::ArcLength => Unit::M,
+            Self::Tension(_) => Unit::N,
+            Self::Theta | Self::Phi | Self::ThetaTrue | Self::PhiTrue => Unit::Rad,
+            Self::SpringTheta(_) | Self::SpringPhi(_) => Unit::Rad,
+        }
+    }
 }
 
 impl TendonDescription {
@@ -354,14 +419,7 @@ impl TendonDescription {
         c.non_negative("camera.orientation_noise_rad", cam.orientation_noise_rad)?;
         c.in_range("camera.drop_probability", cam.drop_probability, 0.0, 1.0)?;
         file.disturbances.validate(&c, "disturbances")?;
-        for (i, o) in file.outputs.iter().enumerate() {
-            if !known_output(o, file.springs) {
-                return Err(c.error(
-                    &format!("outputs[{i}]"),
-                    format!("unknown output `{o}`; see the robot file docs for the list"),
-                ));
-            }
-        }
+        TendonOutput::parse_all(&c, &file.outputs, file.springs)?;
         Ok(Self {
             path: path.to_path_buf(),
             file,
@@ -401,5 +459,96 @@ mod tests {
         assert!((s.axial_stiffness() - 1525.64).abs() < 0.01);
         assert!((s.bending_stiffness() - 0.10908).abs() < 1e-4);
         assert!((s.torsional_stiffness() - 0.12358).abs() < 1e-4);
+    }
+
+    /// Every output name the shipped tendon robots use parses (checked through the files
+    /// themselves, so a new name in a robot file is covered), to the variant it names.
+    #[test]
+    fn output_names_of_shipped_robots_parse() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/tendon");
+        let mut seen = 0;
+        for entry in std::fs::read_dir(&dir).expect("robots/tendon") {
+            let path = entry.expect("entry").path();
+            if path.extension().is_none_or(|e| e != "toml") {
+                continue;
+            }
+            let d = TendonDescription::load(&path).expect("shipped robot validates");
+            for o in &d.file.outputs {
+                assert!(
+                    TendonOutput::from_name(o, d.file.springs).is_some(),
+                    "{}: {o}",
+                    path.display()
+                );
+                seen += 1;
+            }
+        }
+        assert!(
+            seen >= 5 * 7,
+            "read the outputs of the five shipped robots, saw {seen}"
+        );
+        use TendonOutput as O;
+        for (name, want) in [
+            ("theta", O::Theta),
+            ("phi", O::Phi),
+            ("curvature", O::Curvature),
+            ("arc_length", O::ArcLength),
+            ("theta_true", O::ThetaTrue),
+            ("phi_true", O::PhiTrue),
+            ("tip_x", O::TipX),
+            ("tip_y", O::TipY),
+            ("tip_z", O::TipZ),
+            ("length1", O::Length(0)),
+            ("length3", O::Length(2)),
+            ("tension1", O::Tension(0)),
+            ("tension2", O::Tension(1)),
+            ("tension3", O::Tension(2)),
+            ("theta_s1", O::SpringTheta(0)),
+            ("phi_s3", O::SpringPhi(2)),
+        ] {
+            assert_eq!(TendonOutput::from_name(name, 3), Some(want), "{name}");
+        }
+        assert_eq!(O::Tension(0).unit(), Unit::N);
+        assert_eq!(O::Length(1).unit(), Unit::M);
+        assert_eq!(O::Curvature.unit(), Unit::PerM);
+        assert_eq!(O::SpringPhi(0).unit(), Unit::Rad);
+    }
+
+    /// Unknown names, out-of-range tendons and springs, and padded indices are rejected, and
+    /// the error names the key and the output.
+    #[test]
+    fn unknown_tendon_outputs_are_rejected_by_name() {
+        for bad in [
+            "tension4",
+            "length0",
+            "theta_s4",
+            "phi_s0",
+            "theta_s01",
+            "thetas",
+            "Theta",
+        ] {
+            assert_eq!(TendonOutput::from_name(bad, 3), None, "{bad}");
+        }
+        let path = Path::new("robots/tendon/x.toml");
+        let check = Check { path, text: None };
+        let outputs = ["theta".to_string(), "tip_w".to_string()];
+        let err = TendonOutput::parse_all(&check, &outputs, 3)
+            .expect_err("tip_w is no output")
+            .to_string();
+        assert!(
+            err.contains("outputs[1]") && err.contains("`tip_w`"),
+            "{err}"
+        );
+        let text = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/tendon/tendon3.toml"),
+        )
+        .expect("tendon3.toml");
+        let text = text.replace("\"tension3\"]", "\"tension3\", \"bogus_out\"]");
+        let err = TendonDescription::from_text(path, text)
+            .expect_err("the validator rejects it")
+            .to_string();
+        assert!(
+            err.contains("outputs[7]") && err.contains("`bogus_out`"),
+            "{err}"
+        );
     }
 }

@@ -8,6 +8,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::schema::ValueUnit;
+use super::units::RAD_PER_DEG;
 use crate::channel::{Channel, Unit};
 use crate::config::Check;
 use crate::control::{ControllerSpec, PidSpec};
@@ -332,9 +333,7 @@ pub(super) fn resolve_controls(
                 let r = &c.references[ri];
                 let scale = match r.unit {
                     ValueUnit::Si => 1.0,
-                    ValueUnit::Deg if outputs[output].unit == Unit::Rad => {
-                        std::f64::consts::PI / 180.0
-                    }
+                    ValueUnit::Deg if outputs[output].unit == Unit::Rad => RAD_PER_DEG,
                     ValueUnit::Deg => {
                         return Err(check.error(
                             &key("references"),

@@ -8,6 +8,7 @@ use super::budget::{check_data_file, Limits, PlantShape, ResourceEstimate};
 use super::control::{resolve_controls, Channels, ControlPlantSpec, ControlRun};
 use super::schema::{DriveSpec, ScenarioFile, ValueUnit};
 use super::sweep::{Overrides, Target};
+use super::units::{deg_to_rad, RAD_PER_DEG};
 use crate::channel::{Channel, Unit};
 use crate::config::{parse_toml, Check};
 use crate::control::PidSpec;
@@ -474,7 +475,7 @@ fn resolve_experiment(
         let scale =
             match c.unit {
                 ValueUnit::Si => 1.0,
-                ValueUnit::Deg if unit == Unit::Rad => std::f64::consts::PI / 180.0,
+                ValueUnit::Deg if unit == Unit::Rad => RAD_PER_DEG,
                 ValueUnit::Deg => return Err(check.error(
                     &ck("unit"),
                     "degrees apply only to angle channels (revolute outputs or servo set-points)",
@@ -505,9 +506,15 @@ pub(super) fn resolve_initial_positions(
 ) -> Result<Vec<(String, f64)>> {
     let key = |k: &str| format!("{prefix}{k}");
     let mut initial_positions = Vec::new();
-    for (map, scale, field) in [
-        (si, 1.0, "initial_positions"),
-        (deg, std::f64::consts::PI / 180.0, "initial_positions_deg"),
+    let si_identity: fn(f64) -> f64 = |v| v;
+    for (map, to_si, in_deg, field) in [
+        (si, si_identity, false, "initial_positions"),
+        (
+            deg,
+            deg_to_rad as fn(f64) -> f64,
+            true,
+            "initial_positions_deg",
+        ),
     ] {
         for (name, v) in map {
             let k = key(&format!("{field}.{name}"));
@@ -523,12 +530,12 @@ pub(super) fn resolve_initial_positions(
                 None => {
                     return Err(check.error(&k, format!("`{name}` is not a joint of the robot")))
                 }
-                Some(JointKind::Prismatic) if scale != 1.0 => {
+                Some(JointKind::Prismatic) if in_deg => {
                     return Err(
                         check.error(&k, "a prismatic joint takes metres: use initial_positions")
                     )
                 }
-                _ => initial_positions.push((name.clone(), v * scale)),
+                _ => initial_positions.push((name.clone(), to_si(*v))),
             }
         }
     }

@@ -8,6 +8,7 @@ pub mod identify;
 pub mod load;
 pub mod schema;
 pub mod sweep;
+pub mod units;
 
 pub use budget::{IdentifyEstimate, Limits, RecordEstimate, ResourceEstimate};
 pub use load::{Experiment, InputDrive, Scenario};

@@ -11,7 +11,7 @@ use crate::engine::streams::{sensor_noise, RandomStreams, RecordStreams};
 use crate::error::{Error, Result};
 use crate::plant::{check_inputs, LinkPose, Plant, Scene, VisualShape};
 use crate::robot::actuator::{ActuatorSpec, GearState, ServoState};
-use crate::robot::urdf::{Inertial, JointKind};
+use crate::robot::urdf::{Inertial, Joint, JointKind, RobotModel};
 use crate::robot::RobotDescription;
 
 /// How the plant's inputs reach the joints.
@@ -151,196 +151,251 @@ fn link_mass_properties(inertial: &Inertial, extra_kg: f64) -> MassProperties {
     )
 }
 
-impl ArmPlant {
-    /// Build the multibody from a loaded robot description.
-    pub fn new(robot: RobotDescription, options: ArmOptions) -> Result<Self> {
-        let model = &robot.model;
-        let substeps = (options.sample_time_secs / options.physics_dt_secs).round() as usize;
-        let mut q0 = vec![0.0; model.joints.len()];
-        for (name, q) in &options.initial_positions {
-            let i = model.joint_index(name).ok_or_else(|| {
-                Error::invalid(
-                    &robot.path,
-                    "initial_positions",
-                    format!("no joint named `{name}`"),
-                )
-            })?;
-            q0[i] = *q;
-        }
-        for name in &options.locked_joints {
-            if model.joint_index(name).is_none() {
-                return Err(Error::invalid(
-                    &robot.path,
-                    "locked_joints",
-                    format!("no joint named `{name}`"),
-                ));
-            }
-        }
-        let mut world = PhysicsWorld::new();
-        let g = options.gravity_m_s2;
-        world.gravity = Vector::new(g[0] as f32, g[1] as f32, g[2] as f32);
-        world.integration_parameters.dt = options.physics_dt_secs as f32;
-        world.integration_parameters.num_solver_iterations = options.solver_iterations.max(1);
-
-        let poses = model.forward_kinematics(&q0);
-        let bodies: Vec<RigidBodyHandle> = model
-            .links
-            .iter()
-            .enumerate()
-            .map(|(i, link)| {
-                let builder = if i == model.root {
-                    RigidBodyBuilder::fixed()
-                } else {
-                    let mprops = link_mass_properties(&link.inertial, 0.0);
-                    RigidBodyBuilder::dynamic()
-                        .additional_mass_properties(mprops)
-                        .can_sleep(false)
-                };
-                world.insert_body(builder.pose(pose_of(&poses[i])))
-            })
-            .collect();
-
-        let mut handle = None;
-        for (ji, joint) in model.joints.iter().enumerate() {
-            let locked =
-                joint.kind == JointKind::Fixed || options.locked_joints.contains(&joint.name);
-            let align = Rotation::from_rotation_arc(Vector::X, vec_of(&joint.axis));
-            let mut origin = pose_of(&joint.origin);
-            let motion_offset = if locked { q0[ji] } else { 0.0 };
-            if locked {
-                // Bake the initial position into the fixed frame.
-                let m = match joint.kind {
-                    JointKind::Prismatic => {
-                        Pose::from_translation(vec_of(&joint.axis) * motion_offset as f32)
-                    }
-                    _ => Pose::from_rotation(Rotation::from_axis_angle(
-                        vec_of(&joint.axis),
-                        motion_offset as f32,
-                    )),
-                };
-                origin = origin * m;
-            }
-            let axes = match (locked, joint.kind) {
-                (true, _) | (_, JointKind::Fixed) => JointAxesMask::LOCKED_FIXED_AXES,
-                (_, JointKind::Prismatic) => JointAxesMask::LOCKED_PRISMATIC_AXES,
-                _ => JointAxesMask::LOCKED_REVOLUTE_AXES,
-            };
-            let mut builder = GenericJointBuilder::new(axes)
-                .local_frame1(Pose::from_parts(
-                    origin.translation,
-                    origin.rotation * align,
-                ))
-                .local_frame2(Pose::from_rotation(align));
-            if let (false, Some([lo, hi])) = (locked, joint.limits) {
-                let axis = if joint.kind == JointKind::Prismatic {
-                    JointAxis::LinX
-                } else {
-                    JointAxis::AngX
-                };
-                builder = builder.limits(axis, [lo as f32, hi as f32]);
-            }
-            let h = world
-                .multibody_joints
-                .insert(
-                    bodies[joint.parent],
-                    bodies[joint.child],
-                    builder.build(),
-                    true,
-                )
-                .ok_or_else(|| Error::Urdf {
-                    path: robot.path.clone(),
-                    message: format!("joint `{}` closes a kinematic loop", joint.name),
-                })?;
-            handle = Some(h);
-        }
-        let multibody_handle = handle.ok_or_else(|| Error::Urdf {
-            path: robot.path.clone(),
-            message: "the robot has no joints".into(),
+/// Joint positions at the start, by URDF joint index (0 unless `initial_positions` names the
+/// joint); checks that every initial and locked joint exists.
+fn start_positions(robot: &RobotDescription, options: &ArmOptions) -> Result<Vec<f64>> {
+    let model = &robot.model;
+    let mut q0 = vec![0.0; model.joints.len()];
+    for (name, q) in &options.initial_positions {
+        let i = model.joint_index(name).ok_or_else(|| {
+            Error::invalid(
+                &robot.path,
+                "initial_positions",
+                format!("no joint named `{name}`"),
+            )
         })?;
-
-        // A fixed root starts as a free 6-DoF joint and collapses on the first step: take a
-        // zero-length step so DoF indices are final before we touch damping and armature.
-        world.integration_parameters.dt = 0.0;
-        world.step();
-        world.integration_parameters.dt = options.physics_dt_secs as f32;
-
-        let mut joints = Vec::new();
-        {
-            let (mb, _) = world
-                .multibody_joints
-                .get_mut(multibody_handle)
-                .ok_or_else(|| Error::Urdf {
-                    path: robot.path.clone(),
-                    message: "the joints did not form one multibody".into(),
-                })?;
-            mb.damping_mut().fill(0.0);
-            let mut displacement = vec![0.0f32; mb.ndofs()];
-            for (spec_i, spec) in robot.file.joints.iter().enumerate() {
-                let ji = robot.joint_index[spec_i];
-                let joint = &model.joints[ji];
-                let locked = options.locked_joints.contains(&joint.name);
-                let link_id = mb
-                    .links()
-                    .find(|l| l.rigid_body_handle() == bodies[joint.child])
-                    .map(|l| l.link_id())
-                    .ok_or_else(|| Error::Urdf {
-                        path: robot.path.clone(),
-                        message: format!("joint `{}` is not connected to the base", joint.name),
-                    })?;
-                if !locked {
-                    let dof = mb.link(link_id).map_or(0, |l| l.assembly_id());
-                    displacement[dof] = q0[ji] as f32;
-                    if options.drive == Drive::Actuators {
-                        let armature = match &spec.actuator {
-                            ActuatorSpec::DcMotor(m) => m.reflected_inertia(),
-                            ActuatorSpec::Servo(s) => s.armature,
-                        };
-                        mb.armature_mut()[dof] = armature as f32;
-                    }
-                }
-                joints.push(Actuated {
-                    spec: spec_i,
-                    kind: joint.kind,
-                    link_id,
-                    child: bodies[joint.child],
-                    parent: bodies[joint.parent],
-                    axis_local: vec_of(&joint.axis),
-                    dof: mb.link(link_id).map_or(0, |l| l.assembly_id()),
-                    gear: GearState::default(),
-                    servo: ServoState::default(),
-                    locked,
-                });
-            }
-            mb.apply_displacements(&displacement);
-            mb.forward_kinematics(&world.bodies, false);
-            mb.update_rigid_bodies(&mut world.bodies, false);
+        q0[i] = *q;
+    }
+    for name in &options.locked_joints {
+        if model.joint_index(name).is_none() {
+            return Err(Error::invalid(
+                &robot.path,
+                "locked_joints",
+                format!("no joint named `{name}`"),
+            ));
         }
+    }
+    Ok(q0)
+}
 
-        let mut inputs = Vec::new();
-        let mut outputs = Vec::new();
-        for j in &joints {
-            let spec = &robot.file.joints[j.spec];
-            let pos_unit = if j.kind == JointKind::Prismatic {
-                Unit::M
+/// A fresh world with the options' gravity, time step and solver iterations.
+fn new_world(options: &ArmOptions) -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    let g = options.gravity_m_s2;
+    world.gravity = Vector::new(g[0] as f32, g[1] as f32, g[2] as f32);
+    world.integration_parameters.dt = options.physics_dt_secs as f32;
+    world.integration_parameters.num_solver_iterations = options.solver_iterations.max(1);
+    world
+}
+
+/// One rigid body per URDF link, posed by forward kinematics at `q0`; the root is fixed.
+fn insert_links(world: &mut PhysicsWorld, model: &RobotModel, q0: &[f64]) -> Vec<RigidBodyHandle> {
+    let poses = model.forward_kinematics(q0);
+    model
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, link)| {
+            let builder = if i == model.root {
+                RigidBodyBuilder::fixed()
             } else {
-                Unit::Rad
+                let mprops = link_mass_properties(&link.inertial, 0.0);
+                RigidBodyBuilder::dynamic()
+                    .additional_mass_properties(mprops)
+                    .can_sleep(false)
             };
-            let input_unit = match (options.drive, &spec.actuator) {
-                (Drive::Torque, _) if j.kind == JointKind::Prismatic => Unit::N,
-                (Drive::Torque, _) => Unit::Nm,
-                (Drive::Actuators, ActuatorSpec::DcMotor(_)) => Unit::V,
-                (Drive::Actuators, ActuatorSpec::Servo(_)) => pos_unit,
-            };
-            inputs.push(Channel::new(spec.input.clone(), input_unit));
-            outputs.push(Channel::new(spec.output.clone(), pos_unit));
+            world.insert_body(builder.pose(pose_of(&poses[i])))
+        })
+        .collect()
+}
+
+/// The Rapier joint of URDF `joint`, its motion along local X; a locked joint is fixed at
+/// `q0_locked` (baked into its frame).
+fn joint_of(joint: &Joint, locked: bool, q0_locked: f64) -> GenericJoint {
+    let align = Rotation::from_rotation_arc(Vector::X, vec_of(&joint.axis));
+    let mut origin = pose_of(&joint.origin);
+    if locked {
+        let m = match joint.kind {
+            JointKind::Prismatic => Pose::from_translation(vec_of(&joint.axis) * q0_locked as f32),
+            _ => Pose::from_rotation(Rotation::from_axis_angle(
+                vec_of(&joint.axis),
+                q0_locked as f32,
+            )),
+        };
+        origin *= m;
+    }
+    let axes = match (locked, joint.kind) {
+        (true, _) | (_, JointKind::Fixed) => JointAxesMask::LOCKED_FIXED_AXES,
+        (_, JointKind::Prismatic) => JointAxesMask::LOCKED_PRISMATIC_AXES,
+        _ => JointAxesMask::LOCKED_REVOLUTE_AXES,
+    };
+    let mut builder = GenericJointBuilder::new(axes)
+        .local_frame1(Pose::from_parts(
+            origin.translation,
+            origin.rotation * align,
+        ))
+        .local_frame2(Pose::from_rotation(align));
+    if let (false, Some([lo, hi])) = (locked, joint.limits) {
+        let axis = if joint.kind == JointKind::Prismatic {
+            JointAxis::LinX
+        } else {
+            JointAxis::AngX
+        };
+        builder = builder.limits(axis, [lo as f32, hi as f32]);
+    }
+    builder.build()
+}
+
+/// Join the links into one multibody, then take a zero-length step: a fixed root starts as a
+/// free 6-DoF joint and collapses on the first step, and DoF indices must be final before
+/// damping and armature are touched.
+fn join_links(
+    world: &mut PhysicsWorld,
+    robot: &RobotDescription,
+    options: &ArmOptions,
+    bodies: &[RigidBodyHandle],
+    q0: &[f64],
+) -> Result<MultibodyJointHandle> {
+    let mut handle = None;
+    for (ji, joint) in robot.model.joints.iter().enumerate() {
+        let locked = joint.kind == JointKind::Fixed || options.locked_joints.contains(&joint.name);
+        let q0_locked = if locked { q0[ji] } else { 0.0 };
+        let parent_child = (bodies[joint.parent], bodies[joint.child]);
+        let h = world
+            .multibody_joints
+            .insert(
+                parent_child.0,
+                parent_child.1,
+                joint_of(joint, locked, q0_locked),
+                true,
+            )
+            .ok_or_else(|| Error::Urdf {
+                path: robot.path.clone(),
+                message: format!("joint `{}` closes a kinematic loop", joint.name),
+            })?;
+        handle = Some(h);
+    }
+    let multibody_handle = handle.ok_or_else(|| Error::Urdf {
+        path: robot.path.clone(),
+        message: "the robot has no joints".into(),
+    })?;
+    world.integration_parameters.dt = 0.0;
+    world.step();
+    world.integration_parameters.dt = options.physics_dt_secs as f32;
+    Ok(multibody_handle)
+}
+
+/// The actuated joints (the sidecar's, in its order): their motors' armature set on the
+/// multibody, their DoFs moved to `q0`.
+fn actuate(
+    world: &mut PhysicsWorld,
+    robot: &RobotDescription,
+    options: &ArmOptions,
+    bodies: &[RigidBodyHandle],
+    multibody_handle: MultibodyJointHandle,
+    q0: &[f64],
+) -> Result<Vec<Actuated>> {
+    let urdf_error = |message: String| Error::Urdf {
+        path: robot.path.clone(),
+        message,
+    };
+    let (mb, _) = world
+        .multibody_joints
+        .get_mut(multibody_handle)
+        .ok_or_else(|| urdf_error("the joints did not form one multibody".into()))?;
+    mb.damping_mut().fill(0.0);
+    let mut displacement = vec![0.0f32; mb.ndofs()];
+    let mut joints = Vec::new();
+    for (spec_i, spec) in robot.file.joints.iter().enumerate() {
+        let ji = robot.joint_index[spec_i];
+        let joint = &robot.model.joints[ji];
+        let locked = options.locked_joints.contains(&joint.name);
+        let link_id = mb
+            .links()
+            .find(|l| l.rigid_body_handle() == bodies[joint.child])
+            .map(|l| l.link_id())
+            .ok_or_else(|| {
+                urdf_error(format!(
+                    "joint `{}` is not connected to the base",
+                    joint.name
+                ))
+            })?;
+        let dof = mb.link(link_id).map_or(0, |l| l.assembly_id());
+        if !locked {
+            displacement[dof] = q0[ji] as f32;
+            if options.drive == Drive::Actuators {
+                let armature = match &spec.actuator {
+                    ActuatorSpec::DcMotor(m) => m.reflected_inertia(),
+                    ActuatorSpec::Servo(s) => s.armature,
+                };
+                mb.armature_mut()[dof] = armature as f32;
+            }
         }
-        if options.output_velocities {
-            let vel: Vec<Channel> = outputs
-                .iter()
-                .map(|c| Channel::new(format!("{}_dot", c.name), c.unit.per_second()))
-                .collect();
-            outputs.extend(vel);
-        }
+        joints.push(Actuated {
+            spec: spec_i,
+            kind: joint.kind,
+            link_id,
+            child: bodies[joint.child],
+            parent: bodies[joint.parent],
+            axis_local: vec_of(&joint.axis),
+            dof,
+            gear: GearState::default(),
+            servo: ServoState::default(),
+            locked,
+        });
+    }
+    mb.apply_displacements(&displacement);
+    mb.forward_kinematics(&world.bodies, false);
+    mb.update_rigid_bodies(&mut world.bodies, false);
+    Ok(joints)
+}
+
+/// Input and output channels of the actuated joints: one input (volts, set-point or torque)
+/// and one position output each, then the velocities when asked for.
+fn arm_channels(
+    robot: &RobotDescription,
+    options: &ArmOptions,
+    joints: &[Actuated],
+) -> (Vec<Channel>, Vec<Channel>) {
+    let mut inputs = Vec::new();
+    let mut outputs = Vec::new();
+    for j in joints {
+        let spec = &robot.file.joints[j.spec];
+        let pos_unit = if j.kind == JointKind::Prismatic {
+            Unit::M
+        } else {
+            Unit::Rad
+        };
+        let input_unit = match (options.drive, &spec.actuator) {
+            (Drive::Torque, _) if j.kind == JointKind::Prismatic => Unit::N,
+            (Drive::Torque, _) => Unit::Nm,
+            (Drive::Actuators, ActuatorSpec::DcMotor(_)) => Unit::V,
+            (Drive::Actuators, ActuatorSpec::Servo(_)) => pos_unit,
+        };
+        inputs.push(Channel::new(spec.input.clone(), input_unit));
+        outputs.push(Channel::new(spec.output.clone(), pos_unit));
+    }
+    if options.output_velocities {
+        let vel: Vec<Channel> = outputs
+            .iter()
+            .map(|c| Channel::new(format!("{}_dot", c.name), c.unit.per_second()))
+            .collect();
+        outputs.extend(vel);
+    }
+    (inputs, outputs)
+}
+
+impl ArmPlant {
+    /// Build the multibody from a loaded robot description: links and joints, then the
+    /// actuators, then the channels and the encoders' noise streams.
+    pub fn new(robot: RobotDescription, options: ArmOptions) -> Result<Self> {
+        let substeps = (options.sample_time_secs / options.physics_dt_secs).round() as usize;
+        let q0 = start_positions(&robot, &options)?;
+        let mut world = new_world(&options);
+        let bodies = insert_links(&mut world, &robot.model, &q0);
+        let multibody_handle = join_links(&mut world, &robot, &options, &bodies, &q0)?;
+        let joints = actuate(&mut world, &robot, &options, &bodies, multibody_handle, &q0)?;
+        let (inputs, outputs) = arm_channels(&robot, &options, &joints);
         let streams = options.streams();
         let noise = joints
             .iter()

@@ -25,10 +25,14 @@ use super::pcc::{phi_undefined_below_rad, Pcc, PhiHold, PHI_NOISE_MULTIPLE};
 use super::tendon_disturbances::TendonDisturbances;
 use crate::bounded::{saturate, Probability};
 use crate::channel::{Channel, Unit};
+use crate::config::Check;
 use crate::engine::streams::{RandomStreams, RecordStreams, CAMERA_DROPPED_FRAMES, CAMERA_NOISE};
 use crate::error::{Error, Result};
 use crate::plant::{check_inputs, LinkPose, Overlay, Plant, Scene, Shape, VisualShape};
-use crate::robot::tendon::{TendonDescription, TendonInput};
+use crate::robot::tendon::{
+    CameraSpec, MotorSpec, SpringSpec, TendonDescription, TendonFile, TendonInput, TendonOutput,
+};
+use crate::scenario::units::deg_to_rad;
 
 /// Settings of a tendon-chain simulation.
 #[derive(Clone, Debug)]
@@ -101,6 +105,8 @@ pub struct TendonPlant {
     multibody: MultibodyJointHandle,
     bodies: Vec<Body>,
     disks: Vec<Disk>,
+    /// Tendon azimuths about the axis [rad].
+    azimuths_rad: [f64; 3],
     /// Eyelet offsets from a disk centre, per tendon [m].
     eyelets: [Vector; 3],
     /// Straight-chain cable path [m].
@@ -114,6 +120,8 @@ pub struct TendonPlant {
     tension_switches: [u64; 3],
     inputs: Vec<Channel>,
     outputs: Vec<Channel>,
+    /// What each output is, parsed from its name at build time.
+    output_kinds: Vec<TendonOutput>,
     substeps: usize,
     time_secs: f64,
     /// Camera pose noise.
@@ -134,264 +142,419 @@ fn v(x: f64, y: f64, z: f64) -> Vector {
     Vector::new(x as f32, y as f32, z as f32)
 }
 
-impl TendonPlant {
-    pub fn new(desc: TendonDescription, options: TendonOptions) -> Result<Self> {
-        let f = &desc.file;
-        let (n_springs, m) = (f.springs, f.links_per_spring);
-        let spring = &f.spring;
-        let ls = spring.free_length_m;
-        let h = ls / m as f64;
-        let joints = n_springs * m;
-        let section = ls * n_springs as f64;
-        let z_joint = |j: usize| (j as f64 + 0.5) * h;
+/// Where the links and joints of the chain sit, shared by the builder steps.
+struct Geometry {
+    /// Rigid links per spring.
+    links_per_spring: usize,
+    /// Bending joints in the chain.
+    joints: usize,
+    /// Link length [m].
+    link_m: f64,
+    /// Section length at rest [m].
+    section_m: f64,
+}
 
-        let mut world = PhysicsWorld::new();
-        let g = options.gravity_m_s2;
-        world.gravity = v(g[0], g[1], g[2]);
-        world.integration_parameters.dt = options.physics_dt_secs as f32;
-        world.integration_parameters.num_solver_iterations = options.solver_iterations.max(1);
-
-        // Main bodies: 0 is the fixed base, body b >= 1 spans joint b-1 to joint b (or the tip).
-        let spring_mass_per_m = spring.mass_kg() / ls;
-        let coil_r = spring.coil_diameter_m / 2.0;
-        let (disk_m, disk_r, disk_t) = (f.disk.mass_kg, f.disk.radius_m, f.disk.thickness_m);
-        let mut bodies = Vec::with_capacity(joints + 1);
-        let mut disks = Vec::with_capacity(n_springs + 1);
-        let mut shapes = Vec::new();
-        for b in 0..=joints {
-            let origin_z = if b == 0 { 0.0 } else { z_joint(b - 1) };
-            let end_z = if b == joints { section } else { z_joint(b) };
-            let len = end_z - origin_z;
-            let has_disk = b == 0 || b % m == 0;
-            let disk_z = if b == 0 { 0.0 } else { 0.5 * h };
-            let name = if b == 0 {
-                "base".to_string()
-            } else {
-                format!("link{b}")
-            };
-            let builder = if b == 0 {
-                RigidBodyBuilder::fixed()
-            } else {
-                // Spring segment as a thin tube, plus the disk as a solid cylinder.
-                let ms = spring_mass_per_m * len;
-                let md = if has_disk { disk_m } else { 0.0 };
-                let mass = ms + md;
-                let com = (ms * len / 2.0 + md * disk_z) / mass;
-                let ixx = ms * (coil_r * coil_r / 2.0 + len * len / 12.0)
-                    + ms * (len / 2.0 - com).powi(2)
-                    + md * (3.0 * disk_r * disk_r + disk_t * disk_t) / 12.0
-                    + md * (disk_z - com).powi(2);
-                let izz = ms * coil_r * coil_r + md * disk_r * disk_r / 2.0;
-                let mp = MassProperties::new(v(0.0, 0.0, com), mass as f32, v(ixx, ixx, izz));
-                RigidBodyBuilder::dynamic()
-                    .additional_mass_properties(mp)
-                    .can_sleep(false)
-            };
-            let handle =
-                world.insert_body(builder.pose(Pose::from_translation(v(0.0, 0.0, origin_z))));
-            if has_disk {
-                disks.push(Disk {
-                    body: handle,
-                    center_local: v(0.0, 0.0, disk_z),
-                });
-                shapes.push(VisualShape {
-                    link: name.clone(),
-                    translation: [0.0, 0.0, disk_z as f32],
-                    rotation_xyzw: [0.0, 0.0, 0.0, 1.0],
-                    shape: Shape::Cylinder {
-                        radius: disk_r as f32,
-                        length: disk_t as f32,
-                    },
-                });
-            }
-            bodies.push(Body { name, handle });
+impl Geometry {
+    fn new(f: &TendonFile) -> Self {
+        let m = f.links_per_spring;
+        let ls = f.spring.free_length_m;
+        Self {
+            links_per_spring: m,
+            joints: f.springs * m,
+            link_m: ls / m as f64,
+            section_m: ls * f.springs as f64,
         }
+    }
 
-        let k_bend = (spring.bending_stiffness() * m as f64) as f32;
-        let k_twist = spring.torsional_stiffness() as f32;
-        let k_axial = spring.axial_stiffness() as f32;
-        let mut multibody = None;
-        // (child body, axis index, stiffness) of every implicit spring, set after the warm-up.
-        let mut springs: Vec<(RigidBodyHandle, usize, f32)> = Vec::new();
-        let speck = || {
+    /// Height of joint `j` at rest [m].
+    fn z_joint(&self, j: usize) -> f64 {
+        (j as f64 + 0.5) * self.link_m
+    }
+
+    /// Height of body `b`'s origin at rest [m]: the base at 0, body b at joint b-1.
+    fn origin_z(&self, b: usize) -> f64 {
+        if b == 0 {
+            0.0
+        } else {
+            self.z_joint(b - 1)
+        }
+    }
+
+    /// Whether body `b` carries a disk (the base and every spring's last link).
+    fn has_disk(&self, b: usize) -> bool {
+        b == 0 || b.is_multiple_of(self.links_per_spring)
+    }
+
+    /// Height of body `b`'s disk in its frame [m].
+    fn disk_z(&self, b: usize) -> f64 {
+        if b == 0 {
+            0.0
+        } else {
+            0.5 * self.link_m
+        }
+    }
+}
+
+/// Name of body `b`.
+fn link_name(b: usize) -> String {
+    if b == 0 {
+        "base".to_string()
+    } else {
+        format!("link{b}")
+    }
+}
+
+/// A fresh world with the options' gravity, time step and solver iterations.
+fn new_world(options: &TendonOptions) -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    let g = options.gravity_m_s2;
+    world.gravity = v(g[0], g[1], g[2]);
+    world.integration_parameters.dt = options.physics_dt_secs as f32;
+    world.integration_parameters.num_solver_iterations = options.solver_iterations.max(1);
+    world
+}
+
+/// Mass properties of body `b >= 1`: its spring segment as a thin tube, plus its disk as a
+/// solid cylinder.
+fn link_mass(f: &TendonFile, geo: &Geometry, b: usize) -> MassProperties {
+    let spring = &f.spring;
+    let coil_r = spring.coil_diameter_m / 2.0;
+    let (disk_r, disk_t) = (f.disk.radius_m, f.disk.thickness_m);
+    let end_z = if b == geo.joints {
+        geo.section_m
+    } else {
+        geo.z_joint(b)
+    };
+    let len = end_z - geo.origin_z(b);
+    let disk_z = geo.disk_z(b);
+    let ms = spring.mass_kg() / spring.free_length_m * len;
+    let md = if geo.has_disk(b) { f.disk.mass_kg } else { 0.0 };
+    let mass = ms + md;
+    let com = (ms * len / 2.0 + md * disk_z) / mass;
+    let ixx = ms * (coil_r * coil_r / 2.0 + len * len / 12.0)
+        + ms * (len / 2.0 - com).powi(2)
+        + md * (3.0 * disk_r * disk_r + disk_t * disk_t) / 12.0
+        + md * (disk_z - com).powi(2);
+    let izz = ms * coil_r * coil_r + md * disk_r * disk_r / 2.0;
+    MassProperties::new(v(0.0, 0.0, com), mass as f32, v(ixx, ixx, izz))
+}
+
+/// The main bodies, standing at rest: 0 is the fixed base, body b >= 1 spans joint b-1 to
+/// joint b (or the tip); and the disks among them.
+fn insert_bodies(
+    world: &mut PhysicsWorld,
+    f: &TendonFile,
+    geo: &Geometry,
+) -> (Vec<Body>, Vec<Disk>) {
+    let mut bodies = Vec::with_capacity(geo.joints + 1);
+    let mut disks = Vec::with_capacity(f.springs + 1);
+    for b in 0..=geo.joints {
+        let builder = if b == 0 {
+            RigidBodyBuilder::fixed()
+        } else {
             RigidBodyBuilder::dynamic()
-                .additional_mass_properties(MassProperties::new(
-                    Vector::ZERO,
-                    SPECK_KG,
-                    Vector::splat(1e-9),
-                ))
+                .additional_mass_properties(link_mass(f, geo, b))
                 .can_sleep(false)
         };
-        let lock_all_but = |free: JointAxesMask| JointAxesMask::all() & !free;
-        for j in 0..joints {
-            let parent = bodies[j].handle;
-            let child = bodies[j + 1].handle;
-            let origin_z = if j == 0 { 0.0 } else { z_joint(j - 1) };
-            let at = Pose::from_translation(v(0.0, 0.0, z_joint(j) - origin_z));
-            let axial = j % m == m / 2;
-            let world_pose = Pose::from_translation(v(0.0, 0.0, z_joint(j)));
-            let inter_x = world.insert_body(speck().pose(world_pose));
-            let mut free = JointAxesMask::ANG_X;
-            if axial {
-                free |= JointAxesMask::LIN_Z;
-            }
-            let mut first = GenericJointBuilder::new(lock_all_but(free)).local_frame1(at);
-            if axial {
-                first = first.limits(
-                    JointAxis::LinZ,
-                    [-(ls - spring.solid_length_m()) as f32, ls as f32],
-                );
-                springs.push((inter_x, 2, k_axial));
-            }
-            springs.push((inter_x, 3, k_bend));
-            let mut chain = vec![(parent, inter_x, first.build())];
-            if axial {
-                let inter_y = world.insert_body(speck().pose(world_pose));
-                chain.push((
-                    inter_x,
-                    inter_y,
-                    GenericJointBuilder::new(lock_all_but(JointAxesMask::ANG_Y)).build(),
-                ));
-                chain.push((
-                    inter_y,
-                    child,
-                    GenericJointBuilder::new(lock_all_but(JointAxesMask::ANG_Z)).build(),
-                ));
-                springs.push((inter_y, 4, k_bend));
-                springs.push((child, 5, k_twist));
-            } else {
-                chain.push((
-                    inter_x,
-                    child,
-                    GenericJointBuilder::new(lock_all_but(JointAxesMask::ANG_Y)).build(),
-                ));
-                springs.push((child, 4, k_bend));
-            }
-            for (p, c, joint) in chain {
-                let handle = world
-                    .multibody_joints
-                    .insert(p, c, joint, true)
-                    .ok_or_else(|| Error::Urdf {
-                        path: desc.path.clone(),
-                        message: "the chain could not be built as one multibody".into(),
-                    })?;
-                multibody = Some(handle);
+        let pose = Pose::from_translation(v(0.0, 0.0, geo.origin_z(b)));
+        let handle = world.insert_body(builder.pose(pose));
+        if geo.has_disk(b) {
+            disks.push(Disk {
+                body: handle,
+                center_local: v(0.0, 0.0, geo.disk_z(b)),
+            });
+        }
+        bodies.push(Body {
+            name: link_name(b),
+            handle,
+        });
+    }
+    (bodies, disks)
+}
+
+/// An implicit joint spring to set once the multibody exists: (child body, axis index,
+/// stiffness).
+type JointSpring = (RigidBodyHandle, usize, f32);
+
+/// A tiny dynamic body between two revolute joints at `pose`.
+fn insert_speck(world: &mut PhysicsWorld, pose: Pose) -> RigidBodyHandle {
+    let mass = MassProperties::new(Vector::ZERO, SPECK_KG, Vector::splat(1e-9));
+    world.insert_body(
+        RigidBodyBuilder::dynamic()
+            .additional_mass_properties(mass)
+            .can_sleep(false)
+            .pose(pose),
+    )
+}
+
+/// The joints of one bending point `j` (parent body j, child body j + 1): revolute X, then
+/// revolute Y through a speck; the middle joint of each spring also carries the axial
+/// compression (prismatic z, with the revolute X) and the torsion (revolute z, through one
+/// more speck). Returns the joints to insert and the springs they carry.
+fn bending_point(
+    world: &mut PhysicsWorld,
+    spring: &SpringSpec,
+    geo: &Geometry,
+    bodies: &[Body],
+    j: usize,
+) -> (
+    Vec<(RigidBodyHandle, RigidBodyHandle, GenericJoint)>,
+    Vec<JointSpring>,
+) {
+    let k_bend = (spring.bending_stiffness() * geo.links_per_spring as f64) as f32;
+    let k_twist = spring.torsional_stiffness() as f32;
+    let k_axial = spring.axial_stiffness() as f32;
+    let lock_all_but = |free: JointAxesMask| JointAxesMask::all() & !free;
+    let (parent, child) = (bodies[j].handle, bodies[j + 1].handle);
+    let at = Pose::from_translation(v(0.0, 0.0, geo.z_joint(j) - geo.origin_z(j)));
+    let axial = j % geo.links_per_spring == geo.links_per_spring / 2;
+    let world_pose = Pose::from_translation(v(0.0, 0.0, geo.z_joint(j)));
+    let mut springs = Vec::new();
+    let inter_x = insert_speck(world, world_pose);
+    let mut free = JointAxesMask::ANG_X;
+    if axial {
+        free |= JointAxesMask::LIN_Z;
+    }
+    let mut first = GenericJointBuilder::new(lock_all_but(free)).local_frame1(at);
+    if axial {
+        let ls = spring.free_length_m;
+        first = first.limits(
+            JointAxis::LinZ,
+            [-(ls - spring.solid_length_m()) as f32, ls as f32],
+        );
+        springs.push((inter_x, 2, k_axial));
+    }
+    springs.push((inter_x, 3, k_bend));
+    let mut chain = vec![(parent, inter_x, first.build())];
+    let revolute = |mask| GenericJointBuilder::new(lock_all_but(mask)).build();
+    if axial {
+        let inter_y = insert_speck(world, world_pose);
+        chain.push((inter_x, inter_y, revolute(JointAxesMask::ANG_Y)));
+        chain.push((inter_y, child, revolute(JointAxesMask::ANG_Z)));
+        springs.push((inter_y, 4, k_bend));
+        springs.push((child, 5, k_twist));
+    } else {
+        chain.push((inter_x, child, revolute(JointAxesMask::ANG_Y)));
+        springs.push((child, 4, k_bend));
+    }
+    (chain, springs)
+}
+
+/// Join the bodies into one multibody; returns it and the springs to set on its joints.
+fn join_bodies(
+    world: &mut PhysicsWorld,
+    desc: &TendonDescription,
+    geo: &Geometry,
+    bodies: &[Body],
+) -> Result<(MultibodyJointHandle, Vec<JointSpring>)> {
+    let urdf_error = |message: &str| Error::Urdf {
+        path: desc.path.clone(),
+        message: message.into(),
+    };
+    let mut multibody = None;
+    let mut springs = Vec::new();
+    for j in 0..geo.joints {
+        let (chain, point_springs) = bending_point(world, &desc.file.spring, geo, bodies, j);
+        springs.extend(point_springs);
+        for (p, c, joint) in chain {
+            let handle = world
+                .multibody_joints
+                .insert(p, c, joint, true)
+                .ok_or_else(|| urdf_error("the chain could not be built as one multibody"))?;
+            multibody = Some(handle);
+        }
+    }
+    let multibody = multibody.ok_or_else(|| urdf_error("no joints"))?;
+    Ok((multibody, springs))
+}
+
+/// Collapse the fixed root's free joint before addressing DoFs (see ArmPlant::new), then set
+/// the joints' implicit springs and damping.
+fn set_joint_springs(
+    world: &mut PhysicsWorld,
+    options: &TendonOptions,
+    multibody: MultibodyJointHandle,
+    springs: &[JointSpring],
+    spring: &SpringSpec,
+) {
+    world.integration_parameters.dt = 0.0;
+    world.step();
+    world.integration_parameters.dt = options.physics_dt_secs as f32;
+    let Some((mb, _)) = world.multibody_joints.get_mut(multibody) else {
+        return;
+    };
+    let angular_c = spring.angular_damping_nm_s_per_rad as f32;
+    let axial_c = spring.axial_damping_n_s_per_m as f32;
+    let mut damping = vec![angular_c; mb.ndofs()];
+    for (body, axis, k) in springs {
+        let Some(id) = mb
+            .links()
+            .find(|l| l.rigid_body_handle() == *body)
+            .map(|l| l.link_id())
+        else {
+            continue;
+        };
+        if let Some(link) = mb.link_mut(id) {
+            link.joint.set_spring(*axis, *k, 0.0);
+            if *axis == 2 {
+                damping[link.assembly_id()] = axial_c;
             }
         }
-        let multibody = multibody.ok_or_else(|| Error::Urdf {
-            path: desc.path.clone(),
-            message: "no joints".into(),
-        })?;
+    }
+    mb.damping_mut().copy_from_slice(&damping);
+}
 
-        // Collapse the fixed root's free joint before addressing DoFs (see ArmPlant::new).
-        world.integration_parameters.dt = 0.0;
-        world.step();
-        world.integration_parameters.dt = options.physics_dt_secs as f32;
-        if let Some((mb, _)) = world.multibody_joints.get_mut(multibody) {
-            let angular_c = spring.angular_damping_nm_s_per_rad as f32;
-            let axial_c = spring.axial_damping_n_s_per_m as f32;
-            let mut damping = vec![angular_c; mb.ndofs()];
-            for (body, axis, k) in &springs {
-                let Some(id) = mb
-                    .links()
-                    .find(|l| l.rigid_body_handle() == *body)
-                    .map(|l| l.link_id())
-                else {
-                    continue;
-                };
-                if let Some(link) = mb.link_mut(id) {
-                    link.joint.set_spring(*axis, *k, 0.0);
-                    if *axis == 2 {
-                        damping[link.assembly_id()] = axial_c;
-                    }
-                }
-            }
-            mb.damping_mut().copy_from_slice(&damping);
-        }
-
-        let r = f.tendons.radius_m;
-        let az: Vec<f64> = f
-            .tendons
+/// Tendon azimuths [rad] and eyelet offsets from a disk centre [m].
+fn eyelets(f: &TendonFile) -> ([f64; 3], [Vector; 3]) {
+    let r = f.tendons.radius_m;
+    // Validation asks for three azimuths; a short list reads as zeros.
+    let az = [0, 1, 2].map(|i| {
+        f.tendons
             .azimuths_deg
-            .iter()
-            .map(|a| a.to_radians())
-            .collect();
-        let eyelets = [0, 1, 2].map(|i| v(r * az[i].cos(), r * az[i].sin(), 0.0));
-        let inputs = match f.motor.input {
-            TendonInput::Length => (1..=3)
-                .map(|i| Channel::new(format!("l{i}"), Unit::M))
+            .get(i)
+            .map_or(0.0, |a| deg_to_rad(*a))
+    });
+    (az, az.map(|a| v(r * a.cos(), r * a.sin(), 0.0)))
+}
+
+/// The motors' input channels: length set-points or torques.
+fn motor_inputs(motor: &MotorSpec) -> Vec<Channel> {
+    match motor.input {
+        TendonInput::Length => (1..=3)
+            .map(|i| Channel::new(format!("l{i}"), Unit::M))
+            .collect(),
+        TendonInput::Torque => (1..=3)
+            .map(|i| Channel::new(format!("tau{i}"), Unit::Nm))
+            .collect(),
+    }
+}
+
+/// The camera's phi holds: a camera phi is noise while theta is within the camera's noise,
+/// so spring 1 and the whole section are read against the noise-free base, springs 2..
+/// between two noisy tags.
+struct PhiHolds {
+    measured: PhiHold,
+    truth: PhiHold,
+    springs: Vec<PhiHold>,
+}
+
+/// Noisy tags behind spring `i`'s reading (index from 0): the base is noise-free.
+fn noisy_tags(i: usize) -> usize {
+    if i == 0 {
+        1
+    } else {
+        2
+    }
+}
+
+impl PhiHolds {
+    fn new(camera: &CameraSpec, springs: usize) -> Self {
+        let sigma = camera.orientation_noise_rad;
+        Self {
+            measured: PhiHold::new(phi_undefined_below_rad(sigma, 1)),
+            truth: PhiHold::default(),
+            springs: (0..springs)
+                .map(|i| PhiHold::new(phi_undefined_below_rad(sigma, noisy_tags(i))))
                 .collect(),
-            TendonInput::Torque => (1..=3)
-                .map(|i| Channel::new(format!("tau{i}"), Unit::Nm))
-                .collect(),
-        };
-        // A camera phi is noise while theta is within the camera's noise: spring 1 and the
-        // whole section are read against the noise-free base, springs 2.. between two noisy tags.
-        let sigma = f.camera.orientation_noise_rad;
-        let phi_measured = PhiHold::new(phi_undefined_below_rad(sigma, 1));
-        let phi_springs: Vec<PhiHold> = (0..n_springs)
-            .map(|i| PhiHold::new(phi_undefined_below_rad(sigma, if i == 0 { 1 } else { 2 })))
-            .collect();
-        let phi_true = PhiHold::default();
-        let phi_note = |o: &str| -> Option<String> {
-            let camera = |hold: &PhiHold, theta: &str, tags: usize| {
-                let why = if sigma > 0.0 {
-                    format!(
-                        "{PHI_NOISE_MULTIPLE} x {theta}'s noise scale when straight: the camera's \
-                         {sigma} rad orientation noise x sqrt({tags}) for {tags} noisy tag(s)"
-                    )
-                } else {
-                    "straight; the camera has no orientation noise".to_string()
-                };
-                hold.note(theta, &why)
+        }
+    }
+
+    /// The note on a phi output saying when it is held, or `None` for other outputs.
+    fn note(&self, output: TendonOutput, camera: &CameraSpec) -> Option<String> {
+        let sigma = camera.orientation_noise_rad;
+        let read = |hold: &PhiHold, theta: &str, tags: usize| {
+            let why = if sigma > 0.0 {
+                format!(
+                    "{PHI_NOISE_MULTIPLE} x {theta}'s noise scale when straight: the camera's \
+                     {sigma} rad orientation noise x sqrt({tags}) for {tags} noisy tag(s)"
+                )
+            } else {
+                "straight; the camera has no orientation noise".to_string()
             };
-            match o {
-                "phi" => Some(camera(&phi_measured, "theta", 1)),
-                "phi_true" => Some(phi_true.note("theta_true", "straight; noise-free")),
-                _ => {
-                    let i = o.strip_prefix("phi_s")?.parse::<usize>().ok()?;
-                    let hold = phi_springs.get(i.checked_sub(1)?)?;
-                    Some(camera(
-                        hold,
-                        &format!("theta_s{i}"),
-                        if i == 1 { 1 } else { 2 },
-                    ))
-                }
-            }
+            hold.note(theta, &why)
         };
-        let outputs = f
-            .outputs
-            .iter()
-            .map(|o| {
-                let c = Channel::new(o.clone(), output_unit(o));
-                match phi_note(o) {
-                    Some(note) => c.with_note(note),
-                    None => c,
-                }
-            })
-            .collect();
+        match output {
+            TendonOutput::Phi => Some(read(&self.measured, "theta", 1)),
+            TendonOutput::PhiTrue => Some(self.truth.note("theta_true", "straight; noise-free")),
+            TendonOutput::SpringPhi(i) => {
+                let hold = self.springs.get(i)?;
+                Some(read(hold, &format!("theta_s{}", i + 1), noisy_tags(i)))
+            }
+            _ => None,
+        }
+    }
+}
+
+/// The output channels, with their notes.
+fn output_channels(f: &TendonFile, kinds: &[TendonOutput], holds: &PhiHolds) -> Vec<Channel> {
+    f.outputs
+        .iter()
+        .zip(kinds)
+        .map(|(name, kind)| {
+            let c = Channel::new(name.clone(), kind.unit());
+            match holds.note(*kind, &f.camera) {
+                Some(note) => c.with_note(note),
+                None => c,
+            }
+        })
+        .collect()
+}
+
+/// The scene's disks: a cylinder on every disk body.
+fn disk_shapes(f: &TendonFile, geo: &Geometry) -> Vec<VisualShape> {
+    (0..=geo.joints)
+        .filter(|b| geo.has_disk(*b))
+        .map(|b| VisualShape {
+            link: link_name(b),
+            translation: [0.0, 0.0, geo.disk_z(b) as f32],
+            rotation_xyzw: [0.0, 0.0, 0.0, 1.0],
+            shape: Shape::Cylinder {
+                radius: f.disk.radius_m as f32,
+                length: f.disk.thickness_m as f32,
+            },
+        })
+        .collect()
+}
+
+impl TendonPlant {
+    /// Build the plant: the multibody of springs and disks, the cables and motors, the camera
+    /// and the scene. Output names are parsed here, once (an unknown one is an error).
+    pub fn new(desc: TendonDescription, options: TendonOptions) -> Result<Self> {
+        let f = &desc.file;
+        let check = Check {
+            path: &desc.path,
+            text: None,
+        };
+        let output_kinds = TendonOutput::parse_all(&check, &f.outputs, f.springs)?;
+        let geo = Geometry::new(f);
+        let mut world = new_world(&options);
+        let (bodies, disks) = insert_bodies(&mut world, f, &geo);
+        let (multibody, springs) = join_bodies(&mut world, &desc, &geo, &bodies)?;
+        set_joint_springs(&mut world, &options, multibody, &springs, &f.spring);
+        let (azimuths_rad, eyelets) = eyelets(f);
+        let inputs = motor_inputs(&f.motor);
+        let holds = PhiHolds::new(&f.camera, f.springs);
+        let outputs = output_channels(f, &output_kinds, &holds);
+        let shapes = disk_shapes(f, &geo);
         let substeps =
             ((options.sample_time_secs / options.physics_dt_secs).round() as usize).max(1);
         let streams = options.streams();
-        let (noise_rng, drop_rng) = (
-            streams.rng(CAMERA_NOISE),
-            streams.rng(CAMERA_DROPPED_FRAMES),
-        );
         let disturbances = TendonDisturbances::new(
-            &desc.file.disturbances,
+            &f.disturbances,
             &streams,
             options.physics_dt_secs,
             options.physics_dt_secs * substeps as f64,
         );
         let mut plant = Self {
             disturbances,
-            phi_springs,
+            phi_springs: holds.springs,
             desc,
             options,
             world,
             multibody,
             bodies,
             disks,
+            azimuths_rad,
             eyelets,
             rest_path_m: 0.0,
             motor_angle_rad: [0.0; 3],
@@ -401,12 +564,13 @@ impl TendonPlant {
             tension_switches: [0; 3],
             inputs,
             outputs,
+            output_kinds,
             substeps,
             time_secs: 0.0,
-            noise_rng,
-            drop_rng,
-            phi_measured,
-            phi_true,
+            noise_rng: streams.rng(CAMERA_NOISE),
+            drop_rng: streams.rng(CAMERA_DROPPED_FRAMES),
+            phi_measured: holds.measured,
+            phi_true: holds.truth,
             last_frame: None,
             shapes,
         };
@@ -417,6 +581,11 @@ impl TendonPlant {
             .fold(0.0, f64::max);
         plant.update_cables();
         Ok(plant)
+    }
+
+    /// Tendon azimuths about the axis [rad], from the robot file's `tendons.azimuths_deg`.
+    pub fn azimuths_rad(&self) -> [f64; 3] {
+        self.azimuths_rad
     }
 
     /// The description this plant simulates.
@@ -502,14 +671,14 @@ impl TendonPlant {
         let k = self.desc.file.tendons.stiffness_n_per_m;
         let r = self.desc.file.motor.pulley_radius_m;
         let base_axis = self.disk_pose(0).rotation * Vector3::z();
-        for i in 0..3 {
-            self.path_m[i] = path_length(&eyelets[i]);
+        for (i, points) in eyelets.iter().enumerate() {
+            self.path_m[i] = path_length(points);
             let free = self.rest_path_m - r * self.motor_angle_rad[i];
             let mut tension = (k * (self.path_m[i] - free)).max(0.0);
             if let Some(f) = self.disturbances.friction.as_mut() {
                 tension = f.update(
                     i,
-                    &eyelets[i],
+                    points,
                     &base_axis,
                     tension,
                     self.path_m[i],
@@ -661,15 +830,6 @@ fn path_length(points: &[Vector3<f64>]) -> f64 {
     points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
 
-fn output_unit(name: &str) -> Unit {
-    match name {
-        "curvature" => Unit::PerM,
-        n if n.starts_with("tip_") || n.starts_with("length") || n == "arc_length" => Unit::M,
-        n if n.starts_with("tension") => Unit::N,
-        _ => Unit::Rad,
-    }
-}
-
 fn pcc_of(pose: &Isometry3<f64>) -> Pcc {
     let r: Rotation3<f64> = pose.rotation.to_rotation_matrix();
     Pcc::from_tip(&r, &pose.translation.vector)
@@ -706,32 +866,24 @@ impl Plant for TendonPlant {
             per_spring.push((p.theta, self.phi_springs[i].update(p.theta, p.phi)));
             prev = *pose;
         }
-        let spring_value = |name: &str, prefix: &str, pick: fn(&(f64, f64)) -> f64| {
-            name.strip_prefix(prefix)
-                .and_then(|i| i.parse::<usize>().ok())
-                .and_then(|i| per_spring.get(i.wrapping_sub(1)))
-                .map_or(f64::NAN, pick)
-        };
-        self.outputs
+        let spring =
+            |i: usize, pick: fn(&(f64, f64)) -> f64| per_spring.get(i).map_or(f64::NAN, pick);
+        self.output_kinds
             .iter()
-            .map(|c| match c.name.as_str() {
-                "theta" => measured.theta,
-                "phi" => phi,
-                "curvature" => measured.curvature(),
-                "arc_length" => measured.length,
-                "theta_true" => truth.theta,
-                "phi_true" => phi_true,
-                "tip_x" => tip.translation.x,
-                "tip_y" => tip.translation.y,
-                "tip_z" => tip.translation.z,
-                "length1" => self.path_m[0],
-                "length2" => self.path_m[1],
-                "length3" => self.path_m[2],
-                "tension1" => self.tension_n[0],
-                "tension2" => self.tension_n[1],
-                "tension3" => self.tension_n[2],
-                n if n.starts_with("theta_s") => spring_value(n, "theta_s", |s| s.0),
-                n => spring_value(n, "phi_s", |s| s.1),
+            .map(|kind| match *kind {
+                TendonOutput::Theta => measured.theta,
+                TendonOutput::Phi => phi,
+                TendonOutput::Curvature => measured.curvature(),
+                TendonOutput::ArcLength => measured.length,
+                TendonOutput::ThetaTrue => truth.theta,
+                TendonOutput::PhiTrue => phi_true,
+                TendonOutput::TipX => tip.translation.x,
+                TendonOutput::TipY => tip.translation.y,
+                TendonOutput::TipZ => tip.translation.z,
+                TendonOutput::Length(i) => self.path_m.get(i).copied().unwrap_or(f64::NAN),
+                TendonOutput::Tension(i) => self.tension_n.get(i).copied().unwrap_or(f64::NAN),
+                TendonOutput::SpringTheta(i) => spring(i, |s| s.0),
+                TendonOutput::SpringPhi(i) => spring(i, |s| s.1),
             })
             .collect()
     }

@@ -30,6 +30,7 @@ use crate::engine::streams::RecordStreams;
 use crate::robot::tendon_disturbances::{
     CameraDriftSpec, DisturbanceSpec, EyeletFrictionSpec, TorqueRippleSpec,
 };
+use crate::scenario::units::deg_to_rad;
 
 /// Purpose of the camera drift's random stream.
 pub const CAMERA_DRIFT: &str = "disturbance/camera_drift";
@@ -256,7 +257,7 @@ impl EyeletFriction {
             })
             .collect();
         let angle = |a: &Vector3<f64>, b: &Vector3<f64>| a.dot(b).clamp(-1.0, 1.0).acos();
-        let base_wrap = spec.base_wrap_angle_deg.to_radians();
+        let base_wrap = deg_to_rad(spec.base_wrap_angle_deg);
         let wraps: Vec<f64> = (0..pieces)
             .map(|j| match j {
                 0 => angle(base_axis, &dirs[0]) + base_wrap,
@@ -292,9 +293,9 @@ impl EyeletFriction {
         match (elapsed, t.material_m.len() == pieces) {
             (Some(dt), true) => {
                 let s0 = spec.presliding_displacement_m;
-                for j in 0..pieces {
+                for (j, m) in material.iter().enumerate().take(pieces) {
                     // Positive while the cable slides toward the base (pulled in).
-                    let slide = t.material_m[j] - material[j];
+                    let slide = t.material_m[j] - m;
                     if slide != 0.0 {
                         let target = slide.signum();
                         t.state[j] = target + (t.state[j] - target) * (-slide.abs() / s0).exp();
