@@ -6,8 +6,8 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use plantbench::record::Sink;
-use plantbench::robot::Robot;
 use plantbench::run::{run_scenario, RunOptions};
+use plantbench::scenario::robot::Robot;
 use plantbench::scenario::{Scenario, ScenarioFile};
 
 /// Physics-simulation benchmark harness for robot system identification and control.

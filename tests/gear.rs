@@ -9,7 +9,7 @@
 mod common;
 
 use plantbench::plant::Plant;
-use plantbench::robot::RobotDescription;
+use plantbench::scenario::robot::RobotDescription;
 use plantbench::sim::{ArmOptions, ArmPlant};
 
 const G: f64 = 9.81;

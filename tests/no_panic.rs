@@ -8,7 +8,8 @@ use plantbench::bounded::{clamp, saturate, Probability};
 use plantbench::config::Check;
 use plantbench::control::ReferenceModel;
 use plantbench::excite::SignalSpec;
-use plantbench::robot::actuator::{DcMotor, Servo, ServoState};
+use plantbench::robot::actuator::ServoState;
+use plantbench::scenario::robot::actuator::{DcMotor, Servo};
 
 fn check() -> Check<'static> {
     Check {

@@ -4,7 +4,7 @@
 mod common;
 
 use plantbench::plant::Plant;
-use plantbench::robot::ServomotorDescription;
+use plantbench::scenario::robot::ServomotorDescription;
 use plantbench::sim::ServomotorPlant;
 
 /// Unit-step response of (r4 s + r5) / (r1 s^4 + r2 s^3 + r3 s^2 + r4 s + r5) in controllable

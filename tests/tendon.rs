@@ -3,7 +3,7 @@
 mod common;
 
 use plantbench::plant::Plant;
-use plantbench::robot::tendon::TendonDescription;
+use plantbench::scenario::robot::tendon::TendonDescription;
 use plantbench::sim::pcc::Pcc;
 use plantbench::sim::{TendonOptions, TendonPlant};
 
@@ -290,7 +290,7 @@ fn sixty_seconds_of_the_shipped_5_spring_aprbs_stay_finite_without_chatter() {
     let s = Scenario::load(&common::root().join("scenarios/tendon5_aprbs.toml")).expect("loads");
     let e = &s.experiments[0];
     assert!(e.samples as f64 * s.file.simulation.sample_time_secs >= 60.0);
-    let Some(plantbench::robot::Robot::Tendon(desc)) = &s.robot else {
+    let Some(plantbench::scenario::robot::Robot::Tendon(desc)) = &s.robot else {
         panic!("a tendon robot")
     };
     let options = TendonOptions {
@@ -364,7 +364,7 @@ fn camera_noise_and_dropped_frames_are_as_configured() {
 #[test]
 fn torque_input_holds_tension_equal_to_torque_over_pulley_radius() {
     let mut d = chain(1);
-    d.file.motor.input = plantbench::robot::tendon::TendonInput::Torque;
+    d.file.motor.input = plantbench::scenario::robot::tendon::TendonInput::Torque;
     let r = d.file.motor.pulley_radius_m;
     let mut p = plant(d, ZERO_G);
     assert_eq!(p.inputs()[0].name, "tau1");

@@ -4,7 +4,7 @@
 mod common;
 
 use plantbench::plant::Plant;
-use plantbench::robot::tendon::{TendonDescription, TendonInput};
+use plantbench::scenario::robot::tendon::{TendonDescription, TendonInput};
 use plantbench::sim::tendon_disturbances::{GaussMarkov, TorqueRipple};
 use plantbench::sim::{TendonOptions, TendonPlant};
 use rand::SeedableRng;

@@ -6,7 +6,7 @@ mod common;
 
 use std::f64::consts::PI;
 
-use plantbench::robot::tendon::TendonDescription;
+use plantbench::scenario::robot::tendon::TendonDescription;
 use plantbench::scenario::units::deg_to_rad;
 use plantbench::scenario::Scenario;
 use plantbench::sim::{TendonOptions, TendonPlant};

@@ -18,7 +18,7 @@ use crate::error::{Error, Result};
 use crate::excite::ValidSignal;
 use crate::plant::Plant;
 use crate::robot::urdf::JointKind;
-use crate::robot::Robot;
+use crate::scenario::robot::Robot;
 use crate::sim::{ArmOptions, ArmPlant, Drive, ServomotorPlant, TendonOptions, TendonPlant};
 
 /// A validated scenario, ready to run.

@@ -6,6 +6,7 @@ mod excitation;
 pub mod hammerstein_wiener;
 pub mod identify;
 pub mod load;
+pub mod robot;
 pub mod schema;
 pub mod sweep;
 pub mod units;

@@ -10,9 +10,10 @@ use crate::channel::{Channel, Unit};
 use crate::engine::streams::{sensor_noise, RandomStreams, RecordStreams};
 use crate::error::{Error, Result};
 use crate::plant::{check_inputs, LinkPose, Plant, Scene, VisualShape};
-use crate::robot::actuator::{ActuatorSpec, GearState, ServoState};
+use crate::robot::actuator::{GearState, ServoState};
 use crate::robot::urdf::{Inertial, Joint, JointKind, RobotModel};
-use crate::robot::RobotDescription;
+use crate::scenario::robot::actuator::ActuatorSpec;
+use crate::scenario::robot::RobotDescription;
 
 /// How the plant's inputs reach the joints.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]

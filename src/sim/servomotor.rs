@@ -10,7 +10,7 @@ use crate::channel::{Channel, Unit};
 use crate::engine::streams::{sensor_noise, RecordStreams};
 use crate::error::{Error, Result};
 use crate::plant::{check_inputs, Plant};
-use crate::robot::servomotor::{ServoInput, ServomotorDescription};
+use crate::scenario::robot::servomotor::{ServoInput, ServomotorDescription};
 
 /// The plant's one output: the output-shaft angle.
 const OUTPUT: &str = "theta";

@@ -29,7 +29,7 @@ use crate::config::Check;
 use crate::engine::streams::{RandomStreams, RecordStreams, CAMERA_DROPPED_FRAMES, CAMERA_NOISE};
 use crate::error::{Error, Result};
 use crate::plant::{check_inputs, LinkPose, Overlay, Plant, Scene, Shape, VisualShape};
-use crate::robot::tendon::{
+use crate::scenario::robot::tendon::{
     CameraSpec, MotorSpec, SpringSpec, TendonDescription, TendonFile, TendonInput, TendonOutput,
 };
 use crate::scenario::units::deg_to_rad;

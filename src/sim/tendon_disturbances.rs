@@ -27,7 +27,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use crate::engine::streams::RecordStreams;
-use crate::robot::tendon_disturbances::{
+use crate::scenario::robot::tendon_disturbances::{
     CameraDriftSpec, DisturbanceSpec, EyeletFrictionSpec, TorqueRippleSpec,
 };
 use crate::scenario::units::deg_to_rad;

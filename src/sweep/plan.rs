@@ -8,7 +8,7 @@ use sha2::{Digest, Sha256};
 
 use crate::config::parse_toml;
 use crate::error::{Error, Result};
-use crate::robot::Robot;
+use crate::scenario::robot::Robot;
 use crate::scenario::sweep::{KeyPath, Overrides, SweepMode, Target};
 use crate::scenario::ScenarioFile;
 

@@ -5,7 +5,7 @@ pub mod two_link;
 
 use std::path::{Path, PathBuf};
 
-use plantbench::robot::RobotDescription;
+use plantbench::scenario::robot::RobotDescription;
 use plantbench::sim::{ArmOptions, ArmPlant, Drive};
 
 pub fn root() -> PathBuf {
