@@ -1,5 +1,5 @@
-//! Controllers behind the `Controller` seam, their scenario specs and the metrics that score
-//! them.
+//! Controllers behind the `Controller` seam and the metrics that score them. Their scenario
+//! entries (`ControllerSpec` and the `*Spec` of each kind) are in `scenario::controller`.
 
 pub mod feed_forward;
 pub mod gain_schedule;
@@ -9,16 +9,14 @@ pub mod metrics;
 pub mod mrac;
 pub mod pid;
 pub mod reference_model;
-pub mod spec;
 
-pub use feed_forward::{FeedForward, FeedForwardSpec};
-pub use gain_schedule::{GainPoint, GainSchedule, GainScheduleSpec, ScheduleVariable};
-pub use lyapunov::{lyapunov_2x2, LyapunovMrac, LyapunovMracSpec, PlantSign};
+pub use feed_forward::FeedForward;
+pub use gain_schedule::GainSchedule;
+pub use lyapunov::{lyapunov_2x2, LyapunovMrac};
 pub use metrics::{step_info, tracking_metrics, StepInfo, TrackingMetrics};
-pub use mrac::{AdaptiveGainSpec, MitMrac, MitMracSpec};
-pub use pid::{Pid, PidSpec};
+pub use mrac::MitMrac;
+pub use pid::Pid;
 pub use reference_model::ReferenceModel;
-pub use spec::ControllerSpec;
 
 /// What an internal controller signal is, for the runner to record and use it without
 /// reading its name.

@@ -17,57 +17,13 @@
 //! While the unclamped output exceeds the limit the plant does not see the law the gradient
 //! assumes, so adaptation and integration freeze.
 
-use schemars::JsonSchema;
-use serde::{Deserialize, Serialize};
-
 use super::measured_rate::MeasuredRate;
-use super::pid::default_filter;
 use super::reference_model::ReferenceModel;
 use super::{saturate, Controller, ControllerSignal, SignalKind, SignalUnit};
-use crate::config::Check;
 use crate::error::Result;
-
-/// One adapted gain: start value, adaptation gain and the interval it is kept in.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct AdaptiveGainSpec {
-    /// Gain at start.
-    pub initial: f64,
-    /// Adaptation gain (>= 0; 0 keeps the gain fixed). Unit: gain / (s * e_m * psi).
-    pub gamma: f64,
-    /// Lower bound of the gain (may be -inf).
-    pub min: f64,
-    /// Upper bound of the gain (may be inf).
-    pub max: f64,
-}
+use crate::scenario::controller::mrac::{AdaptiveGainSpec, MitMracSpec};
 
 impl AdaptiveGainSpec {
-    pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
-        check.finite(&format!("{key}.initial"), self.initial)?;
-        check.non_negative(&format!("{key}.gamma"), self.gamma)?;
-        for (name, v) in [("min", self.min), ("max", self.max)] {
-            if v.is_nan() {
-                return Err(check.error(&format!("{key}.{name}"), "NaN is not a bound"));
-            }
-        }
-        if self.min > self.max {
-            return Err(check.error(
-                &format!("{key}.min"),
-                format!("min {} must not exceed max {}", self.min, self.max),
-            ));
-        }
-        if !(self.min..=self.max).contains(&self.initial) {
-            return Err(check.error(
-                &format!("{key}.initial"),
-                format!(
-                    "{} must lie in [min, max] = [{}, {}]",
-                    self.initial, self.min, self.max
-                ),
-            ));
-        }
-        Ok(())
-    }
-
     pub(crate) fn clamp(&self, v: f64) -> f64 {
         // max/min rather than clamp: never panics on an unvalidated min > max.
         v.max(self.min).min(self.max)
@@ -81,48 +37,6 @@ impl AdaptiveGainSpec {
         } else {
             gain
         }
-    }
-}
-
-/// MIT-rule adaptive PID.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct MitMracSpec {
-    /// Natural frequency of the reference model [rad/s].
-    pub wn_rad_s: f64,
-    /// Damping ratio of the reference model.
-    pub zeta: f64,
-    pub kp: AdaptiveGainSpec,
-    pub ki: AdaptiveGainSpec,
-    pub kd: AdaptiveGainSpec,
-    /// Divide the step by `alpha + psi' psi`, which bounds it whatever the signal amplitude.
-    #[serde(default)]
-    pub normalised: bool,
-    /// Regularisation of the normalised rule (> 0), in psi units squared.
-    #[serde(default = "default_alpha")]
-    pub alpha: f64,
-    /// Time constant of the derivative filter [s].
-    #[serde(default = "default_filter")]
-    pub derivative_filter_secs: f64,
-    /// Symmetric actuator limit.
-    pub output_limit: f64,
-}
-
-fn default_alpha() -> f64 {
-    1.0
-}
-
-impl MitMracSpec {
-    pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
-        let k = |f: &str| format!("{key}.{f}");
-        check.positive(&k("wn_rad_s"), self.wn_rad_s)?;
-        check.positive(&k("zeta"), self.zeta)?;
-        self.kp.validate(check, &k("kp"))?;
-        self.ki.validate(check, &k("ki"))?;
-        self.kd.validate(check, &k("kd"))?;
-        check.positive(&k("alpha"), self.alpha)?;
-        check.positive(&k("derivative_filter_secs"), self.derivative_filter_secs)?;
-        check.positive(&k("output_limit"), self.output_limit)
     }
 }
 
@@ -236,6 +150,9 @@ pub(crate) mod tests {
     use super::*;
     use nalgebra::{Matrix3, Vector2};
 
+    /// One simulated sample: (y, u, the controller's signals).
+    pub(crate) type Row = (f64, f64, Vec<(&'static str, f64)>);
+
     /// Exact ZOH discretisation of the DC-motor position plant `K / (s (tau s + 1))`.
     pub(crate) struct Motor {
         phi: nalgebra::Matrix2<f64>,
@@ -278,11 +195,7 @@ pub(crate) mod tests {
     }
 
     /// Closed loop on the motor; returns per-sample (y, u, signals).
-    pub(crate) fn run(
-        c: &mut dyn Controller,
-        gain: f64,
-        periods: usize,
-    ) -> Vec<(f64, f64, Vec<(&'static str, f64)>)> {
+    pub(crate) fn run(c: &mut dyn Controller, gain: f64, periods: usize) -> Vec<Row> {
         let mut plant = Motor::new(gain, TAU, TS);
         (0..periods * PERIOD)
             .map(|k| {
@@ -322,7 +235,7 @@ pub(crate) mod tests {
         }
     }
 
-    fn iae_e_m(rows: &[(f64, f64, Vec<(&'static str, f64)>)], period: usize) -> f64 {
+    fn iae_e_m(rows: &[Row], period: usize) -> f64 {
         rows[period * PERIOD..(period + 1) * PERIOD]
             .iter()
             .map(|r| signal(&r.2, "e_m").abs() * TS)
@@ -380,7 +293,7 @@ pub(crate) mod tests {
         }
     }
 
-    fn max_abs_e_m(rows: &[(f64, f64, Vec<(&'static str, f64)>)]) -> f64 {
+    fn max_abs_e_m(rows: &[Row]) -> f64 {
         rows.iter()
             .map(|r| signal(&r.2, "e_m").abs())
             .fold(

@@ -4,11 +4,12 @@
 //! signal from the record's streams.
 
 use crate::channel::Channel;
-use crate::control::{Controller, ControllerSpec, SignalKind, SignalUnit};
+use crate::control::{Controller, SignalKind, SignalUnit};
 use crate::data::{Role, Series};
 use crate::error::{Error, Result};
 use crate::plant::Plant;
 use crate::scenario::control::ControlRun;
+use crate::scenario::controller::ControllerSpec;
 use crate::scenario::Experiment;
 
 use super::streams::{disturbance, reference, RecordStreams};

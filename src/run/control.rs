@@ -5,7 +5,6 @@ use std::collections::BTreeMap;
 
 use crate::channel::{Channel, Unit};
 use crate::control::metrics::{step_info, tracking_metrics};
-use crate::control::ControllerSpec;
 use crate::data::Dataset;
 use crate::engine::{self, Plan, RecordStreams};
 use crate::error::{Error, Result};
@@ -14,6 +13,7 @@ use crate::ident::hw::{HwModel, HwPlant};
 use crate::plant::Plant;
 use crate::record::control_summary::LoopMetrics;
 use crate::scenario::control::{ControlPlantSpec, ControlRun};
+use crate::scenario::controller::ControllerSpec;
 
 /// A Hammerstein-Wiener model identified in this run, with the input means its data were
 /// centred on. As a plant its output starts at 0: the runs measure moves, not positions.

@@ -7,11 +7,11 @@ use std::collections::BTreeMap;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::controller::{ControllerSpec, PidSpec};
 use super::schema::ValueUnit;
 use super::units::RAD_PER_DEG;
 use crate::channel::{Channel, Unit};
 use crate::config::Check;
-use crate::control::{ControllerSpec, PidSpec};
 use crate::error::Result;
 use crate::excite::{SignalSpec, ValidSignal};
 

@@ -6,12 +6,12 @@ use std::path::{Path, PathBuf};
 
 use super::budget::{check_data_file, Limits, PlantShape, ResourceEstimate};
 use super::control::{resolve_controls, Channels, ControlPlantSpec, ControlRun};
+use super::controller::PidSpec;
 use super::schema::{DriveSpec, ScenarioFile, ValueUnit};
 use super::sweep::{Overrides, Target};
 use super::units::{deg_to_rad, RAD_PER_DEG};
 use crate::channel::{Channel, Unit};
 use crate::config::{parse_toml, Check};
-use crate::control::PidSpec;
 use crate::data::{load_dataset, Dataset};
 use crate::engine::streams::{RandomStreams, RecordStreams};
 use crate::error::{Error, Result};

@@ -2,6 +2,7 @@
 
 pub mod budget;
 pub mod control;
+pub mod controller;
 mod excitation;
 pub mod hammerstein_wiener;
 pub mod identify;

@@ -8,9 +8,9 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::control::{ControlSpec, ControllerSetSpec};
+use super::controller::PidSpec;
 use super::identify::IdentifySpec;
 use super::sweep::SweepSpec;
-use crate::control::PidSpec;
 use crate::data::DatasetFileSpec;
 use crate::excite::SignalSpec;
 

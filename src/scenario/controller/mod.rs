@@ -6,13 +6,20 @@ use std::path::Path;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::feed_forward::{FeedForward, FeedForwardSpec};
-use super::gain_schedule::{GainSchedule, GainScheduleSpec};
-use super::lyapunov::{LyapunovMrac, LyapunovMracSpec};
-use super::mrac::{AdaptiveGainSpec, MitMrac, MitMracSpec};
-use super::pid::{Pid, PidSpec};
-use super::Controller;
+pub mod feed_forward;
+pub mod gain_schedule;
+pub mod lyapunov;
+pub mod mrac;
+pub mod pid;
+
+pub use feed_forward::FeedForwardSpec;
+pub use gain_schedule::{GainPoint, GainScheduleSpec, ScheduleVariable};
+pub use lyapunov::{LyapunovMracSpec, PlantSign};
+pub use mrac::{AdaptiveGainSpec, MitMracSpec};
+pub use pid::PidSpec;
+
 use crate::config::Check;
+use crate::control::{Controller, FeedForward, GainSchedule, LyapunovMrac, MitMrac, Pid};
 use crate::error::Result;
 
 /// A controller, selected by `kind`.
