@@ -7,10 +7,11 @@ use std::collections::BTreeMap;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::controller::{ControllerSpec, PidSpec};
 use super::schema::ValueUnit;
+use super::units::RAD_PER_DEG;
 use crate::channel::{Channel, Unit};
 use crate::config::Check;
-use crate::control::{ControllerSpec, PidSpec};
 use crate::error::Result;
 use crate::excite::{SignalSpec, ValidSignal};
 
@@ -332,9 +333,7 @@ pub(super) fn resolve_controls(
                 let r = &c.references[ri];
                 let scale = match r.unit {
                     ValueUnit::Si => 1.0,
-                    ValueUnit::Deg if outputs[output].unit == Unit::Rad => {
-                        std::f64::consts::PI / 180.0
-                    }
+                    ValueUnit::Deg if outputs[output].unit == Unit::Rad => RAD_PER_DEG,
                     ValueUnit::Deg => {
                         return Err(check.error(
                             &key("references"),

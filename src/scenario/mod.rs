@@ -2,12 +2,15 @@
 
 pub mod budget;
 pub mod control;
+pub mod controller;
 mod excitation;
 pub mod hammerstein_wiener;
 pub mod identify;
 pub mod load;
+pub mod robot;
 pub mod schema;
 pub mod sweep;
+pub mod units;
 
 pub use budget::{IdentifyEstimate, Limits, RecordEstimate, ResourceEstimate};
 pub use load::{Experiment, InputDrive, Scenario};

@@ -11,7 +11,7 @@ use crate::engine::streams::{sensor_noise, RecordStreams};
 use crate::error::{Error, Result};
 use crate::linsys::zoh;
 use crate::plant::{check_inputs, Plant};
-use crate::robot::servomotor::{ServoInput, ServomotorDescription};
+use crate::scenario::robot::servomotor::{ServoInput, ServomotorDescription};
 
 /// The plant's one output: the output-shaft angle.
 const OUTPUT: &str = "theta";
