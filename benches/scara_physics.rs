@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use criterion::{BenchmarkId, Criterion, Throughput};
 use plantbench::plant::Plant;
-use plantbench::robot::RobotDescription;
+use plantbench::scenario::robot::RobotDescription;
 use plantbench::sim::{ArmOptions, ArmPlant, Drive};
 
 #[path = "../tests/common/two_link.rs"]

@@ -10,7 +10,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use plantbench::plant::Plant;
-use plantbench::robot::tendon::TendonDescription;
+use plantbench::scenario::robot::tendon::TendonDescription;
 use plantbench::sim::{TendonOptions, TendonPlant};
 
 fn plant(springs: usize, links: usize) -> TendonPlant {

@@ -496,7 +496,7 @@ fn write_report(path: &Path, text: &str) -> anyhow::Result<()> {
 }
 
 /// The signal's kind as written in the file.
-fn kind(signal: &plantbench::excite::SignalSpec) -> String {
+fn kind(signal: &plantbench::scenario::signal::SignalSpec) -> String {
     serde_json::to_value(signal)
         .ok()
         .and_then(|v| v.get("kind").and_then(|k| k.as_str()).map(String::from))

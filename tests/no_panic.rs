@@ -7,9 +7,9 @@ use std::path::Path;
 use plantbench::bounded::{clamp, saturate, Probability};
 use plantbench::config::Check;
 use plantbench::control::ReferenceModel;
-use plantbench::excite::SignalSpec;
 use plantbench::robot::actuator::ServoState;
 use plantbench::scenario::robot::actuator::{DcMotor, Servo};
+use plantbench::scenario::signal::SignalSpec;
 
 fn check() -> Check<'static> {
     Check {

@@ -3,50 +3,11 @@
 //! keeping the PRBS's spread of hold times.
 
 use rand::Rng;
-use schemars::JsonSchema;
-use serde::{Deserialize, Serialize};
 
-use super::prbs::{bits, one, validate_clocking, Lfsr};
-use crate::config::Check;
-use crate::error::Result;
-
-/// A new level, uniform in `[low, high]`, at the first sample and at every sample where the
-/// PRBS of the same `order`, `clock_samples` and `shift_clocks` switches; held in between.
-///
-/// Without `shift_clocks` the register start is drawn from the signal's random stream
-/// (uniform over the register period) before the levels, so two records get different
-/// switching instants as well as different levels. An explicit `shift_clocks` fixes the
-/// start, as MATLAB's `idinput` does: then only the levels depend on the stream.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Aprbs {
-    /// Register order n (2..=24) of the underlying PRBS.
-    pub order: u32,
-    /// Samples per PRBS clock (>= 1).
-    #[serde(default = "one")]
-    pub clock_samples: usize,
-    /// PRBS clocks to skip at the start. Leave it out to draw the start from the signal's
-    /// random stream (different switching instants per record); set it for a fixed start.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub shift_clocks: Option<u64>,
-    pub low: f64,
-    pub high: f64,
-}
+use super::prbs::{bits, Lfsr};
+use crate::scenario::signal::aprbs::Aprbs;
 
 impl Aprbs {
-    pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
-        validate_clocking(check, key, self.order, self.clock_samples)?;
-        check.finite(&format!("{key}.low"), self.low)?;
-        check.finite(&format!("{key}.high"), self.high)?;
-        if self.high < self.low {
-            return Err(check.error(
-                &format!("{key}.high"),
-                format!("{} must be >= low = {}", self.high, self.low),
-            ));
-        }
-        Ok(())
-    }
-
     /// `n` samples; the register start (unless `shift_clocks` is given) and then every level
     /// come from `rng`.
     pub(super) fn generate(&self, n: usize, rng: &mut impl Rng) -> Vec<f64> {
@@ -70,7 +31,7 @@ impl Aprbs {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::excite::prbs::Prbs;
+    use crate::scenario::signal::Prbs;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 

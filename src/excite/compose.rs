@@ -1,31 +1,10 @@
 //! Building experiments from pieces: sums, back-to-back parts and step sequences.
 
 use rand::Rng;
-use schemars::JsonSchema;
-use serde::{Deserialize, Serialize};
 
-use super::signal::SignalSpec;
-use crate::config::Check;
-use crate::error::Result;
-
-/// Sample-wise sum of `signals`, generated in order from the same generator.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Sum {
-    pub signals: Vec<SignalSpec>,
-}
+use crate::scenario::signal::compose::{After, Concat, Staircase, Steps, Sum};
 
 impl Sum {
-    pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
-        if self.signals.is_empty() {
-            return Err(check.error(&format!("{key}.signals"), "needs at least one signal"));
-        }
-        for (i, s) in self.signals.iter().enumerate() {
-            s.validate(check, &format!("{key}.signals[{i}]"))?;
-        }
-        Ok(())
-    }
-
     pub(super) fn generate<R: Rng>(&self, n: usize, ts_secs: f64, rng: &mut R) -> Vec<f64> {
         let mut out = vec![0.0; n];
         for s in &self.signals {
@@ -37,48 +16,7 @@ impl Sum {
     }
 }
 
-/// One piece of a `concat`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Part {
-    pub duration_secs: f64,
-    pub signal: SignalSpec,
-}
-
-/// What a `concat` does after its last part.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum After {
-    /// Hold the last sample.
-    #[default]
-    Hold,
-    /// Start again with the first part (the same samples, not new random draws).
-    Repeat,
-}
-
-/// Parts back to back: part i starts at sample `round(T_i / ts)`, `T_i` the sum of the
-/// earlier durations, and is generated for its own length with its own time origin.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Concat {
-    pub parts: Vec<Part>,
-    #[serde(default)]
-    pub after: After,
-}
-
 impl Concat {
-    pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
-        if self.parts.is_empty() {
-            return Err(check.error(&format!("{key}.parts"), "needs at least one part"));
-        }
-        for (i, p) in self.parts.iter().enumerate() {
-            check.positive(&format!("{key}.parts[{i}].duration_secs"), p.duration_secs)?;
-            p.signal
-                .validate(check, &format!("{key}.parts[{i}].signal"))?;
-        }
-        Ok(())
-    }
-
     pub(super) fn generate<R: Rng>(&self, n: usize, ts_secs: f64, rng: &mut R) -> Vec<f64> {
         let mut out = Vec::with_capacity(n);
         let mut t = 0.0;
@@ -104,33 +42,7 @@ impl Concat {
     }
 }
 
-/// Levels `start + j * step` for `j = 0..count`, each held `step_duration_secs`; the last
-/// level then holds, or the staircase starts again with `repeat`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Staircase {
-    pub start: f64,
-    pub step: f64,
-    pub step_duration_secs: f64,
-    pub count: usize,
-    #[serde(default)]
-    pub repeat: bool,
-}
-
 impl Staircase {
-    pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
-        check.finite(&format!("{key}.start"), self.start)?;
-        check.finite(&format!("{key}.step"), self.step)?;
-        check.positive(
-            &format!("{key}.step_duration_secs"),
-            self.step_duration_secs,
-        )?;
-        if self.count == 0 {
-            return Err(check.error(&format!("{key}.count"), "must be >= 1"));
-        }
-        Ok(())
-    }
-
     pub(super) fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
         let values: Vec<f64> = (0..self.count)
             .map(|j| self.start + j as f64 * self.step)
@@ -139,27 +51,7 @@ impl Staircase {
     }
 }
 
-/// The given `values`, each held `hold_secs`; the last then holds, or all repeat.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Steps {
-    pub values: Vec<f64>,
-    pub hold_secs: f64,
-    #[serde(default)]
-    pub repeat: bool,
-}
-
 impl Steps {
-    pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
-        if self.values.is_empty() {
-            return Err(check.error(&format!("{key}.values"), "needs at least one value"));
-        }
-        for (i, v) in self.values.iter().enumerate() {
-            check.finite(&format!("{key}.values[{i}]"), *v)?;
-        }
-        check.positive(&format!("{key}.hold_secs"), self.hold_secs)
-    }
-
     pub(super) fn generate(&self, n: usize, ts_secs: f64) -> Vec<f64> {
         held(&self.values, self.hold_secs, self.repeat, n, ts_secs)
     }
@@ -190,7 +82,8 @@ fn held(values: &[f64], hold_secs: f64, repeat: bool, n: usize, ts_secs: f64) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::excite::prbs::Prbs;
+    use crate::scenario::signal::Prbs;
+    use crate::scenario::signal::{Part, SignalSpec};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 

@@ -2,37 +2,9 @@
 //! grows over the record, so short pulses excite fast dynamics and long ones reach steady
 //! state (friction, gravity, static gain) within one experiment.
 
-use schemars::JsonSchema;
-use serde::{Deserialize, Serialize};
-
-use crate::config::Check;
-use crate::error::Result;
-
-/// Pulse `k = 0, 1, 2, ...` lasts `width_k = first_width_samples + k * growth_samples`
-/// samples (linear growth) at `offset + (-1)^k * amplitude`; pulses follow back to back from
-/// sample 0, the first one positive.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Gcps {
-    pub amplitude: f64,
-    #[serde(default)]
-    pub offset: f64,
-    /// Width of the first pulse, in samples (>= 1).
-    pub first_width_samples: usize,
-    /// Samples added to each following pulse's width.
-    pub growth_samples: usize,
-}
+use crate::scenario::signal::gcps::Gcps;
 
 impl Gcps {
-    pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
-        check.finite(&format!("{key}.amplitude"), self.amplitude)?;
-        check.finite(&format!("{key}.offset"), self.offset)?;
-        if self.first_width_samples == 0 {
-            return Err(check.error(&format!("{key}.first_width_samples"), "must be >= 1"));
-        }
-        Ok(())
-    }
-
     /// Width of pulse `k` in samples.
     pub fn width(&self, k: usize) -> usize {
         self.first_width_samples

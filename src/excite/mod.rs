@@ -1,4 +1,5 @@
-//! Excitation signals and reference trajectories, generated as sampled sequences.
+//! Excitation signals and reference trajectories, generated as sampled sequences from the
+//! validated signal entries of `scenario::signal`.
 
 pub mod aprbs;
 pub mod chirp;
@@ -11,4 +12,3 @@ pub mod signal;
 pub mod trajectory;
 
 pub use multisine::crest_factor;
-pub use signal::{SignalSpec, ValidSignal};

@@ -1,140 +1,19 @@
-//! The signal enum of a scenario entry and its dispatch. The skeleton's simple signals live
-//! here; each further family has its own file. Every random signal takes all randomness from
-//! the generator it is given, so a scenario and seed give bit-identical samples.
+//! Generating a signal's samples: the dispatch over the kinds of
+//! [`SignalSpec`](crate::scenario::signal::SignalSpec), for validated signals only. Every
+//! random signal takes all randomness from the generator it is given, so a scenario and seed
+//! give bit-identical samples.
 
 use rand::Rng;
-use schemars::JsonSchema;
-use serde::{Deserialize, Serialize};
 
-use super::aprbs::Aprbs;
-use super::chirp::Chirp;
-use super::compose::{Concat, Staircase, Steps, Sum};
-use super::gcps::Gcps;
-use super::multisine::Multisine;
-use super::noise::FilteredNoise;
-use super::prbs::Prbs;
-use super::trajectory::{cubic_at, CubicChain, Trapezoid};
+use super::trajectory::cubic_at;
 use crate::bounded::Probability;
-use crate::config::Check;
-use crate::error::Result;
-
-/// A signal, in the unit of the channel it drives (or of the `unit` its entry declares).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum SignalSpec {
-    /// A constant value.
-    Constant { value: f64 },
-    /// `from` before `at_secs`, `to` from then on.
-    Step {
-        at_secs: f64,
-        #[serde(default)]
-        from: f64,
-        to: f64,
-    },
-    /// Piecewise-constant levels: `[time_secs, value]` pairs in increasing time; the first
-    /// value also holds before the first time.
-    Levels { levels: Vec<[f64; 2]> },
-    /// Random binary signal: at each sample the level flips with `switch_probability`.
-    /// The mean switching interval is `1 / switch_probability` samples.
-    Rbs {
-        low: f64,
-        high: f64,
-        switch_probability: f64,
-    },
-    /// Cubic point-to-point segments through `[time_secs, value]` way-points with zero
-    /// velocity at each way-point; holds the last value afterwards.
-    Cubic { points: Vec<[f64; 2]> },
-    /// Maximum-length pseudo-random binary sequence from a linear feedback shift register.
-    Prbs(Prbs),
-    /// Amplitude-modulated PRBS: a random level in `[low, high]` at each PRBS switch. The
-    /// register start is drawn from the signal's random stream unless `shift_clocks` is set.
-    Aprbs(Aprbs),
-    /// Growing constant pulses of alternating sign.
-    Gcps(Gcps),
-    /// Periodic sum of cosines at chosen harmonics with Schroeder phases.
-    Multisine(Multisine),
-    /// Linear or logarithmic swept sine.
-    Chirp(Chirp),
-    /// Gaussian white noise through a windowed-sinc low-pass FIR.
-    FilteredNoise(FilteredNoise),
-    /// Random cubic point-to-point chain inside a range.
-    CubicChain(CubicChain),
-    /// Trapezoidal-velocity point-to-point moves through way-points.
-    Trapezoid(Trapezoid),
-    /// Sum of signals.
-    Sum(Sum),
-    /// Signals placed back to back.
-    Concat(Concat),
-    /// Equally spaced levels held for equal times.
-    Staircase(Staircase),
-    /// Given levels held for equal times.
-    Steps(Steps),
-}
+use crate::scenario::signal::{SignalSpec, ValidSignal};
 
 impl SignalSpec {
-    /// Check values; `key` is the signal's path in the scenario, for messages.
-    pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
-        let k = |f: &str| format!("{key}.{f}");
-        match self {
-            Self::Constant { value } => check.finite(&k("value"), *value),
-            Self::Step { at_secs, from, to } => {
-                check.non_negative(&k("at_secs"), *at_secs)?;
-                check.finite(&k("from"), *from)?;
-                check.finite(&k("to"), *to)
-            }
-            Self::Levels { levels: points } | Self::Cubic { points } => {
-                let name = if matches!(self, Self::Levels { .. }) {
-                    "levels"
-                } else {
-                    "points"
-                };
-                if points.is_empty() {
-                    return Err(check.error(&k(name), "needs at least one [time_secs, value] pair"));
-                }
-                for (i, [t, v]) in points.iter().enumerate() {
-                    check.non_negative(&k(&format!("{name}[{i}][0]")), *t)?;
-                    check.finite(&k(&format!("{name}[{i}][1]")), *v)?;
-                }
-                if points.windows(2).any(|w| w[1][0] <= w[0][0]) {
-                    return Err(check.error(&k(name), "times must increase strictly"));
-                }
-                Ok(())
-            }
-            Self::Rbs {
-                low,
-                high,
-                switch_probability,
-            } => {
-                check.finite(&k("low"), *low)?;
-                check.finite(&k("high"), *high)?;
-                check.in_range(&k("switch_probability"), *switch_probability, 0.0, 1.0)
-            }
-            Self::Prbs(s) => s.validate(check, key),
-            Self::Aprbs(s) => s.validate(check, key),
-            Self::Gcps(s) => s.validate(check, key),
-            Self::Multisine(s) => s.validate(check, key),
-            Self::Chirp(s) => s.validate(check, key),
-            Self::FilteredNoise(s) => s.validate(check, key),
-            Self::CubicChain(s) => s.validate(check, key),
-            Self::Trapezoid(s) => s.validate(check, key),
-            Self::Sum(s) => s.validate(check, key),
-            Self::Concat(s) => s.validate(check, key),
-            Self::Staircase(s) => s.validate(check, key),
-            Self::Steps(s) => s.validate(check, key),
-        }
-    }
-
-    /// Check values and return the signal as a [`ValidSignal`], the only form that
-    /// generates samples; `key` is the signal's path in the scenario, for messages.
-    pub fn check(&self, check: &Check, key: &str) -> Result<ValidSignal> {
-        self.validate(check, key)?;
-        Ok(ValidSignal(self.clone()))
-    }
-
     /// Samples at `t = k * ts_secs` for `k` in `0..n`, multiplied by `scale`. Only for a
     /// validated spec (a [`ValidSignal`], or a part of one): unvalidated, `levels = []` or a
     /// switch probability outside [0, 1] would panic.
-    pub(super) fn generate(
+    pub(in crate::excite) fn generate(
         &self,
         n: usize,
         ts_secs: f64,
@@ -203,42 +82,19 @@ impl SignalSpec {
     }
 }
 
-/// A signal whose values passed [`SignalSpec::check`]; the field is private, so this is the
-/// only way to one, and generating from it cannot panic.
-///
-/// ```compile_fail,E0624
-/// // An unvalidated spec cannot generate: `SignalSpec::generate` is private to `excite`.
-/// use plantbench::excite::SignalSpec;
-/// use rand::SeedableRng;
-/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
-/// let s = SignalSpec::Levels { levels: vec![] };
-/// let _ = s.generate(10, 0.01, 1.0, &mut rng);
-/// ```
-///
-/// ```compile_fail,E0423
-/// // Nor can one be wrapped without the check.
-/// use plantbench::excite::{SignalSpec, ValidSignal};
-/// let _ = ValidSignal(SignalSpec::Levels { levels: vec![] });
-/// ```
-#[derive(Clone, Debug, PartialEq)]
-pub struct ValidSignal(SignalSpec);
-
 impl ValidSignal {
-    /// The checked spec, read-only.
-    pub fn spec(&self) -> &SignalSpec {
-        &self.0
-    }
-
     /// Samples at `t = k * ts_secs` for `k` in `0..n`, multiplied by `scale`.
     pub fn generate(&self, n: usize, ts_secs: f64, scale: f64, rng: &mut impl Rng) -> Vec<f64> {
-        self.0.generate(n, ts_secs, scale, rng)
+        self.spec().generate(n, ts_secs, scale, rng)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::Check;
     use rand::SeedableRng;
+    use serde::Deserialize;
 
     #[test]
     fn rbs_switching_rate_matches_probability() {

@@ -8,12 +8,12 @@ use crate::control::metrics::{step_info, tracking_metrics};
 use crate::data::Dataset;
 use crate::engine::{self, Plan, RecordStreams};
 use crate::error::{Error, Result};
-use crate::excite::SignalSpec;
 use crate::ident::hw::{HwModel, HwPlant};
 use crate::plant::Plant;
 use crate::record::control_summary::LoopMetrics;
 use crate::scenario::control::{ControlPlantSpec, ControlRun};
 use crate::scenario::controller::ControllerSpec;
+use crate::scenario::signal::SignalSpec;
 
 /// A Hammerstein-Wiener model identified in this run, with the input means its data were
 /// centred on. As a plant its output starts at 0: the runs measure moves, not positions.

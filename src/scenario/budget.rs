@@ -20,9 +20,9 @@ use super::schema::ScenarioFile;
 use crate::config::Check;
 use crate::data::{Dataset, Window};
 use crate::error::Result;
-use crate::excite::multisine::Multisine;
-use crate::excite::SignalSpec;
 use crate::ident::{LmOptions, Structure};
+use crate::scenario::signal::Multisine;
+use crate::scenario::signal::SignalSpec;
 
 const GIB: u64 = 1 << 30;
 

@@ -13,7 +13,7 @@ use super::units::RAD_PER_DEG;
 use crate::channel::{Channel, Unit};
 use crate::config::Check;
 use crate::error::Result;
-use crate::excite::{SignalSpec, ValidSignal};
+use crate::scenario::signal::{SignalSpec, ValidSignal};
 
 /// A named set of controllers, one per loop.
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]

@@ -15,10 +15,10 @@ use crate::config::{parse_toml, Check};
 use crate::data::{load_dataset, Dataset};
 use crate::engine::streams::{RandomStreams, RecordStreams};
 use crate::error::{Error, Result};
-use crate::excite::ValidSignal;
 use crate::plant::Plant;
 use crate::robot::urdf::JointKind;
 use crate::scenario::robot::Robot;
+use crate::scenario::signal::ValidSignal;
 use crate::sim::{ArmOptions, ArmPlant, Drive, ServomotorPlant, TendonOptions, TendonPlant};
 
 /// A validated scenario, ready to run.

@@ -9,6 +9,7 @@ pub mod identify;
 pub mod load;
 pub mod robot;
 pub mod schema;
+pub mod signal;
 pub mod sweep;
 pub mod units;
 

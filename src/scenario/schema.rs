@@ -12,7 +12,7 @@ use super::controller::PidSpec;
 use super::identify::IdentifySpec;
 use super::sweep::SweepSpec;
 use crate::data::DatasetFileSpec;
-use crate::excite::SignalSpec;
+use crate::scenario::signal::SignalSpec;
 
 /// A scenario: one robot, its simulation settings and a list of experiments.
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
