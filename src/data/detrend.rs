@@ -3,21 +3,9 @@
 //! point, so offsets and drifts must go; the removed trend is returned so an identified model
 //! can be mapped back to absolute signals.
 
-use schemars::JsonSchema;
-use serde::{Deserialize, Serialize};
-
 use super::check_signal;
 use crate::error::{Error, Result};
-
-/// What to remove.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum TrendKind {
-    /// The sample mean (MATLAB `detrend(x, 0)`).
-    Mean,
-    /// The least-squares straight line over the sample index (MATLAB `detrend(x, 1)`).
-    Linear,
-}
+use crate::scenario::preprocess::TrendKind;
 
 /// A removed trend `offset + slope_per_sample * k` at sample index `k` (0-based). For
 /// [`TrendKind::Mean`] the slope is 0 and the offset is the mean.

@@ -16,10 +16,10 @@ pub use correlation::{
 };
 pub use dataset::{Dataset, Role, Series};
 pub use decimate::{decimate, decimate_dataset, decimation_filter};
-pub use detrend::{detrend, Trend, TrendKind};
+pub use detrend::{detrend, Trend};
 pub use fir::{apply_causal, apply_zero_phase, frequency_response, gain_db, LowPass, Window};
 pub use load::{load_dataset, read_columns, DataFormat, DatasetFileSpec};
-pub use preprocess::{LowpassSpec, PreprocessSpec, SeriesTrend, WindowKind};
+pub use preprocess::SeriesTrend;
 pub use split::{split_fraction, split_ranges, Split};
 
 use crate::error::{Error, Result};

@@ -5,8 +5,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::hammerstein_wiener::HwStageSpec;
+use super::preprocess::PreprocessSpec;
 use crate::config::Check;
-use crate::data::PreprocessSpec;
 use crate::error::Result;
 use crate::ident::search::{SearchSpace, Selection};
 use crate::ident::Horizon;

@@ -7,6 +7,7 @@ mod excitation;
 pub mod hammerstein_wiener;
 pub mod identify;
 pub mod load;
+pub mod preprocess;
 pub mod robot;
 pub mod schema;
 pub mod signal;
