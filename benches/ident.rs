@@ -14,13 +14,14 @@
 
 use std::time::Instant;
 
-use plantbench::data::{read_columns, DataFormat};
+use plantbench::data::read_columns;
 use plantbench::ident::hw::{self, Activation, HwModel, HwOptions, Nonlinearity, OneHiddenLayer};
 use plantbench::ident::integrate::{difference, integrated_hw};
 use plantbench::ident::search::{search, SearchSpace, Selection};
 use plantbench::ident::{
     fit_percent, rmse, Arx, ArxGrid, Estimator, Horizon, IdData, LmOptions, Orders, Pem, Structure,
 };
+use plantbench::scenario::dataset::DataFormat;
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 

@@ -8,11 +8,12 @@ mod common;
 
 use std::time::Instant;
 
-use plantbench::data::{read_columns, DataFormat};
+use plantbench::data::read_columns;
 use plantbench::ident::hw::{
     estimate, Activation, HwModel, HwOptions, Nonlinearity, OneHiddenLayer,
 };
 use plantbench::ident::{rmse, Arx, Estimator, IdData, LmOptions, Orders, Pem, Structure};
+use plantbench::scenario::dataset::DataFormat;
 
 fn range_of(v: &[f64]) -> (f64, f64) {
     v.iter()

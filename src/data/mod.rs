@@ -18,7 +18,7 @@ pub use dataset::{Dataset, Role, Series};
 pub use decimate::{decimate, decimate_dataset, decimation_filter};
 pub use detrend::{detrend, Trend};
 pub use fir::{apply_causal, apply_zero_phase, frequency_response, gain_db, LowPass, Window};
-pub use load::{load_dataset, read_columns, DataFormat, DatasetFileSpec};
+pub use load::{load_dataset, read_columns};
 pub use preprocess::SeriesTrend;
 pub use split::{split_fraction, split_ranges, Split};
 

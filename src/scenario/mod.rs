@@ -3,6 +3,7 @@
 pub mod budget;
 pub mod control;
 pub mod controller;
+pub mod dataset;
 mod excitation;
 pub mod hammerstein_wiener;
 pub mod identify;

@@ -9,9 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use super::control::{ControlSpec, ControllerSetSpec};
 use super::controller::PidSpec;
+use super::dataset::DatasetFileSpec;
 use super::identify::IdentifySpec;
 use super::sweep::SweepSpec;
-use crate::data::DatasetFileSpec;
 use crate::scenario::signal::SignalSpec;
 
 /// A scenario: one robot, its simulation settings and a list of experiments.
