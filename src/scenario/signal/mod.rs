@@ -157,6 +157,13 @@ impl SignalSpec {
 /// use plantbench::scenario::signal::{SignalSpec, ValidSignal};
 /// let _ = ValidSignal(SignalSpec::Levels { levels: vec![] });
 /// ```
+///
+/// ```compile_fail,E0624
+/// // Nor can a family's entry generate on its own: its generator is private to `excite`.
+/// use plantbench::scenario::signal::Prbs;
+/// let p = Prbs { order: 1, clock_samples: 0, shift_clocks: 0, low: 0.0, high: 1.0 };
+/// let _ = p.generate(10);
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct ValidSignal(SignalSpec);
 
