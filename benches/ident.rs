@@ -14,13 +14,14 @@
 
 use std::time::Instant;
 
-use plantbench::data::{read_columns, DataFormat};
+use plantbench::data::read_columns;
 use plantbench::ident::hw::{self, Activation, HwModel, HwOptions, Nonlinearity, OneHiddenLayer};
 use plantbench::ident::integrate::{difference, integrated_hw};
 use plantbench::ident::search::{search, SearchSpace, Selection};
 use plantbench::ident::{
     fit_percent, rmse, Arx, ArxGrid, Estimator, Horizon, IdData, LmOptions, Orders, Pem, Structure,
 };
+use plantbench::scenario::dataset::DataFormat;
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -144,7 +145,7 @@ fn arx_and_armax() {
 fn tendon_grid() {
     let record =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("results/tendon3_aprbs/aprbs.csv");
-    let spec = plantbench::data::DatasetFileSpec {
+    let spec = plantbench::scenario::dataset::DatasetFileSpec {
         name: "aprbs".into(),
         file: record.clone(),
         format: None,
@@ -333,7 +334,7 @@ fn hw_scara() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("results/scara_identification");
     let (u_names, y_name) = (["v1 [V]", "v2 [V]"], "q1 [rad]");
     let load = |file: &str| {
-        let spec = plantbench::data::DatasetFileSpec {
+        let spec = plantbench::scenario::dataset::DatasetFileSpec {
             name: file.trim_end_matches(".csv").into(),
             file: dir.join(file),
             format: None,
