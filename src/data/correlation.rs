@@ -149,6 +149,12 @@ pub fn estimate_delay(x: &[f64], y: &[f64], max_lag: usize) -> Result<Delay> {
     Ok(best(&c))
 }
 
+/// `r(k) = corr(x(t), y(t + k))` for `k = 0..=max_lag`: the curve [`estimate_delay`] reads
+/// the delay from.
+pub fn causal_cross_correlation(x: &[f64], y: &[f64], max_lag: usize) -> Result<CrossCorrelation> {
+    correlate(x, y, max_lag, ("x", "y"), 0..=max_lag as i64)
+}
+
 /// The delay from every input to every output of a dataset, inputs in the outer loop.
 /// `max_lag_secs` is rounded down to whole samples.
 pub fn dataset_delays(ds: &Dataset, max_lag_secs: f64) -> Result<Vec<ChannelDelay>> {

@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use crate::channel::{Channel, Unit};
 use crate::control::metrics::{step_info, tracking_metrics};
 use crate::control::ControllerSpec;
+use crate::control::SignalKind;
 use crate::data::Dataset;
 use crate::engine::{self, Plan, RecordStreams};
 use crate::error::{Error, Result};
@@ -13,6 +14,7 @@ use crate::excite::SignalSpec;
 use crate::ident::hw::{HwModel, HwPlant};
 use crate::plant::Plant;
 use crate::record::control_summary::LoopMetrics;
+use crate::report::traces::{ControlTraces, LoopTraces, NamedSeries};
 use crate::scenario::control::{ControlPlantSpec, ControlRun};
 
 /// A Hammerstein-Wiener model identified in this run, with the input means its data were
@@ -31,6 +33,8 @@ pub(super) struct ControlOutcome {
     pub dataset: Dataset,
     pub metrics: Vec<LoopMetrics>,
     pub final_gains: Vec<Vec<(String, f64)>>,
+    /// Every loop's series, for the recording and the report.
+    pub traces: ControlTraces,
 }
 
 /// Run one control run on `plant`, its references and disturbances drawn from `streams` (those
@@ -114,6 +118,42 @@ pub(super) fn run_control(
         });
         final_gains.push(gains);
     }
+    let plant_label = match run.plant {
+        ControlPlantSpec::Robot => "robot".to_string(),
+        ControlPlantSpec::Model => format!("model ({})", run.models.join(", ")),
+    };
+    let traces = ControlTraces {
+        run: run.name.clone(),
+        control: run.control.clone(),
+        set: run.set.clone(),
+        plant: plant_label,
+        sample_time_secs: ts,
+        loops: run
+            .loops
+            .iter()
+            .zip(&trace.loops)
+            .map(|(l, lt)| LoopTraces {
+                controller: l.controller.label().to_string(),
+                input: plant.inputs()[lt.input].name.clone(),
+                input_unit: plant.inputs()[lt.input].unit.symbol().to_string(),
+                output: plant.outputs()[lt.output].name.clone(),
+                unit: plant.outputs()[lt.output].unit.symbol().to_string(),
+                reference: lt.reference.clone(),
+                output_values: trace.outputs[lt.output].clone(),
+                actuation: lt.commanded.clone(),
+                gains: lt
+                    .signals
+                    .iter()
+                    .filter(|s| s.kind == SignalKind::Gain)
+                    .map(|s| NamedSeries {
+                        name: s.name.to_string(),
+                        values: s.values.clone(),
+                    })
+                    .collect(),
+                model_output: lt.model_output().map(<[f64]>::to_vec),
+            })
+            .collect(),
+    };
     let mut series = trace.io_series(plant);
     series.extend(trace.reference_series(plant));
     series.extend(trace.controller_series(plant));
@@ -125,6 +165,7 @@ pub(super) fn run_control(
         },
         metrics,
         final_gains,
+        traces,
     })
 }
 

@@ -12,6 +12,7 @@ use crate::ident::integrate::{integrated, integrated_hw};
 use crate::ident::{fit_percent, IdData, PolyModel};
 use crate::record::hw_summary::{HwStart, HwSummary, HwValidationScore};
 use crate::record::ResultsDir;
+use crate::report::traces::Curve;
 use crate::scenario::hammerstein_wiener::HwStageSpec;
 
 fn range(v: &[f64]) -> (f64, f64) {
@@ -27,20 +28,27 @@ fn roots(r: Vec<Vec<nalgebra::Complex<f64>>>) -> Vec<Vec<[f64; 2]>> {
         .collect()
 }
 
+/// The series the stage produced beside its summary.
+pub(super) struct HwTraces {
+    /// The nonlinearities on their grids.
+    pub curves: Vec<Curve>,
+    /// Per validation record (in order): the model's free run and its fit %.
+    pub simulated: Vec<(Vec<f64>, f64)>,
+}
+
 /// `estimation` is what the model is fitted on (the difference of an integrating output),
 /// `estimation_scored` and `validation` (named) what the final models are scored on. The
 /// perturbed restarts draw from the stream (`scenario_seed`, `identify/<name>`,
 /// `hw_restarts`), so no other identification changes them.
 pub(super) fn run_hammerstein_wiener(
-    name: &str,
-    stage: &HwStageSpec,
+    (name, stage): (&str, &HwStageSpec),
     linear: &PolyModel,
     (estimation, estimation_scored): (&IdData, &IdData),
     validation: &[(String, IdData)],
     integrating: bool,
     scenario_seed: u64,
     results: &ResultsDir,
-) -> Result<(HwSummary, HwModel)> {
+) -> Result<(HwSummary, HwModel, HwTraces)> {
     let linear_hw = HwModel::from_linear(linear)?;
     let input_nl = estimation
         .inputs
@@ -83,13 +91,30 @@ pub(super) fn run_hammerstein_wiener(
     let nonlinearity_file = format!("models/{name}_hw_nonlinearities.csv");
     results.write(&nonlinearity_file, grid.to_csv()?.as_bytes())?;
     let mut scores = Vec::with_capacity(validation.len());
+    let mut simulated = Vec::with_capacity(validation.len());
     for (record, d) in validation {
+        let hw = model.simulate(&d.inputs)?;
+        let hw_fit_percent = fit_percent(&d.output, &hw);
         scores.push(HwValidationScore {
             record: record.clone(),
             linear_fit_percent: fit_percent(&d.output, &linear_hw.simulate(&d.inputs)?),
-            hw_fit_percent: fit_percent(&d.output, &model.simulate(&d.inputs)?),
+            hw_fit_percent,
         });
+        simulated.push((hw, hw_fit_percent));
     }
+    let traces = HwTraces {
+        curves: grid
+            .tables
+            .iter()
+            .map(|t| Curve {
+                block: t.block.clone(),
+                signal: t.signal.clone(),
+                x: t.x.clone(),
+                value: t.value.clone(),
+            })
+            .collect(),
+        simulated,
+    };
     let summary = HwSummary {
         label: model.label(),
         start: if integrating {
@@ -128,5 +153,5 @@ pub(super) fn run_hammerstein_wiener(
         poles: roots(model.poles()?),
         zeros: roots(model.zeros()?),
     };
-    Ok((summary, model.clone()))
+    Ok((summary, model.clone(), traces))
 }

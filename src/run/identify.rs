@@ -1,14 +1,18 @@
 //! The `[[identify]]` stage: order search, the selected model's scores, and the optional
 //! Hammerstein-Wiener model started from it.
 
+use crate::data::correlation::causal_cross_correlation;
 use crate::data::{dataset_delays, split_fraction, Dataset};
 use crate::error::{Error, Result};
 use crate::ident::integrate::{difference, integrated};
 use crate::ident::search::search;
-use crate::ident::{score, Horizon, IdData};
+use crate::ident::{fit_percent, score, Horizon, IdData, Initial};
 use crate::record::structure_comparison::compare_structures;
 use crate::record::summary::{CorrelationDelay, IdentifySummary, SelectedModel, ValidationScore};
 use crate::record::ResultsDir;
+use crate::report::traces::{
+    CorrelationTrace, IdentifyTraces, LandscapePoint, PoleZero, Prediction, ValidationTrace,
+};
 use crate::scenario::identify::IdentifySpec;
 
 use super::control::IdentifiedModel;
@@ -16,14 +20,15 @@ use super::hammerstein_wiener::run_hammerstein_wiener;
 use super::progress_bar;
 
 /// Run one `[[identify]]` search: fit every candidate on the estimation record, score it on
-/// the validation records, save the selected model and the table of all candidates.
+/// the validation records, save the selected model and the table of all candidates. Returns
+/// the summary, the Hammerstein-Wiener model (if any) and the series the stage produced.
 pub(super) fn run_identify(
     spec: &IdentifySpec,
     records: &[&Dataset],
     results: &ResultsDir,
     seed: u64,
     progress: bool,
-) -> Result<(IdentifySummary, Option<IdentifiedModel>)> {
+) -> Result<(IdentifySummary, Option<IdentifiedModel>, IdentifyTraces)> {
     let find = |name: &str| {
         records
             .iter()
@@ -71,6 +76,7 @@ pub(super) fn run_identify(
             .collect(),
         None => Vec::new(),
     };
+    let correlation = correlation_traces(spec, &fitted_on, &delays)?;
     let raw = view(&fitted_on)?;
     // An integrating output keeps its level: records start at rest, so zero initial
     // conditions hold exactly, which a shifted integral would break.
@@ -113,6 +119,15 @@ pub(super) fn run_identify(
     bar.finish_and_clear();
     let table = format!("models/{}_search.csv", spec.name);
     results.write(&table, result.to_csv(&validation_names)?.as_bytes())?;
+    let mut validation_traces = Vec::new();
+    let mut pole_zero = Vec::new();
+    let mut selected_label = None;
+    let roots = |r: Result<Vec<Vec<nalgebra::Complex<f64>>>>| -> Result<Vec<Vec<[f64; 2]>>> {
+        Ok(r?
+            .into_iter()
+            .map(|v| v.into_iter().map(|z| [z.re, z.im]).collect())
+            .collect())
+    };
     let selected = match result
         .best()
         .and_then(|b| b.estimate.as_ref().ok().map(|e| (b, e)))
@@ -134,15 +149,28 @@ pub(super) fn run_identify(
                     fit_percent: s.fit_percent,
                     error_percent: s.error_percent,
                 });
+                validation_traces.push(validation_trace(name, &model, d, horizon, s.fit_percent)?);
             }
-            let roots =
-                |r: Result<Vec<Vec<nalgebra::Complex<f64>>>>| -> Result<Vec<Vec<[f64; 2]>>> {
-                    Ok(r?
-                        .into_iter()
-                        .map(|v| v.into_iter().map(|z| [z.re, z.im]).collect())
-                        .collect())
-                };
+            let input_name = |i: usize| {
+                spec.inputs
+                    .get(i)
+                    .cloned()
+                    .unwrap_or_else(|| "noise".into())
+            };
+            for (i, (p, z)) in roots(model.poles())?
+                .into_iter()
+                .zip(roots(model.zeros())?)
+                .enumerate()
+            {
+                pole_zero.push(PoleZero {
+                    model: "linear".into(),
+                    input: input_name(i),
+                    poles: p,
+                    zeros: z,
+                });
+            }
             let c = e.criteria();
+            selected_label = Some(e.label());
             Some(SelectedModel {
                 label: e.label(),
                 model_file,
@@ -167,14 +195,15 @@ pub(super) fn run_identify(
         }
     };
     let mut identified = None;
+    let mut hw_label = None;
+    let mut hw_curves = Vec::new();
     let hammerstein_wiener = match (&spec.hammerstein_wiener, result.best()) {
         (Some(stage), Some(best)) => match &best.estimate {
             Ok(e) => {
                 let named: Vec<(String, IdData)> =
                     validation_names.iter().cloned().zip(validation).collect();
-                let (summary, model) = run_hammerstein_wiener(
-                    &spec.name,
-                    stage,
+                let (summary, model, hw) = run_hammerstein_wiener(
+                    (&spec.name, stage),
                     &e.model,
                     (&fit_estimation, &estimation),
                     &named,
@@ -182,6 +211,20 @@ pub(super) fn run_identify(
                     seed,
                     results,
                 )?;
+                for (t, (sim, fit)) in validation_traces.iter_mut().zip(hw.simulated) {
+                    t.hw_simulated = Some(sim);
+                    t.hw_fit_percent = Some(fit);
+                }
+                for (i, (p, z)) in summary.poles.iter().zip(&summary.zeros).enumerate() {
+                    pole_zero.push(PoleZero {
+                        model: "hw".into(),
+                        input: spec.inputs.get(i).cloned().unwrap_or_default(),
+                        poles: p.clone(),
+                        zeros: z.clone(),
+                    });
+                }
+                hw_label = Some(summary.label.clone());
+                hw_curves = hw.curves;
                 let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
                 let centred = spec.remove_means;
                 identified = Some(IdentifiedModel {
@@ -199,6 +242,42 @@ pub(super) fn run_identify(
         _ => None,
     };
     let (structure_bests, equal_orders) = compare_structures(&result);
+    let landscape = result
+        .candidates
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.estimate.is_ok())
+        .map(|(i, c)| LandscapePoint {
+            structure: c.structure.label().to_string(),
+            label: c.orders.label(c.structure),
+            total_order: c.orders.n_params(),
+            fit_percent: if c.validation_fits.is_empty() {
+                c.estimation_fit
+            } else {
+                c.mean_validation_fit()
+            },
+            selected: result.best == Some(i),
+        })
+        .collect();
+    let traces = IdentifyTraces {
+        name: spec.name.clone(),
+        output: spec.output.clone(),
+        unit: fitted_on
+            .series
+            .iter()
+            .find(|s| s.channel.name == spec.output)
+            .map(|s| s.channel.unit.symbol().to_string())
+            .unwrap_or_default(),
+        inputs: spec.inputs.clone(),
+        sample_time_secs: fitted_on.sample_time_secs,
+        selected: selected_label,
+        hw_label,
+        validations: validation_traces,
+        landscape,
+        pole_zero,
+        hw_curves,
+        correlation,
+    };
     let summary = IdentifySummary {
         hammerstein_wiener,
         structure_bests,
@@ -244,5 +323,78 @@ pub(super) fn run_identify(
         correlation_delays: delays,
         selected,
     };
-    Ok((summary, identified))
+    Ok((summary, identified, traces))
+}
+
+/// The selected model on one validation record: free run, and the k-step prediction when
+/// the entry scores on one. `fit` is the score the summary reports.
+fn validation_trace(
+    record: &str,
+    model: &crate::ident::PolyModel,
+    d: &IdData,
+    horizon: Horizon,
+    fit: f64,
+) -> Result<ValidationTrace> {
+    let simulated = model.simulate(&d.inputs, Initial::Zero)?;
+    let predicted = match horizon {
+        Horizon::Simulation => None,
+        Horizon::Prediction(k) => {
+            let values = model.predict(&d.output, &d.inputs, k)?;
+            Some(Prediction {
+                steps: k,
+                fit_percent: fit_percent(&d.output, &values),
+                values,
+            })
+        }
+    };
+    Ok(ValidationTrace {
+        record: record.to_string(),
+        measured: d.output.clone(),
+        simulation_fit_percent: fit_percent(&d.output, &simulated),
+        simulated,
+        predicted,
+        fit_percent: fit,
+        hw_simulated: None,
+        hw_fit_percent: None,
+    })
+}
+
+/// The cross-correlation curve behind each detected delay, on the record the delays were
+/// read from (same lag window).
+fn correlation_traces(
+    spec: &IdentifySpec,
+    record: &Dataset,
+    delays: &[CorrelationDelay],
+) -> Result<Vec<CorrelationTrace>> {
+    let Some(window_secs) = spec.correlation_window_secs else {
+        return Ok(Vec::new());
+    };
+    let max_lag = (window_secs / record.sample_time_secs + 1e-9).floor() as usize;
+    let series = |name: &str| {
+        record
+            .series
+            .iter()
+            .find(|s| s.channel.name == name)
+            .map(|s| s.values.as_slice())
+            .ok_or_else(|| {
+                Error::ident(
+                    &spec.name,
+                    format!("no channel `{name}` in record `{}`", record.name),
+                )
+            })
+    };
+    let y = series(&spec.output)?;
+    let mut out = Vec::with_capacity(delays.len());
+    for d in delays {
+        let c = causal_cross_correlation(series(&d.input)?, y, max_lag)?;
+        out.push(CorrelationTrace {
+            input: d.input.clone(),
+            lags: c.lags,
+            coefficients: c.coefficients,
+            delay_samples: d.lag_samples,
+            delay_secs: d.delay_secs,
+            coefficient: d.coefficient,
+        });
+    }
+    Ok(out)
 }

@@ -16,6 +16,8 @@ use crate::plant::Plant;
 use crate::record::control_summary::{metrics_csv, LoopMetrics};
 use crate::record::summary::{CONTROL_METRICS_FILE, RAPIER_VERSION, RERUN_VERSION};
 use crate::record::{ExperimentSummary, Recorder, ResultsDir, Sink, Summary};
+use crate::report::traces::ControlTraces;
+use crate::report::StudyTraces;
 use crate::scenario::control::ControlPlantSpec;
 use crate::scenario::{Experiment, Scenario};
 use control::{model_plant, run_control, FinalGains, IdentifiedModel};
@@ -38,6 +40,8 @@ pub struct RunOutcome {
     pub results_dir: PathBuf,
     pub recording: Option<PathBuf>,
     pub summary: Summary,
+    /// The series the identification and control stages produced.
+    pub traces: StudyTraces,
 }
 
 /// Run one experiment on a plant; returns the dataset (inputs = applied actuation). Each
@@ -103,7 +107,7 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
         }
     };
     match run_into(scenario, options, &results, recorder) {
-        Ok(summary) => {
+        Ok((summary, traces)) => {
             let dir = results.commit()?;
             let recording = match (sink, options.sink.is_none()) {
                 // The default recording was staged with the results and moved with them.
@@ -115,6 +119,7 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
                 results_dir: dir,
                 recording,
                 summary,
+                traces,
             })
         }
         Err(e) => Err(match results.abandon() {
@@ -132,7 +137,7 @@ fn run_into(
     options: &RunOptions,
     results: &ResultsDir,
     mut recorder: Recorder,
-) -> Result<Summary> {
+) -> Result<(Summary, StudyTraces)> {
     let file = &scenario.file;
     let robot_name = scenario
         .robot
@@ -185,14 +190,19 @@ fn run_into(
     let records: Vec<&Dataset> = simulated.iter().chain(&scenario.datasets).collect();
     let mut identify = Vec::with_capacity(file.identify.len());
     let mut identified = BTreeMap::new();
+    let mut traces = StudyTraces::default();
     for spec in &file.identify {
-        let (summary, model) = run_identify(spec, &records, results, file.seed, options.progress)?;
+        let (summary, model, t) =
+            run_identify(spec, &records, results, file.seed, options.progress)?;
         if let Some(m) = model {
             identified.insert(spec.name.clone(), m);
         }
         identify.push(summary);
+        traces.identify.push(t);
     }
-    let control = run_controls(scenario, &identified, results, &mut recorder, &robot_name)?;
+    let (control, control_traces) =
+        run_controls(scenario, &identified, results, &mut recorder, &robot_name)?;
+    traces.control = control_traces;
     if !control.is_empty() {
         results.write(CONTROL_METRICS_FILE, &metrics_csv(&control)?)?;
     }
@@ -219,8 +229,11 @@ fn run_into(
     };
     let json = serde_json::to_vec_pretty(&summary).map_err(|e| encode_err("summary", e))?;
     results.write("summary.json", &json)?;
-    results.write("report.md", summary.to_markdown().as_bytes())?;
-    Ok(summary)
+    results.write(
+        "report.md",
+        crate::report::report_markdown(&summary, &traces).as_bytes(),
+    )?;
+    Ok((summary, traces))
 }
 
 /// Run every control run of the scenario in order (a run may start from the gains an
@@ -231,8 +244,9 @@ fn run_controls(
     results: &ResultsDir,
     recorder: &mut Recorder,
     robot_name: &str,
-) -> Result<Vec<LoopMetrics>> {
+) -> Result<(Vec<LoopMetrics>, Vec<ControlTraces>)> {
     let mut rows = Vec::new();
+    let mut traces = Vec::with_capacity(scenario.controls.len());
     let mut gains: FinalGains = BTreeMap::new();
     for run in &scenario.controls {
         // Scoped by the [[control]] name, not the set: every set sees the same noise.
@@ -262,8 +276,9 @@ fn run_controls(
         record_dataset(&outcome.dataset, None, results, recorder)?;
         gains.insert(run.name.clone(), outcome.final_gains);
         rows.extend(outcome.metrics);
+        traces.push(outcome.traces);
     }
-    Ok(rows)
+    Ok((rows, traces))
 }
 
 /// Record a dataset's time series and summarise it; a simulated one is also written (CSV +
