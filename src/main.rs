@@ -47,6 +47,15 @@ enum Command {
     },
     /// Print the JSON Schema of scenario files (for editors with TOML schema support).
     Schema,
+    /// Say what a recording holds: scenario and seed, timelines, entities with their sample
+    /// counts (no viewer needed).
+    Inspect {
+        /// The .rrd file.
+        file: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run every case of each scenario's `[sweep]` (seeds x overrides), in parallel or as
     /// one shard of a batch array job, and merge the cases into sweep.csv and sweep.md.
     Sweep {
@@ -346,6 +355,18 @@ fn execute(command: Command) -> anyhow::Result<()> {
             Ok(())
         }
         Command::List { root } => list(&root),
+        Command::Inspect { file, json } => {
+            let info = plantbench::record::inspect::inspect(&file)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&info).context("encoding the listing")?
+                );
+            } else {
+                print!("{}", info.to_text());
+            }
+            Ok(())
+        }
         Command::Sweep {
             scenarios,
             out,

@@ -70,6 +70,15 @@ pub enum Shape {
     Sphere {
         radius: f32,
     },
+    /// A mesh file (STL, OBJ, glTF/GLB) drawn as is, scaled per axis.
+    Mesh {
+        /// The resolved file.
+        path: std::path::PathBuf,
+        /// Scale per axis (URDF `scale`, 1 by default).
+        scale: [f32; 3],
+        /// The visual's material colour, when it has one.
+        color_rgba: Option<[u8; 4]>,
+    },
 }
 
 /// A shape attached to a link, placed by `origin` (translation, rotation quaternion xyzw).

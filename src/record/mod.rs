@@ -1,9 +1,13 @@
 //! Recording: the Rerun stream and the durable result files.
 
+pub mod blueprint;
 pub mod control_summary;
 pub mod hw_summary;
+pub mod inspect;
+pub mod layout;
 pub mod rerun_log;
 pub mod results;
+pub mod stages;
 pub mod structure_comparison;
 pub mod summary;
 

@@ -1,7 +1,7 @@
 //! URDF loading (urdf-rs) into a validated kinematic tree in f64, independent of Rapier, so
 //! tests can compute reference dynamics from the same numbers the simulator uses.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
@@ -36,7 +36,8 @@ pub struct Inertial {
     pub inertia_kg_m2: Matrix3<f64>,
 }
 
-/// A collision shape of a link, placed in the link frame.
+/// A shape drawn for a link (its `<visual>`s, or its `<collision>`s when it has none), placed
+/// in the link frame.
 #[derive(Clone, Debug)]
 pub struct LinkShape {
     pub origin: Isometry3<f64>,
@@ -74,6 +75,9 @@ pub struct RobotModel {
     pub joints: Vec<Joint>,
     /// Index of the root link (fixed to the world).
     pub root: usize,
+    /// What loading noticed without failing, e.g. a mesh file that is missing (the link is
+    /// then drawn without it).
+    pub warnings: Vec<String>,
 }
 
 impl RobotModel {
@@ -108,8 +112,13 @@ impl RobotModel {
                 })
         };
         let mut links = Vec::with_capacity(robot.links.len());
+        let mut warnings = Vec::new();
+        let meshes = MeshResolver::new(path);
         for l in &robot.links {
-            links.push(convert_link(l).map_err(|m| bad(format!("link `{}`: {m}", l.name)))?);
+            let (link, w) = convert_link(l, &robot.materials, &meshes)
+                .map_err(|m| bad(format!("link `{}`: {m}", l.name)))?;
+            links.push(link);
+            warnings.extend(w);
         }
         let mut joints = Vec::with_capacity(robot.joints.len());
         for j in &robot.joints {
@@ -144,6 +153,7 @@ impl RobotModel {
             links,
             joints,
             root,
+            warnings,
         })
     }
 
@@ -191,7 +201,142 @@ fn pose(p: &urdf_rs::Pose, what: &str) -> Result<Isometry3<f64>, String> {
     Ok(Isometry3::from_parts(Translation3::from(xyz), rot))
 }
 
-fn convert_link(l: &urdf_rs::Link) -> Result<Link, String> {
+/// Where mesh files are looked up. A relative `filename` is taken against the URDF's folder;
+/// `package://<pkg>/<rest>` is searched, in order, in every ancestor folder `A` of the URDF
+/// (the URDF's own folder first) as `A/<rest>` when `A` is named `<pkg>` and as
+/// `A/<pkg>/<rest>`, then in every folder of `PLANTBENCH_PACKAGE_PATH` and of
+/// `ROS_PACKAGE_PATH` (each a `:`-separated list) as `<folder>/<pkg>/<rest>`; `file://` is an
+/// absolute path.
+pub struct MeshResolver {
+    urdf: PathBuf,
+    folder: PathBuf,
+    package_path: Vec<PathBuf>,
+}
+
+impl MeshResolver {
+    /// Resolver for meshes of the URDF at `urdf`, with the package path from the environment.
+    pub fn new(urdf: &Path) -> Self {
+        let package_path = ["PLANTBENCH_PACKAGE_PATH", "ROS_PACKAGE_PATH"]
+            .iter()
+            .filter_map(|v| std::env::var_os(v))
+            .flat_map(|v| std::env::split_paths(&v).collect::<Vec<_>>())
+            .filter(|p| !p.as_os_str().is_empty())
+            .collect();
+        Self::with_package_path(urdf, package_path)
+    }
+
+    /// Resolver with an explicit package search path (no environment).
+    pub fn with_package_path(urdf: &Path, package_path: Vec<PathBuf>) -> Self {
+        let folder = urdf
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."))
+            .to_path_buf();
+        Self {
+            urdf: urdf.to_path_buf(),
+            folder,
+            package_path,
+        }
+    }
+
+    /// The candidate files for a URDF `filename`, in search order.
+    pub fn candidates(&self, filename: &str) -> Vec<PathBuf> {
+        if let Some(rest) = filename.strip_prefix("package://") {
+            let (pkg, rest) = rest.split_once('/').unwrap_or((rest, ""));
+            let mut out = Vec::new();
+            for a in self.folder.ancestors() {
+                if a.file_name().is_some_and(|n| n == pkg) {
+                    out.push(a.join(rest));
+                }
+                out.push(a.join(pkg).join(rest));
+            }
+            out.extend(self.package_path.iter().map(|p| p.join(pkg).join(rest)));
+            return out;
+        }
+        let plain = filename.strip_prefix("file://").unwrap_or(filename);
+        vec![self.folder.join(plain)]
+    }
+
+    /// The first candidate that exists, or a warning naming the file, where it was looked
+    /// for and what to do.
+    pub fn resolve(&self, filename: &str, link: &str) -> std::result::Result<PathBuf, String> {
+        let candidates = self.candidates(filename);
+        if let Some(found) = candidates.iter().find(|p| p.is_file()) {
+            return Ok(found.clone());
+        }
+        let tried: Vec<String> = candidates.iter().map(|p| p.display().to_string()).collect();
+        Err(format!(
+            "{}: link `{link}`: mesh file `{filename}` not found (looked for {}); the link is drawn without it{}",
+            self.urdf.display(),
+            tried.join(", "),
+            if filename.starts_with("package://") {
+                "; put the package beside the URDF or add its parent folder to PLANTBENCH_PACKAGE_PATH"
+            } else {
+                ""
+            }
+        ))
+    }
+}
+
+/// Mesh formats the recording can draw (Rerun's Asset3D).
+const DRAWABLE_MESHES: [&str; 4] = ["stl", "obj", "gltf", "glb"];
+
+fn mesh_shape(
+    filename: &str,
+    scale: Option<&urdf_rs::Vec3>,
+    color_rgba: Option<[u8; 4]>,
+    link: &str,
+    meshes: &MeshResolver,
+) -> Result<std::result::Result<Shape, String>, String> {
+    let scale = match scale {
+        Some(s) => finite3(&s.0, "mesh scale")?,
+        None => Vector3::new(1.0, 1.0, 1.0),
+    };
+    let path = match meshes.resolve(filename, link) {
+        Ok(p) => p,
+        Err(w) => return Ok(Err(w)),
+    };
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    if !DRAWABLE_MESHES.contains(&ext.as_str()) {
+        return Ok(Err(format!(
+            "{}: link `{link}`: mesh `{}` is a .{ext} file, which the recording cannot draw ({}); convert it (e.g. to .glb or .obj); the link is drawn without it",
+            meshes.urdf.display(),
+            path.display(),
+            DRAWABLE_MESHES.join(", ")
+        )));
+    }
+    Ok(Ok(Shape::Mesh {
+        path,
+        scale: [scale.x as f32, scale.y as f32, scale.z as f32],
+        color_rgba,
+    }))
+}
+
+/// A material's colour: its own `<color>`, or the robot-level material of that name.
+fn material_rgba(
+    material: Option<&urdf_rs::Material>,
+    materials: &[urdf_rs::Material],
+) -> Option<[u8; 4]> {
+    let m = material?;
+    let color = m.color.as_ref().or_else(|| {
+        materials
+            .iter()
+            .find(|g| g.name == m.name)
+            .and_then(|g| g.color.as_ref())
+    })?;
+    let c = color.rgba.0;
+    let byte = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+    Some([byte(c[0]), byte(c[1]), byte(c[2]), byte(c[3])])
+}
+
+fn convert_link(
+    l: &urdf_rs::Link,
+    materials: &[urdf_rs::Material],
+    meshes: &MeshResolver,
+) -> Result<(Link, Vec<String>), String> {
     let i = &l.inertial;
     let mass_kg = i.mass.value;
     if !(mass_kg.is_finite() && mass_kg >= 0.0) {
@@ -217,10 +362,29 @@ fn convert_link(l: &urdf_rs::Link) -> Result<Link, String> {
             ));
         }
     }
+    // What a link looks like is its <visual>; collisions are a coarse stand-in, drawn only
+    // for a link without visuals.
+    let drawn: Vec<(
+        &urdf_rs::Pose,
+        &urdf_rs::Geometry,
+        Option<&urdf_rs::Material>,
+        &str,
+    )> = if l.visual.is_empty() {
+        l.collision
+            .iter()
+            .map(|c| (&c.origin, &c.geometry, None, "collision"))
+            .collect()
+    } else {
+        l.visual
+            .iter()
+            .map(|v| (&v.origin, &v.geometry, v.material.as_ref(), "visual"))
+            .collect()
+    };
     let mut shapes = Vec::new();
-    for c in &l.collision {
-        let origin = pose(&c.origin, "collision origin")?;
-        let shape = match &c.geometry {
+    let mut warnings = Vec::new();
+    for (origin, geometry, material, what) in drawn {
+        let origin = pose(origin, &format!("{what} origin"))?;
+        let shape = match geometry {
             urdf_rs::Geometry::Box { size } => {
                 let s = finite3(&size.0, "box size")?;
                 Shape::Box {
@@ -235,12 +399,20 @@ fn convert_link(l: &urdf_rs::Link) -> Result<Link, String> {
             urdf_rs::Geometry::Sphere { radius } => Shape::Sphere {
                 radius: *radius as f32,
             },
-            // Meshes are not drawn (recording stays light); the dynamics never use them.
-            urdf_rs::Geometry::Mesh { .. } => continue,
+            urdf_rs::Geometry::Mesh { filename, scale } => {
+                let rgba = material_rgba(material, materials);
+                match mesh_shape(filename, scale.as_ref(), rgba, &l.name, meshes)? {
+                    Ok(shape) => shape,
+                    Err(warning) => {
+                        warnings.push(warning);
+                        continue;
+                    }
+                }
+            }
         };
         shapes.push(LinkShape { origin, shape });
     }
-    Ok(Link {
+    let link = Link {
         name: l.name.clone(),
         inertial: Inertial {
             mass_kg,
@@ -248,7 +420,8 @@ fn convert_link(l: &urdf_rs::Link) -> Result<Link, String> {
             inertia_kg_m2,
         },
         shapes,
-    })
+    };
+    Ok((link, warnings))
 }
 
 fn convert_joint(j: &urdf_rs::Joint, parent: usize, child: usize) -> Result<Joint, String> {

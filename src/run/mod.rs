@@ -42,6 +42,9 @@ pub struct RunOutcome {
     pub summary: Summary,
     /// The series the identification and control stages produced.
     pub traces: StudyTraces,
+    /// What the run noticed without failing (e.g. a robot mesh file that is missing); also
+    /// printed to standard error as they happen.
+    pub warnings: Vec<String>,
 }
 
 /// Run one experiment on a plant; returns the dataset (inputs = applied actuation). Each
@@ -97,7 +100,7 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
         "plantbench",
         &format!("{name}-seed{}", scenario.file.seed),
         &sink,
-        &scenario.text,
+        (name, scenario.file.seed, &scenario.text),
         z_up,
     ) {
         Ok(r) => r,
@@ -107,7 +110,7 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
         }
     };
     match run_into(scenario, options, &results, recorder) {
-        Ok((summary, traces)) => {
+        Ok((summary, traces, warnings)) => {
             let dir = results.commit()?;
             let recording = match (sink, options.sink.is_none()) {
                 // The default recording was staged with the results and moved with them.
@@ -120,6 +123,7 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
                 recording,
                 summary,
                 traces,
+                warnings,
             })
         }
         Err(e) => Err(match results.abandon() {
@@ -137,7 +141,7 @@ fn run_into(
     options: &RunOptions,
     results: &ResultsDir,
     mut recorder: Recorder,
-) -> Result<(Summary, StudyTraces)> {
+) -> Result<(Summary, StudyTraces, Vec<String>)> {
     let file = &scenario.file;
     let robot_name = scenario
         .robot
@@ -149,12 +153,22 @@ fn run_into(
     let mut experiments = Vec::new();
     let mut simulated: Vec<Dataset> = Vec::new();
     let mut scene_logged = false;
+    let mut warnings: Vec<String> = match &scenario.robot {
+        Some(crate::robot::Robot::Arm(d)) => d.model.warnings.clone(),
+        _ => Vec::new(),
+    };
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
     for (ei, experiment) in scenario.experiments.iter().enumerate() {
         bar.set_message(experiment.name.clone());
         let mut plant = scenario.build_plant(experiment)?;
         if !scene_logged {
             if let Some(scene) = plant.scene() {
-                recorder.log_scene(&robot_name, scene)?;
+                for w in recorder.log_scene(&robot_name, scene)? {
+                    eprintln!("warning: {w}");
+                    warnings.push(w);
+                }
             }
             scene_logged = true;
         }
@@ -175,7 +189,13 @@ fn run_into(
                 source: Box::new(e),
             }
         })?;
-        experiments.push(record_dataset(&dataset, None, results, &mut recorder)?);
+        experiments.push(record_dataset(
+            &dataset,
+            None,
+            results,
+            &mut recorder,
+            false,
+        )?);
         simulated.push(dataset);
     }
     for (dataset, spec) in scenario.datasets.iter().zip(&file.datasets) {
@@ -184,8 +204,10 @@ fn run_into(
             Some(&spec.file),
             results,
             &mut recorder,
+            false,
         )?);
     }
+    recorder.stage_done()?;
     bar.finish_and_clear();
     let records: Vec<&Dataset> = simulated.iter().chain(&scenario.datasets).collect();
     let mut identify = Vec::with_capacity(file.identify.len());
@@ -198,6 +220,8 @@ fn run_into(
             identified.insert(spec.name.clone(), m);
         }
         identify.push(summary);
+        recorder.log_identify(&t)?;
+        recorder.stage_done()?;
         traces.identify.push(t);
     }
     let (control, control_traces) =
@@ -233,7 +257,7 @@ fn run_into(
         "report.md",
         crate::report::report_markdown(&summary, &traces).as_bytes(),
     )?;
-    Ok((summary, traces))
+    Ok((summary, traces, warnings))
 }
 
 /// Run every control run of the scenario in order (a run may start from the gains an
@@ -273,7 +297,8 @@ fn run_controls(
                 _ => Ok(()),
             }
         })?;
-        record_dataset(&outcome.dataset, None, results, recorder)?;
+        recorder.log_control(&outcome.traces);
+        record_dataset(&outcome.dataset, None, results, recorder, true)?;
         gains.insert(run.name.clone(), outcome.final_gains);
         rows.extend(outcome.metrics);
         traces.push(outcome.traces);
@@ -288,8 +313,9 @@ fn record_dataset(
     file: Option<&Path>,
     results: &ResultsDir,
     recorder: &mut Recorder,
+    is_control: bool,
 ) -> Result<ExperimentSummary> {
-    recorder.log_dataset(dataset)?;
+    recorder.log_dataset(dataset, is_control)?;
     recorder.end_experiment(dataset.len() as f64 * dataset.sample_time_secs);
     let Some(file) = file else {
         results.write(&format!("{}.csv", dataset.name), &dataset.to_csv()?)?;

@@ -1,0 +1,276 @@
+//! Which views each stage's tab holds, from an inventory of what the recorder logged: a view
+//! is created only for entities that exist.
+
+use crate::channel::Unit;
+
+use super::blueprint::{Arrange, Eye, Node, ViewKind};
+
+/// One experiment series and the quantity it plots with.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeriesGroup {
+    /// An input (actuation) rather than an output or reference.
+    pub input: bool,
+    /// Its unit: series of one unit and side share a plot.
+    pub unit: Unit,
+    /// The entity path.
+    pub entity: String,
+}
+
+/// The views of one `[[identify]]` entry.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct IdentifyViews {
+    /// The entry's name.
+    pub name: String,
+    /// Per validation record: its title, the overlay entities, the residual entity.
+    pub records: Vec<(String, Vec<String>, String)>,
+    /// Hand-drawn 2D plots: title and entity.
+    pub plots: Vec<(String, String)>,
+    /// The entry's text summary.
+    pub summary: String,
+}
+
+/// The views of one `[[control]]` entry (its runs overlay).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ControlViews {
+    /// The `[[control]]` name.
+    pub control: String,
+    /// Per loop output: title and the entities (outputs, one reference, model outputs).
+    pub outputs: Vec<(String, Vec<String>)>,
+    /// Actuation entities of every run.
+    pub actuation: Vec<String>,
+    /// Gain entities (empty when no controller has gains).
+    pub gains: Vec<String>,
+}
+
+/// What the recorder has logged, for the layout.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Inventory {
+    /// The robot's name, once its scene is logged.
+    pub robot: Option<String>,
+    /// Whether +z is up.
+    pub z_up: bool,
+    /// Smallest and largest link position seen [m].
+    pub bounds: Option<([f32; 3], [f32; 3])>,
+    /// Experiment and measured-data series, in order.
+    pub experiment_series: Vec<SeriesGroup>,
+    /// Identification entries, in order.
+    pub identify: Vec<IdentifyViews>,
+    /// `[[control]]` entries, in order.
+    pub control: Vec<ControlViews>,
+}
+
+impl Inventory {
+    /// Nothing logged yet.
+    pub fn new(z_up: bool) -> Self {
+        Self {
+            robot: None,
+            z_up,
+            bounds: None,
+            experiment_series: Vec::new(),
+            identify: Vec::new(),
+            control: Vec::new(),
+        }
+    }
+
+    /// Grow the bounds to hold `points`.
+    pub fn extend_bounds(&mut self, points: impl IntoIterator<Item = [f32; 3]>) {
+        for p in points {
+            if !p.iter().all(|x| x.is_finite()) {
+                continue;
+            }
+            let (lo, hi) = self.bounds.get_or_insert((p, p));
+            for i in 0..3 {
+                lo[i] = lo[i].min(p[i]);
+                hi[i] = hi[i].max(p[i]);
+            }
+        }
+    }
+
+    /// An eye that frames the links' positions from above and to the side, or `None` before
+    /// any pose was logged.
+    pub fn eye(&self) -> Option<Eye> {
+        let (lo, hi) = self.bounds?;
+        let centre = [0, 1, 2].map(|i| (lo[i] + hi[i]) / 2.0);
+        // Links are positions of frames, not extents: a margin makes room for their shapes.
+        let size = (0..3)
+            .map(|i| hi[i] - lo[i])
+            .fold(0.0_f32, f32::max)
+            .max(0.2)
+            * 1.3;
+        let up = if self.z_up { 1.0 } else { -1.0 };
+        Some(Eye {
+            position: [
+                centre[0] + 1.6 * size,
+                centre[1] - 1.6 * size,
+                centre[2] + up * 1.1 * size,
+            ],
+            look_target: centre,
+            up: [0.0, 0.0, up],
+        })
+    }
+}
+
+/// The quantity a unit measures, for plot titles.
+fn quantity(unit: Unit, input: bool) -> &'static str {
+    match (unit, input) {
+        (Unit::Rad, false) => "Angles",
+        (Unit::Rad, true) => "Set-points",
+        (Unit::V, _) => "Voltages",
+        (Unit::N, false) => "Tensions and forces",
+        (Unit::N, true) => "Forces",
+        (Unit::Nm, _) => "Torques",
+        (Unit::M, false) => "Lengths",
+        (Unit::M, true) => "Cable commands",
+        (Unit::RadPerS, _) => "Angular rates",
+        (Unit::MPerS, _) => "Speeds",
+        (Unit::PerM, _) => "Curvatures",
+        (Unit::One, _) => "Dimensionless signals",
+    }
+}
+
+fn experiments_tab(inv: &Inventory) -> Option<Node> {
+    // Outputs and references of one unit share a plot, inputs of one unit another.
+    let mut groups: Vec<(bool, Unit, Vec<String>)> = Vec::new();
+    for s in &inv.experiment_series {
+        match groups
+            .iter_mut()
+            .find(|(i, u, _)| *i == s.input && *u == s.unit)
+        {
+            Some(g) => g.2.push(s.entity.clone()),
+            None => groups.push((s.input, s.unit, vec![s.entity.clone()])),
+        }
+    }
+    // Outputs first: they are what the experiment is about.
+    groups.sort_by_key(|(input, _, _)| *input);
+    let plots: Vec<Node> = groups
+        .iter()
+        .map(|(input, unit, entities)| {
+            let side = if *input { "inputs" } else { "outputs" };
+            series_view(
+                format!("{} [{}] ({side})", quantity(*unit, *input), unit.symbol()),
+                entities,
+            )
+        })
+        .collect();
+    let robot = inv.robot.as_ref().map(|r| Node::View {
+        class: ViewKind::Spatial3D,
+        name: format!("Robot ({r})"),
+        origin: "/world".into(),
+        contents: vec!["+ $origin/**".into()],
+        eye: inv.eye(),
+    });
+    let scenario = Node::View {
+        class: ViewKind::TextDocument,
+        name: "Scenario".into(),
+        origin: "/scenario".into(),
+        contents: vec!["+ $origin".into()],
+        eye: None,
+    };
+    if plots.is_empty() && robot.is_none() {
+        return None;
+    }
+    let mut right = plots;
+    right.push(scenario);
+    let right = Node::container(Arrange::Vertical, "Series", right)?;
+    match robot {
+        Some(robot) => Node::container(Arrange::Horizontal, "Experiments", vec![robot, right]),
+        None => Some(match right {
+            Node::Container { kind, children, .. } => Node::Container {
+                kind,
+                name: "Experiments".into(),
+                children,
+            },
+            v => v,
+        }),
+    }
+}
+
+/// Exact entities: `/outputs/e/q1/**` would also match `/outputs/e/q1_x`.
+fn exact(entities: &[String]) -> Vec<String> {
+    entities.iter().map(|e| format!("+ {e}")).collect()
+}
+
+fn series_view(name: String, entities: &[String]) -> Node {
+    Node::View {
+        class: ViewKind::TimeSeries,
+        name,
+        origin: "/".into(),
+        contents: exact(entities),
+        eye: None,
+    }
+}
+
+fn identify_entry(v: &IdentifyViews) -> Node {
+    let mut children = vec![Node::View {
+        class: ViewKind::TextDocument,
+        name: format!("{}: summary", v.name),
+        origin: v.summary.clone(),
+        contents: vec!["+ $origin".into()],
+        eye: None,
+    }];
+    for (record, overlays, residual) in &v.records {
+        children.push(series_view(
+            format!("{record}: measured vs model"),
+            overlays,
+        ));
+        children.push(series_view(
+            format!("{record}: residual"),
+            std::slice::from_ref(residual),
+        ));
+    }
+    for (title, entity) in &v.plots {
+        children.push(Node::View {
+            class: ViewKind::Spatial2D,
+            name: title.clone(),
+            origin: entity.clone(),
+            contents: vec!["+ $origin/**".into()],
+            eye: None,
+        });
+    }
+    Node::Container {
+        kind: Arrange::Grid,
+        name: v.name.clone(),
+        children,
+    }
+}
+
+fn control_entry(v: &ControlViews) -> Option<Node> {
+    let mut children: Vec<Node> = v
+        .outputs
+        .iter()
+        .map(|(title, entities)| series_view(title.clone(), entities))
+        .collect();
+    if !v.actuation.is_empty() {
+        children.push(series_view("Actuation".into(), &v.actuation));
+    }
+    if !v.gains.is_empty() {
+        children.push(series_view("Gains".into(), &v.gains));
+    }
+    Node::container(Arrange::Vertical, v.control.clone(), children)
+}
+
+/// One tab per stage that logged anything; `None` before anything was logged.
+pub fn layout(inv: &Inventory) -> Option<Node> {
+    let mut tabs = Vec::new();
+    tabs.extend(experiments_tab(inv));
+    let entries: Vec<Node> = inv.identify.iter().map(identify_entry).collect();
+    tabs.extend(stage_tab("Identification", entries));
+    let entries: Vec<Node> = inv.control.iter().filter_map(control_entry).collect();
+    tabs.extend(stage_tab("Control", entries));
+    Node::container(Arrange::Tabs, "Stages", tabs)
+}
+
+/// A stage's tab: its one entry, or tabs of its entries.
+fn stage_tab(name: &str, mut entries: Vec<Node>) -> Option<Node> {
+    if entries.len() == 1 {
+        if let Some(Node::Container { kind, children, .. }) = entries.pop() {
+            return Some(Node::Container {
+                kind,
+                name: name.to_string(),
+                children,
+            });
+        }
+        return None;
+    }
+    Node::container(Arrange::Tabs, name, entries)
+}
