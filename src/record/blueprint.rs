@@ -7,8 +7,8 @@
 //! node's place in the tree, so the same run gives the same layout.
 
 use rerun::blueprint::components::{
-    AutoLayout, AutoViews, ContainerKind, IncludedContent, QueryExpression, RootContainer,
-    TimelineName, ViewClass,
+    ActiveTab, AutoLayout, AutoViews, ContainerKind, IncludedContent, QueryExpression,
+    RootContainer, TimelineName, ViewClass,
 };
 use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg};
 use rerun::external::re_sdk_types::blueprint::archetypes::{
@@ -196,6 +196,12 @@ fn log_node(
                         .iter()
                         .map(|p| IncludedContent(p.as_str().into())),
                 );
+            // The stages' tabs open on the last stage that ran: the study's outcome.
+            let arch = match child_paths.last() {
+                Some(last) if place == "root" && matches!(kind, ContainerKind::Tabs) => arch
+                    .with_active_tab(ActiveTab(rerun::datatypes::EntityPath::from(last.as_str()))),
+                _ => arch,
+            };
             stream.log(path.as_str(), &arch)?;
         }
     }

@@ -100,9 +100,9 @@ impl Inventory {
         let up = if self.z_up { 1.0 } else { -1.0 };
         Some(Eye {
             position: [
-                centre[0] + 1.6 * size,
-                centre[1] - 1.6 * size,
-                centre[2] + up * 1.1 * size,
+                centre[0] + 0.6 * size,
+                centre[1] - 0.6 * size,
+                centre[2] + up * 0.4 * size,
             ],
             look_target: centre,
             up: [0.0, 0.0, up],

@@ -501,14 +501,15 @@ impl Recorder {
     }
 }
 
-/// An entity path part: `/` and spaces would split or confuse paths.
+/// An entity path part: letters, digits, `_`, `-` and `.` are kept, anything else (which
+/// paths would split on or escape) becomes `_`.
 pub fn entity_name(s: &str) -> String {
     s.chars()
         .map(|c| {
-            if c == '/' || c.is_whitespace() {
-                '_'
-            } else {
+            if c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.') {
                 c
+            } else {
+                '_'
             }
         })
         .collect()
