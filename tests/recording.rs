@@ -65,7 +65,12 @@ fn check_recording(s: &Scenario, outcome: &RunOutcome) {
             assert_eq!(found, e.samples, "{name}: {}/{}", e.name, c.name);
         }
     }
-    if let Some(robot) = s.robot.as_ref() {
+    // A servomotor has no scene to draw; arms and tendon chains have.
+    let drawn = s
+        .robot
+        .as_ref()
+        .filter(|r| !matches!(r, plantbench::robot::Robot::Servomotor(_)));
+    if let Some(robot) = drawn {
         let total: usize = s.experiments.iter().map(|e| e.samples).sum::<usize>()
             + s.controls
                 .iter()
