@@ -357,15 +357,19 @@ fn execute(command: Command) -> anyhow::Result<()> {
         Command::List { root } => list(&root),
         Command::Inspect { file, json } => {
             let info = plantbench::record::inspect::inspect(&file)?;
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&info).context("encoding the listing")?
-                );
+            let text = if json {
+                serde_json::to_string_pretty(&info).context("encoding the listing")? + "\n"
             } else {
-                print!("{}", info.to_text());
+                info.to_text()
+            };
+            // A closed pipe (`| head`) ends the listing quietly.
+            use std::io::Write as _;
+            match std::io::stdout().write_all(text.as_bytes()) {
+                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+                    Err(e).context("writing the listing")
+                }
+                _ => Ok(()),
             }
-            Ok(())
         }
         Command::Sweep {
             scenarios,

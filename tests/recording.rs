@@ -47,7 +47,10 @@ fn check_recording(s: &Scenario, outcome: &RunOutcome) {
     let name = &s.file.name;
     assert_eq!(info.scenario.as_deref(), Some(name.as_str()));
     assert_eq!(info.seed, Some(s.file.seed));
-    assert_eq!(info.layouts, 1, "{name}: one layout");
+    assert_eq!(
+        info.layouts, 2,
+        "{name}: the planned layout and the final one"
+    );
     let timelines: BTreeSet<&str> = info.timelines.iter().map(|t| t.name.as_str()).collect();
     assert!(
         timelines.contains("sim_time") && timelines.contains("run_time"),
@@ -462,7 +465,7 @@ fn a_failed_run_leaves_a_valid_recording_of_what_ran() {
     let rrd = dir.path().join("results/div.failed/div.rrd");
     let info = inspect(&rrd).expect("the partial recording decodes");
     assert_eq!(info.scenario.as_deref(), Some("div"));
-    assert_eq!(info.layouts, 1, "it opens on the layout of what ran");
+    assert_eq!(info.layouts, 2, "planned, then the layout of what ran");
     assert_eq!(samples(&info, "/outputs/fine/q1"), 20);
     assert!(info.entity("/outputs/blows_up/q1").is_none());
     // The robot moved through the first experiment and the start of the second.

@@ -13,7 +13,7 @@ use rerun::blueprint::components::{
 use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg};
 use rerun::external::re_sdk_types::blueprint::archetypes::{
     ContainerBlueprint, EyeControls3D, TimePanelBlueprint, ViewBlueprint, ViewContents,
-    ViewportBlueprint,
+    ViewportBlueprint, VisualBounds2D,
 };
 use rerun::external::uuid::Uuid;
 use rerun::{RecordingStream, RecordingStreamBuilder};
@@ -54,6 +54,8 @@ pub enum Node {
         contents: Vec<String>,
         /// The initial eye of a 3D view.
         eye: Option<Eye>,
+        /// The visible area of a 2D view: `[x_min, x_max, y_min, y_max]`.
+        bounds2d: Option<[f64; 4]>,
     },
 }
 
@@ -112,6 +114,7 @@ impl Node {
             origin: "/".into(),
             contents: entities.iter().map(|e| format!("+ {e}/**")).collect(),
             eye: None,
+            bounds2d: None,
         }
     }
 
@@ -153,6 +156,7 @@ fn log_node(
             origin,
             contents,
             eye,
+            bounds2d,
         } => {
             stream.log(
                 format!("{path}/ViewContents"),
@@ -164,6 +168,17 @@ fn log_node(
                     .with_display_name(name.as_str())
                     .with_space_origin(origin.as_str()),
             )?;
+            if let Some([x0, x1, y0, y1]) = bounds2d {
+                stream.log(
+                    format!("{path}/VisualBounds2D"),
+                    &VisualBounds2D::new(rerun::blueprint::components::VisualBounds2D(
+                        rerun::datatypes::Range2D {
+                            x_range: rerun::datatypes::Range1D([*x0, *x1]),
+                            y_range: rerun::datatypes::Range1D([*y0, *y1]),
+                        },
+                    )),
+                )?;
+            }
             if let Some(eye) = eye {
                 stream.log(
                     format!("{path}/EyeControls3D"),

@@ -23,8 +23,8 @@ pub struct IdentifyViews {
     pub name: String,
     /// Per validation record: its title, the overlay entities, the residual entity.
     pub records: Vec<(String, Vec<String>, String)>,
-    /// Hand-drawn 2D plots: title and entity.
-    pub plots: Vec<(String, String)>,
+    /// Hand-drawn 2D plots: title, entity and the area to show.
+    pub plots: Vec<(String, String, Option<[f64; 4]>)>,
     /// The entry's text summary.
     pub summary: String,
 }
@@ -40,6 +40,30 @@ pub struct ControlViews {
     pub actuation: Vec<String>,
     /// Gain entities (empty when no controller has gains).
     pub gains: Vec<String>,
+}
+
+impl ControlViews {
+    /// Add one loop of run `run`: its output over the entry's reference, its actuation.
+    pub fn add_loop(&mut self, control: &str, run: &str, output: &str, unit: &str, input: &str) {
+        let title = format!("{control}: {output} [{unit}] against its reference");
+        let slot = match self.outputs.iter().position(|(n, _)| *n == title) {
+            Some(i) => i,
+            None => {
+                // The reference is the same for every run of the entry: the first's.
+                self.outputs
+                    .push((title, vec![format!("/references/{run}/{output}")]));
+                self.outputs.len() - 1
+            }
+        };
+        let entity = format!("/outputs/{run}/{output}");
+        if !self.outputs[slot].1.contains(&entity) {
+            self.outputs[slot].1.push(entity);
+        }
+        let input = format!("/inputs/{run}/{input}");
+        if !self.actuation.contains(&input) {
+            self.actuation.push(input);
+        }
+    }
 }
 
 /// What the recorder has logged, for the layout.
@@ -158,6 +182,7 @@ fn experiments_tab(inv: &Inventory) -> Option<Node> {
         origin: "/world".into(),
         contents: vec!["+ $origin/**".into()],
         eye: inv.eye(),
+        bounds2d: None,
     });
     let scenario = Node::View {
         class: ViewKind::TextDocument,
@@ -165,6 +190,7 @@ fn experiments_tab(inv: &Inventory) -> Option<Node> {
         origin: "/scenario".into(),
         contents: vec!["+ $origin".into()],
         eye: None,
+        bounds2d: None,
     };
     if plots.is_empty() && robot.is_none() {
         return None;
@@ -197,6 +223,7 @@ fn series_view(name: String, entities: &[String]) -> Node {
         origin: "/".into(),
         contents: exact(entities),
         eye: None,
+        bounds2d: None,
     }
 }
 
@@ -207,6 +234,7 @@ fn identify_entry(v: &IdentifyViews) -> Node {
         origin: v.summary.clone(),
         contents: vec!["+ $origin".into()],
         eye: None,
+        bounds2d: None,
     }];
     for (record, overlays, residual) in &v.records {
         children.push(series_view(
@@ -218,13 +246,14 @@ fn identify_entry(v: &IdentifyViews) -> Node {
             std::slice::from_ref(residual),
         ));
     }
-    for (title, entity) in &v.plots {
+    for (title, entity, bounds) in &v.plots {
         children.push(Node::View {
             class: ViewKind::Spatial2D,
             name: title.clone(),
             origin: entity.clone(),
             contents: vec!["+ $origin/**".into()],
             eye: None,
+            bounds2d: *bounds,
         });
     }
     Node::Container {

@@ -5,6 +5,7 @@ pub mod control_summary;
 pub mod hw_summary;
 pub mod inspect;
 pub mod layout;
+pub mod plan;
 pub mod rerun_log;
 pub mod results;
 pub mod stages;

@@ -349,6 +349,18 @@ impl Recorder {
         rec.send_columns(path, [sim, run], columns).map_err(rec_err)
     }
 
+    /// Send a layout planned before anything ran (see `plan`), so that the recording opens
+    /// on its tabs while it loads; the layout of what was logged replaces it at the end.
+    pub fn send_planned_layout(&self, planned: &Inventory) -> Result<()> {
+        let Some(rec) = &self.rec else { return Ok(()) };
+        let Some(root) = layout(planned) else {
+            return Ok(());
+        };
+        let n = self.layouts_sent.get();
+        self.layouts_sent.set(n + 1);
+        super::blueprint::send(rec, APP_ID, &self.recording_id, n, &root, TIMELINE)
+    }
+
     /// Send the layout of what has been logged so far to a live viewer (a file gets it once,
     /// when the stream closes).
     pub fn stage_done(&self) -> Result<()> {

@@ -90,8 +90,10 @@ fn fmt_tick(v: f64) -> String {
 impl Recorder {
     /// Draw a plot at `entity` as static 2D primitives: frame, ticks with labels, axis
     /// labels, a legend, and each series under `series/<name>`. y grows upwards.
-    fn log_plot(&self, entity: &str, plot: &Plot) -> Result<()> {
-        let Some(rec) = &self.rec else { return Ok(()) };
+    fn log_plot(&self, entity: &str, plot: &Plot) -> Result<Option<[f64; 4]>> {
+        let Some(rec) = &self.rec else {
+            return Ok(None);
+        };
         let all = plot
             .series
             .iter()
@@ -106,7 +108,7 @@ impl Recorder {
             y1 = y1.max(p[1]);
         }
         if x0 > x1 {
-            return Ok(());
+            return Ok(None);
         }
         let pad = |lo: f64, hi: f64| {
             let m = ((hi - lo) * 0.05).max(1e-9 + 0.05 * lo.abs().max(hi.abs()));
@@ -215,7 +217,7 @@ impl Recorder {
             )
             .map_err(rec_err)?;
         }
-        Ok(())
+        Ok(Some(plot_bounds(w, h)))
     }
 
     /// Log one identification entry: overlays per validation record, its summary, and the
@@ -308,7 +310,7 @@ impl Recorder {
                 });
             }
             let entity = format!("{root}/landscape");
-            self.log_plot(
+            let bounds = self.log_plot(
                 &entity,
                 &Plot {
                     x_label: "parameters (na + nb + nc + nd + nf)".into(),
@@ -318,9 +320,7 @@ impl Recorder {
                     include: Vec::new(),
                 },
             )?;
-            views
-                .plots
-                .push((format!("{}: fit against order", t.name), entity));
+            views.plots.push((landscape_title(&t.name), entity, bounds));
         }
         if !t.pole_zero.is_empty() {
             let circle: Vec<[f64; 2]> = (0..=128)
@@ -364,7 +364,7 @@ impl Recorder {
                 }
             }
             let entity = format!("{root}/pole_zero");
-            self.log_plot(
+            let bounds = self.log_plot(
                 &entity,
                 &Plot {
                     x_label: "Re z".into(),
@@ -374,14 +374,11 @@ impl Recorder {
                     include: vec![[-1.1, -1.1], [1.1, 1.1]],
                 },
             )?;
-            views.plots.push((
-                format!("{}: poles and zeros (|z| clamped at 3)", t.name),
-                entity,
-            ));
+            views.plots.push((pole_zero_title(&t.name), entity, bounds));
         }
         for (i, c) in t.hw_curves.iter().enumerate() {
             let entity = format!("{root}/nonlinearities/{}", entity_name(&c.block));
-            self.log_plot(
+            let bounds = self.log_plot(
                 &entity,
                 &Plot {
                     x_label: c.signal.clone(),
@@ -397,8 +394,9 @@ impl Recorder {
                 },
             )?;
             views.plots.push((
-                format!("{}: nonlinearity {} of {}", t.name, c.block, c.signal),
+                nonlinearity_title(&t.name, &c.block, &c.signal),
                 entity,
+                bounds,
             ));
         }
         if !t.correlation.is_empty() {
@@ -424,7 +422,7 @@ impl Recorder {
                 });
             }
             let entity = format!("{root}/correlation");
-            self.log_plot(
+            let bounds = self.log_plot(
                 &entity,
                 &Plot {
                     x_label: "lag [samples]".into(),
@@ -436,7 +434,7 @@ impl Recorder {
             )?;
             views
                 .plots
-                .push((format!("{}: cross-correlation", t.name), entity));
+                .push((correlation_title(&t.name), entity, bounds));
         }
         if let Some(rec) = &self.rec {
             rec.log_static(
@@ -469,28 +467,15 @@ impl Recorder {
         };
         let views = &mut inv.control[idx];
         for l in &t.loops {
-            let title = format!(
-                "{}: {} [{}] against its reference",
-                t.control, l.output, l.unit
-            );
-            let slot = match views.outputs.iter().position(|(n, _)| *n == title) {
-                Some(i) => i,
-                None => {
-                    // The reference is the same for every run of the entry: the first's.
-                    views
-                        .outputs
-                        .push((title, vec![format!("/references/{}/{}", t.run, l.output)]));
-                    views.outputs.len() - 1
-                }
-            };
-            let out = &mut views.outputs[slot].1;
-            out.push(format!("/outputs/{}/{}", t.run, l.output));
+            views.add_loop(&t.control, &t.run, &l.output, &l.unit, &l.input);
             if l.model_output.is_some() {
-                out.push(format!("/references/{}/{}_y_model", t.run, l.output));
-            }
-            let input = format!("/inputs/{}/{}", t.run, l.input);
-            if !views.actuation.contains(&input) {
-                views.actuation.push(input);
+                if let Some((_, out)) = views
+                    .outputs
+                    .iter_mut()
+                    .find(|(n, _)| n.starts_with(&format!("{}: {} [", t.control, l.output)))
+                {
+                    out.push(format!("/references/{}/{}_y_model", t.run, l.output));
+                }
             }
             for g in &l.gains {
                 views
@@ -499,6 +484,31 @@ impl Recorder {
             }
         }
     }
+}
+
+/// The area a plot of canvas `w` x `h` occupies with its tick and axis labels.
+pub fn plot_bounds(w: f64, h: f64) -> [f64; 4] {
+    [-60.0, w + 20.0, -30.0, h + 45.0]
+}
+
+/// View titles of the identification plots (shared with the planned layout).
+pub fn landscape_title(entry: &str) -> String {
+    format!("{entry}: fit against order")
+}
+
+/// See [`landscape_title`].
+pub fn pole_zero_title(entry: &str) -> String {
+    format!("{entry}: poles and zeros (|z| clamped at 3)")
+}
+
+/// See [`landscape_title`].
+pub fn nonlinearity_title(entry: &str, block: &str, signal: &str) -> String {
+    format!("{entry}: nonlinearity {block} of {signal}")
+}
+
+/// See [`landscape_title`].
+pub fn correlation_title(entry: &str) -> String {
+    format!("{entry}: cross-correlation")
 }
 
 /// An entity path part: letters, digits, `_`, `-` and `.` are kept, anything else (which

@@ -218,7 +218,7 @@ impl MeshResolver {
     pub fn new(urdf: &Path) -> Self {
         let package_path = ["PLANTBENCH_PACKAGE_PATH", "ROS_PACKAGE_PATH"]
             .iter()
-            .filter_map(|v| std::env::var_os(v))
+            .filter_map(std::env::var_os)
             .flat_map(|v| std::env::split_paths(&v).collect::<Vec<_>>())
             .filter(|p| !p.as_os_str().is_empty())
             .collect();

@@ -152,6 +152,17 @@ fn run_into(
     let bar = progress_bar(total, options.progress);
     let mut experiments = Vec::new();
     let mut simulated: Vec<Dataset> = Vec::new();
+    // Only arms and tendon chains have a scene to draw.
+    let drawn = scenario
+        .robot
+        .as_ref()
+        .filter(|r| !matches!(r, crate::robot::Robot::Servomotor(_)))
+        .map(|_| robot_name.as_str());
+    recorder.send_planned_layout(&crate::record::plan::planned(
+        scenario,
+        drawn,
+        file.simulation.gravity_m_s2[2] <= 0.0,
+    ))?;
     let mut scene_logged = false;
     let mut warnings: Vec<String> = match &scenario.robot {
         Some(crate::robot::Robot::Arm(d)) => d.model.warnings.clone(),
