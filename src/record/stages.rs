@@ -205,11 +205,11 @@ impl Recorder {
                 ),
             }
             .map_err(rec_err)?;
-            // Legend, top right, one line per series.
-            let y = 10.0 + 14.0 * i as f32;
+            // Legend right of the frame, one line per series, clear of the data.
+            let y = 6.0 + 14.0 * i as f32;
             rec.log_static(
                 format!("{entity}/legend/{}", entity_name(&s.name)),
-                &rerun::Points2D::new([[wf - 110.0, y]])
+                &rerun::Points2D::new([[wf + 14.0, y]])
                     .with_labels([s.name.clone()])
                     .with_colors([color])
                     .with_radii([rerun::Radius::new_ui_points(4.0)])
@@ -488,7 +488,8 @@ impl Recorder {
 
 /// The area a plot of canvas `w` x `h` occupies with its tick and axis labels.
 pub fn plot_bounds(w: f64, h: f64) -> [f64; 4] {
-    [-60.0, w + 20.0, -30.0, h + 45.0]
+    // Room for the tick labels left and below, the legend on the right.
+    [-60.0, w + 190.0, -30.0, h + 45.0]
 }
 
 /// View titles of the identification plots (shared with the planned layout).
