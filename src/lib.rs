@@ -19,6 +19,7 @@ pub mod ident;
 pub mod linsys;
 pub mod plant;
 pub mod record;
+pub mod report;
 pub mod robot;
 pub mod run;
 pub mod scenario;

@@ -16,6 +16,8 @@ use crate::plant::Plant;
 use crate::record::control_summary::{metrics_csv, LoopMetrics};
 use crate::record::summary::{CONTROL_METRICS_FILE, RAPIER_VERSION, RERUN_VERSION};
 use crate::record::{ExperimentSummary, Recorder, ResultsDir, Sink, Summary};
+use crate::report::traces::ControlTraces;
+use crate::report::StudyTraces;
 use crate::scenario::control::ControlPlantSpec;
 use crate::scenario::{Experiment, Scenario};
 use control::{model_plant, run_control, FinalGains, IdentifiedModel};
@@ -38,6 +40,11 @@ pub struct RunOutcome {
     pub results_dir: PathBuf,
     pub recording: Option<PathBuf>,
     pub summary: Summary,
+    /// The series the identification and control stages produced.
+    pub traces: StudyTraces,
+    /// What the run noticed without failing (e.g. a robot mesh file that is missing); also
+    /// printed to standard error as they happen.
+    pub warnings: Vec<String>,
 }
 
 /// Run one experiment on a plant; returns the dataset (inputs = applied actuation). Each
@@ -93,7 +100,7 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
         "plantbench",
         &format!("{name}-seed{}", scenario.file.seed),
         &sink,
-        &scenario.text,
+        (name, scenario.file.seed, &scenario.text),
         z_up,
     ) {
         Ok(r) => r,
@@ -103,7 +110,7 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
         }
     };
     match run_into(scenario, options, &results, recorder) {
-        Ok(summary) => {
+        Ok((summary, traces, warnings)) => {
             let dir = results.commit()?;
             let recording = match (sink, options.sink.is_none()) {
                 // The default recording was staged with the results and moved with them.
@@ -115,6 +122,8 @@ pub fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<RunOutc
                 results_dir: dir,
                 recording,
                 summary,
+                traces,
+                warnings,
             })
         }
         Err(e) => Err(match results.abandon() {
@@ -132,7 +141,7 @@ fn run_into(
     options: &RunOptions,
     results: &ResultsDir,
     mut recorder: Recorder,
-) -> Result<Summary> {
+) -> Result<(Summary, StudyTraces, Vec<String>)> {
     let file = &scenario.file;
     let robot_name = scenario
         .robot
@@ -143,13 +152,34 @@ fn run_into(
     let bar = progress_bar(total, options.progress);
     let mut experiments = Vec::new();
     let mut simulated: Vec<Dataset> = Vec::new();
+    // Only arms and tendon chains have a scene to draw.
+    let drawn = scenario
+        .robot
+        .as_ref()
+        .filter(|r| !matches!(r, crate::scenario::robot::Robot::Servomotor(_)))
+        .map(|_| robot_name.as_str());
+    recorder.send_planned_layout(&crate::record::plan::planned(
+        scenario,
+        drawn,
+        file.simulation.gravity_m_s2[2] <= 0.0,
+    ))?;
     let mut scene_logged = false;
+    let mut warnings: Vec<String> = match &scenario.robot {
+        Some(crate::scenario::robot::Robot::Arm(d)) => d.model.warnings.clone(),
+        _ => Vec::new(),
+    };
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
     for (ei, experiment) in scenario.experiments.iter().enumerate() {
         bar.set_message(experiment.name.clone());
         let mut plant = scenario.build_plant(experiment)?;
         if !scene_logged {
             if let Some(scene) = plant.scene() {
-                recorder.log_scene(&robot_name, scene)?;
+                for w in recorder.log_scene(&robot_name, scene)? {
+                    eprintln!("warning: {w}");
+                    warnings.push(w);
+                }
             }
             scene_logged = true;
         }
@@ -170,7 +200,13 @@ fn run_into(
                 source: Box::new(e),
             }
         })?;
-        experiments.push(record_dataset(&dataset, None, results, &mut recorder)?);
+        experiments.push(record_dataset(
+            &dataset,
+            None,
+            results,
+            &mut recorder,
+            false,
+        )?);
         simulated.push(dataset);
     }
     for (dataset, spec) in scenario.datasets.iter().zip(&file.datasets) {
@@ -179,20 +215,29 @@ fn run_into(
             Some(&spec.file),
             results,
             &mut recorder,
+            false,
         )?);
     }
+    recorder.stage_done()?;
     bar.finish_and_clear();
     let records: Vec<&Dataset> = simulated.iter().chain(&scenario.datasets).collect();
     let mut identify = Vec::with_capacity(file.identify.len());
     let mut identified = BTreeMap::new();
+    let mut traces = StudyTraces::default();
     for spec in &file.identify {
-        let (summary, model) = run_identify(spec, &records, results, file.seed, options.progress)?;
+        let (summary, model, t) =
+            run_identify(spec, &records, results, file.seed, options.progress)?;
         if let Some(m) = model {
             identified.insert(spec.name.clone(), m);
         }
         identify.push(summary);
+        recorder.log_identify(&t)?;
+        recorder.stage_done()?;
+        traces.identify.push(t);
     }
-    let control = run_controls(scenario, &identified, results, &mut recorder, &robot_name)?;
+    let (control, control_traces) =
+        run_controls(scenario, &identified, results, &mut recorder, &robot_name)?;
+    traces.control = control_traces;
     if !control.is_empty() {
         results.write(CONTROL_METRICS_FILE, &metrics_csv(&control)?)?;
     }
@@ -219,8 +264,11 @@ fn run_into(
     };
     let json = serde_json::to_vec_pretty(&summary).map_err(|e| encode_err("summary", e))?;
     results.write("summary.json", &json)?;
-    results.write("report.md", summary.to_markdown().as_bytes())?;
-    Ok(summary)
+    results.write(
+        "report.md",
+        crate::report::report_markdown(&summary, &traces).as_bytes(),
+    )?;
+    Ok((summary, traces, warnings))
 }
 
 /// Run every control run of the scenario in order (a run may start from the gains an
@@ -231,8 +279,9 @@ fn run_controls(
     results: &ResultsDir,
     recorder: &mut Recorder,
     robot_name: &str,
-) -> Result<Vec<LoopMetrics>> {
+) -> Result<(Vec<LoopMetrics>, Vec<ControlTraces>)> {
     let mut rows = Vec::new();
+    let mut traces = Vec::with_capacity(scenario.controls.len());
     let mut gains: FinalGains = BTreeMap::new();
     for run in &scenario.controls {
         // Scoped by the [[control]] name, not the set: every set sees the same noise.
@@ -259,11 +308,13 @@ fn run_controls(
                 _ => Ok(()),
             }
         })?;
-        record_dataset(&outcome.dataset, None, results, recorder)?;
+        recorder.log_control(&outcome.traces);
+        record_dataset(&outcome.dataset, None, results, recorder, true)?;
         gains.insert(run.name.clone(), outcome.final_gains);
         rows.extend(outcome.metrics);
+        traces.push(outcome.traces);
     }
-    Ok(rows)
+    Ok((rows, traces))
 }
 
 /// Record a dataset's time series and summarise it; a simulated one is also written (CSV +
@@ -273,8 +324,9 @@ fn record_dataset(
     file: Option<&Path>,
     results: &ResultsDir,
     recorder: &mut Recorder,
+    is_control: bool,
 ) -> Result<ExperimentSummary> {
-    recorder.log_dataset(dataset)?;
+    recorder.log_dataset(dataset, is_control)?;
     recorder.end_experiment(dataset.len() as f64 * dataset.sample_time_secs);
     let Some(file) = file else {
         results.write(&format!("{}.csv", dataset.name), &dataset.to_csv()?)?;
