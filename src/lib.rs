@@ -17,6 +17,7 @@ pub mod excite;
 pub mod ident;
 pub mod plant;
 pub mod record;
+pub mod report;
 pub mod robot;
 pub mod run;
 pub mod scenario;

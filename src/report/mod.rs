@@ -1,0 +1,3 @@
+//! Reports: SVG plots written beside `report.md` and `COMPARISON.md`.
+
+pub mod plots;

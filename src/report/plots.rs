@@ -1,0 +1,930 @@
+//! SVG plots for `report.md` and `COMPARISON.md`: pure functions from plain slices to SVG
+//! text, so a caller decides where the file goes (written atomically beside the report).
+//!
+//! Every plot is 800 px wide (GitHub shows a Markdown image at up to about that width), with
+//! text of at least 14 px and axis labels that carry units. Long series are thinned to a
+//! min/max envelope per pixel column, which keeps every peak while bounding the file size.
+//! Output depends only on the inputs (no hash-map order, no clock), so equal runs give equal
+//! bytes.
+
+use std::ops::Range;
+
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use crate::error::{Error, Result};
+
+/// Width of every plot, px.
+pub const WIDTH_PX: u32 = 800;
+/// Height of one panel of a time plot, px.
+pub const PANEL_HEIGHT_PX: u32 = 320;
+// Font sizes as plotters takes them: its SVG backend writes `font-size` as size / 1.24, so
+// these give 19.4 px titles, 16.1 px labels and legends and 14.5 px tick labels.
+/// Font of titles.
+const TITLE_PX: u32 = 24;
+/// Font of axis descriptions and legends.
+const LABEL_PX: u32 = 20;
+/// Font of tick labels.
+const TICK_PX: u32 = 18;
+const FONT: &str = "sans-serif";
+/// Points kept per line before thinning (about two per pixel column of the plot area).
+const MAX_POINTS: usize = 1400;
+
+/// Colours that stay apart for the colour-blind (Okabe-Ito), then a few more.
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(120, 120, 120),
+    RGBColor(240, 228, 66),
+];
+
+/// The colour of the `i`-th series.
+fn colour(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+/// How a line is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stroke {
+    /// The next palette colour, solid.
+    Solid,
+    /// Black, dashed: a reference or a measurement that the others are judged against.
+    Reference,
+}
+
+/// One named line of a time plot: `values[k]` at `time_secs[k]` of its panel.
+#[derive(Clone, Copy, Debug)]
+pub struct Line<'a> {
+    /// Legend text.
+    pub label: &'a str,
+    /// One value per time sample; non-finite values are left out.
+    pub values: &'a [f64],
+    /// How it is drawn.
+    pub stroke: Stroke,
+}
+
+/// One panel of a time plot: lines over a shared time axis.
+#[derive(Clone, Debug)]
+pub struct Panel<'a> {
+    /// Panel title.
+    pub title: String,
+    /// Vertical axis description with unit, e.g. `theta (rad)`.
+    pub y_label: String,
+    /// The lines, drawn in order (later on top).
+    pub lines: Vec<Line<'a>>,
+}
+
+/// Roots of one input's transfer function, as `[re, im]`.
+#[derive(Clone, Copy, Debug)]
+pub struct RootSet<'a> {
+    /// Input name for the legend.
+    pub input: &'a str,
+    /// Poles, `[re, im]`.
+    pub poles: &'a [[f64; 2]],
+    /// Zeros, `[re, im]`.
+    pub zeros: &'a [[f64; 2]],
+}
+
+/// One candidate of an order search.
+#[derive(Clone, Debug)]
+pub struct LandscapePoint {
+    /// Structure, e.g. `ARX` or `ARMAX`.
+    pub structure: String,
+    /// Sum of the polynomial orders (na + sum nb + nc + ...).
+    pub total_order: usize,
+    /// Validation fit of the candidate, %.
+    pub fit_percent: f64,
+}
+
+/// One bar of a grouped bar chart: a mean with an interval.
+#[derive(Clone, Debug)]
+pub struct Bar {
+    /// Series (legend) name, e.g. the structure; bars of equal series share a colour.
+    pub series: String,
+    /// Bar length.
+    pub mean: f64,
+    /// Interval drawn as an error bar, `(low, high)`; `None` for a single case.
+    pub interval: Option<(f64, f64)>,
+}
+
+/// A group of bars sharing one label, e.g. a robot and output.
+#[derive(Clone, Debug)]
+pub struct BarGroup {
+    /// Group label, shown beside its bars.
+    pub label: String,
+    /// Its bars, in drawing order.
+    pub bars: Vec<Bar>,
+}
+
+/// The error of a plot that could not be drawn.
+fn plot_err(title: &str, what: impl std::fmt::Display) -> Error {
+    Error::Encode {
+        path: format!("plot `{title}`").into(),
+        message: format!("drawing failed: {what}"),
+        source: None,
+    }
+}
+
+/// Finite `(x, y)` pairs, thinned to at most about `max_points` by keeping the minimum and
+/// maximum of each run of consecutive samples (in time order), so no peak is lost.
+pub fn thin(x: &[f64], y: &[f64], max_points: usize) -> Vec<(f64, f64)> {
+    let finite: Vec<(f64, f64)> = x
+        .iter()
+        .zip(y)
+        .map(|(&a, &b)| (a, b))
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .collect();
+    let buckets = (max_points / 2).max(1);
+    if finite.len() <= max_points.max(2) {
+        return finite;
+    }
+    let mut out = Vec::with_capacity(2 * buckets);
+    for b in 0..buckets {
+        let lo = b * finite.len() / buckets;
+        let hi = ((b + 1) * finite.len() / buckets).min(finite.len());
+        let chunk = &finite[lo..hi];
+        let (mut imin, mut imax) = (0, 0);
+        for (i, p) in chunk.iter().enumerate() {
+            if p.1 < chunk[imin].1 {
+                imin = i;
+            }
+            if p.1 > chunk[imax].1 {
+                imax = i;
+            }
+        }
+        if chunk.is_empty() {
+            continue;
+        }
+        let (a, b) = (imin.min(imax), imin.max(imax));
+        out.push(chunk[a]);
+        if b != a {
+            out.push(chunk[b]);
+        }
+    }
+    out
+}
+
+/// The range of the finite values, widened by 5 % on each side; a constant or empty input
+/// gets a range of width 2 around it (or 0..1).
+pub fn padded_range(values: impl IntoIterator<Item = f64>) -> Range<f64> {
+    let (lo, hi) = values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return 0.0..1.0;
+    }
+    let span = hi - lo;
+    if span <= f64::EPSILON * lo.abs().max(1.0) {
+        return lo - 1.0..hi + 1.0;
+    }
+    lo - 0.05 * span..hi + 0.05 * span
+}
+
+/// Tick labels for an axis spanning `range`: as many decimals as a tenth of the span needs,
+/// and zero without a sign.
+fn tick_format(range: &Range<f64>) -> impl Fn(&f64) -> String {
+    let step = (range.end - range.start).abs() / 10.0;
+    let decimals = if step > 0.0 && step.is_finite() {
+        (-step.log10().floor()).clamp(0.0, 6.0) as usize
+    } else {
+        0
+    };
+    move |v: &f64| {
+        let s = format!("{v:.decimals$}");
+        if s.trim_start_matches('-')
+            .chars()
+            .all(|c| c == '0' || c == '.')
+        {
+            s.trim_start_matches('-').to_string()
+        } else {
+            s
+        }
+    }
+}
+
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Axis sizes shared by every chart, px.
+const Y_LABEL_AREA_PX: u32 = 80;
+const X_LABEL_AREA_PX: u32 = 56;
+const MARGIN_PX: u32 = 16;
+
+/// A chart with title, mesh and axis descriptions on `area`.
+fn chart<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    x: Range<f64>,
+    y: Range<f64>,
+) -> Result<Chart<'a, 'b>> {
+    let (x_fmt, y_fmt) = (tick_format(&x), tick_format(&y));
+    let mut c = ChartBuilder::on(area)
+        .caption(title, (FONT, TITLE_PX))
+        .margin(MARGIN_PX)
+        .x_label_area_size(X_LABEL_AREA_PX)
+        .y_label_area_size(Y_LABEL_AREA_PX)
+        .build_cartesian_2d(x, y)
+        .map_err(|e| plot_err(title, e))?;
+    c.configure_mesh()
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .axis_desc_style((FONT, LABEL_PX))
+        .label_style((FONT, TICK_PX))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(210, 210, 210))
+        .draw()
+        .map_err(|e| plot_err(title, e))?;
+    Ok(c)
+}
+
+/// Draw the legend of `c` in its upper right corner.
+fn legend<'a, 'b: 'a>(
+    c: &mut Chart<'a, 'b>,
+    title: &str,
+    position: SeriesLabelPosition,
+) -> Result<()> {
+    c.configure_series_labels()
+        .position(position)
+        .label_font((FONT, LABEL_PX))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(160, 160, 160))
+        .draw()
+        .map_err(|e| plot_err(title, e))
+}
+
+/// Check that every line of every panel has one value per time sample.
+fn check_lengths(title: &str, time_secs: &[f64], panels: &[Panel<'_>]) -> Result<()> {
+    if time_secs.is_empty() || panels.is_empty() {
+        return Err(plot_err(title, "no samples or no panels to draw"));
+    }
+    for p in panels {
+        for l in &p.lines {
+            if l.values.len() != time_secs.len() {
+                return Err(plot_err(
+                    title,
+                    format!(
+                        "line `{}` of panel `{}` has {} values for {} time samples",
+                        l.label,
+                        p.title,
+                        l.values.len(),
+                        time_secs.len()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Stacked panels over one time axis `time_secs`, each with its own legend: measured versus
+/// simulated outputs, or the responses of several controllers to one reference.
+pub fn time_panels(title: &str, time_secs: &[f64], panels: &[Panel<'_>]) -> Result<String> {
+    check_lengths(title, time_secs, panels)?;
+    let height = PANEL_HEIGHT_PX * panels.len() as u32 + TITLE_PX + 24;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH_PX, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_err(title, e))?;
+        let root = root
+            .titled(title, (FONT, TITLE_PX + 2))
+            .map_err(|e| plot_err(title, e))?;
+        let x = padded_range(time_secs.iter().copied());
+        let x = time_secs[0].min(x.start)..x.end;
+        let areas = root.split_evenly((panels.len(), 1));
+        for (panel, area) in panels.iter().zip(&areas) {
+            let y = padded_range(panel.lines.iter().flat_map(|l| l.values.iter().copied()));
+            let mut c = chart(area, &panel.title, "time (s)", &panel.y_label, x.clone(), y)?;
+            let mut solid = 0;
+            for l in &panel.lines {
+                let points = thin(time_secs, l.values, MAX_POINTS);
+                let drawn = match l.stroke {
+                    Stroke::Reference => c
+                        .draw_series(DashedLineSeries::new(points, 8, 5, BLACK.stroke_width(2)))
+                        .map_err(|e| plot_err(title, e))?,
+                    Stroke::Solid => {
+                        let style = colour(solid).stroke_width(2);
+                        solid += 1;
+                        c.draw_series(LineSeries::new(points, style))
+                            .map_err(|e| plot_err(title, e))?
+                    }
+                };
+                let style = match l.stroke {
+                    Stroke::Reference => BLACK.stroke_width(2),
+                    Stroke::Solid => colour(solid - 1).stroke_width(2),
+                };
+                drawn
+                    .label(l.label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+            }
+            legend(&mut c, title, SeriesLabelPosition::UpperRight)?;
+        }
+        root.present().map_err(|e| plot_err(title, e))?;
+    }
+    Ok(svg)
+}
+
+/// The axis range of a pole-zero map: square, holding the unit circle and every root.
+fn root_extent(sets: &[RootSet<'_>]) -> f64 {
+    let r = sets
+        .iter()
+        .flat_map(|s| s.poles.iter().chain(s.zeros))
+        .flat_map(|[re, im]| [re.abs(), im.abs()])
+        .filter(|v| v.is_finite())
+        .fold(1.0, f64::max);
+    1.15 * r
+}
+
+/// A pole-zero map in the z plane: the unit circle, poles as crosses and zeros as circles,
+/// one colour per input, with equal scales on both axes so the circle is round.
+pub fn pole_zero(title: &str, sets: &[RootSet<'_>]) -> Result<String> {
+    if sets.is_empty() {
+        return Err(plot_err(title, "no inputs to draw"));
+    }
+    let r = root_extent(sets);
+    // Square plot area: the width left of an 800 px figure, the same height.
+    let side = WIDTH_PX - Y_LABEL_AREA_PX - 2 * MARGIN_PX;
+    let height = side + X_LABEL_AREA_PX + 2 * MARGIN_PX + TITLE_PX + 16;
+    // Equal scales: measure the plot area that the layout leaves, then stretch the shorter
+    // axis's range to it.
+    let (w_px, h_px) = {
+        let mut probe = String::new();
+        let root = SVGBackend::with_string(&mut probe, (WIDTH_PX, height)).into_drawing_area();
+        let c = chart(&root, title, "Re", "Im", -r..r, -r..r)?;
+        c.plotting_area().dim_in_pixel()
+    };
+    let (rx, ry) = if w_px >= h_px {
+        (r * f64::from(w_px) / f64::from(h_px.max(1)), r)
+    } else {
+        (r, r * f64::from(h_px) / f64::from(w_px.max(1)))
+    };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH_PX, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_err(title, e))?;
+        let mut c = chart(&root, title, "Re", "Im", -rx..rx, -ry..ry)?;
+        let circle: Vec<(f64, f64)> = (0..=360)
+            .map(|d| (d as f64).to_radians())
+            .map(|a| (a.cos(), a.sin()))
+            .collect();
+        c.draw_series(LineSeries::new(
+            circle,
+            RGBColor(90, 90, 90).stroke_width(1),
+        ))
+        .map_err(|e| plot_err(title, e))?
+        .label("unit circle")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], RGBColor(90, 90, 90)));
+        for (i, s) in sets.iter().enumerate() {
+            let col = colour(i);
+            let finite = |v: &&[f64; 2]| v[0].is_finite() && v[1].is_finite();
+            // An input without zeros (or poles) gets no legend entry for them.
+            if s.poles.iter().any(|p| finite(&p)) {
+                c.draw_series(
+                    s.poles
+                        .iter()
+                        .filter(finite)
+                        .map(|[re, im]| Cross::new((*re, *im), 7, col.stroke_width(2))),
+                )
+                .map_err(|e| plot_err(title, e))?
+                .label(format!("{} poles", s.input))
+                .legend(move |(x, y)| Cross::new((x + 12, y), 6, col.stroke_width(2)));
+            }
+            if s.zeros.iter().any(|z| finite(&z)) {
+                c.draw_series(
+                    s.zeros
+                        .iter()
+                        .filter(finite)
+                        .map(|[re, im]| Circle::new((*re, *im), 6, col.stroke_width(2))),
+                )
+                .map_err(|e| plot_err(title, e))?
+                .label(format!("{} zeros", s.input))
+                .legend(move |(x, y)| Circle::new((x + 12, y), 5, col.stroke_width(2)));
+            }
+        }
+        legend(&mut c, title, SeriesLabelPosition::UpperRight)?;
+        root.present().map_err(|e| plot_err(title, e))?;
+    }
+    Ok(svg)
+}
+
+/// Structures in order of first appearance.
+fn structures_in(points: &[LandscapePoint]) -> Vec<&str> {
+    let mut out: Vec<&str> = Vec::new();
+    for p in points {
+        if !out.contains(&p.structure.as_str()) {
+            out.push(&p.structure);
+        }
+    }
+    out
+}
+
+/// The best fit at each total order of one structure, in order.
+pub fn best_per_order(points: &[LandscapePoint], structure: &str) -> Vec<(usize, f64)> {
+    let mut best: Vec<(usize, f64)> = Vec::new();
+    for p in points
+        .iter()
+        .filter(|p| p.structure == structure && p.fit_percent.is_finite())
+    {
+        match best.iter_mut().find(|(o, _)| *o == p.total_order) {
+            Some(b) => b.1 = b.1.max(p.fit_percent),
+            None => best.push((p.total_order, p.fit_percent)),
+        }
+    }
+    best.sort_by_key(|b| b.0);
+    best
+}
+
+/// Fits below this are left off the landscape (a diverging candidate would squash the rest).
+pub const LANDSCAPE_FLOOR_PERCENT: f64 = -50.0;
+/// At most this many candidates are drawn as dots; above it only the best per order is.
+pub const LANDSCAPE_MAX_DOTS: usize = 1500;
+
+/// The order-search landscape: validation fit against total order, a colour per structure,
+/// each candidate a dot (for searches of up to [`LANDSCAPE_MAX_DOTS`] candidates) and the
+/// best per order joined by a line; `selected` (total order, fit) is ringed. Fits below
+/// [`LANDSCAPE_FLOOR_PERCENT`] are left off and counted in the title.
+pub fn landscape(
+    title: &str,
+    points: &[LandscapePoint],
+    selected: Option<(usize, f64)>,
+) -> Result<String> {
+    let shown =
+        |p: &&LandscapePoint| p.fit_percent.is_finite() && p.fit_percent >= LANDSCAPE_FLOOR_PERCENT;
+    let visible: Vec<&LandscapePoint> = points.iter().filter(shown).collect();
+    if visible.is_empty() {
+        return Err(plot_err(
+            title,
+            format!("no candidate with a finite fit above {LANDSCAPE_FLOOR_PERCENT} %"),
+        ));
+    }
+    let hidden = points.len() - visible.len();
+    let full_title = if hidden > 0 {
+        format!("{title} ({hidden} below {LANDSCAPE_FLOOR_PERCENT} % not shown)")
+    } else {
+        title.to_string()
+    };
+    let x = padded_range(visible.iter().map(|p| p.total_order as f64));
+    let y = padded_range(
+        visible
+            .iter()
+            .map(|p| p.fit_percent)
+            .chain(selected.map(|s| s.1)),
+    );
+    let height = 520;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH_PX, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_err(title, e))?;
+        let mut c = chart(&root, &full_title, "total order", "fit (%)", x, y)?;
+        let dots = visible.len() <= LANDSCAPE_MAX_DOTS;
+        for (i, s) in structures_in(points).into_iter().enumerate() {
+            let col = colour(i);
+            if dots {
+                c.draw_series(visible.iter().filter(|p| p.structure == s).map(|p| {
+                    Circle::new(
+                        (p.total_order as f64, p.fit_percent),
+                        2,
+                        col.mix(0.45).filled(),
+                    )
+                }))
+                .map_err(|e| plot_err(title, e))?;
+            }
+            let best: Vec<(f64, f64)> = best_per_order(points, s)
+                .into_iter()
+                .filter(|b| b.1 >= LANDSCAPE_FLOOR_PERCENT)
+                .map(|(o, f)| (o as f64, f))
+                .collect();
+            c.draw_series(LineSeries::new(best, col.stroke_width(2)))
+                .map_err(|e| plot_err(title, e))?
+                .label(format!("{s} best per order"))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 24, y)], col.stroke_width(2))
+                });
+        }
+        if let Some((order, fit)) = selected {
+            c.draw_series(std::iter::once(Circle::new(
+                (order as f64, fit),
+                9,
+                BLACK.stroke_width(2),
+            )))
+            .map_err(|e| plot_err(title, e))?
+            .label("selected")
+            .legend(|(x, y)| Circle::new((x + 12, y), 6, BLACK.stroke_width(2)));
+        }
+        legend(&mut c, title, SeriesLabelPosition::LowerRight)?;
+        root.present().map_err(|e| plot_err(title, e))?;
+    }
+    Ok(svg)
+}
+
+/// Series names in order of first appearance over all groups.
+fn series_in(groups: &[BarGroup]) -> Vec<&str> {
+    let mut out: Vec<&str> = Vec::new();
+    for b in groups.iter().flat_map(|g| &g.bars) {
+        if !out.contains(&b.series.as_str()) {
+            out.push(&b.series);
+        }
+    }
+    out
+}
+
+/// Height of one bar, px, and the gap after each group, in bar heights.
+const BAR_PX: u32 = 26;
+const GROUP_GAP_BARS: f64 = 0.8;
+
+/// A horizontal grouped bar chart with error bars: one band per group (its label at the
+/// left), one bar per series in each, coloured by series with a legend. `x_label` names
+/// the bar length with its unit, e.g. `fit (%)`.
+pub fn grouped_bars(title: &str, x_label: &str, groups: &[BarGroup]) -> Result<String> {
+    let bars: usize = groups.iter().map(|g| g.bars.len()).sum();
+    if bars == 0 {
+        return Err(plot_err(title, "no bars to draw"));
+    }
+    let series = series_in(groups);
+    // Rows top to bottom: each group's bars, then a gap.
+    let rows = bars as f64 + GROUP_GAP_BARS * groups.len() as f64;
+    let label_px = groups
+        .iter()
+        .map(|g| g.label.chars().count())
+        .max()
+        .unwrap_or(0)
+        .clamp(6, 34) as u32
+        * (TICK_PX * 6 / 10)
+        + 16;
+    let legend_px = LABEL_PX * 2 + (series.len() as u32).div_ceil(4) * (LABEL_PX + 8);
+    let plot_px = (rows * BAR_PX as f64).ceil() as u32;
+    let height = plot_px + X_LABEL_AREA_PX + 2 * MARGIN_PX + TITLE_PX + 16 + legend_px;
+    let x = padded_range(
+        groups
+            .iter()
+            .flat_map(|g| &g.bars)
+            .flat_map(|b| {
+                [
+                    b.mean,
+                    b.interval.map_or(b.mean, |i| i.0),
+                    b.interval.map_or(b.mean, |i| i.1),
+                ]
+            })
+            .chain([0.0]),
+    );
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH_PX, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_err(title, e))?;
+        let (top, bottom) = root.split_vertically(height - legend_px);
+        let x_fmt = tick_format(&x);
+        let mut c = ChartBuilder::on(&top)
+            .caption(title, (FONT, TITLE_PX))
+            .margin(MARGIN_PX)
+            .x_label_area_size(X_LABEL_AREA_PX)
+            .y_label_area_size(label_px)
+            .build_cartesian_2d(x, rows..0.0)
+            .map_err(|e| plot_err(title, e))?;
+        c.configure_mesh()
+            .disable_y_mesh()
+            .y_labels(0)
+            .x_label_formatter(&x_fmt)
+            .x_desc(x_label)
+            .axis_desc_style((FONT, LABEL_PX))
+            .label_style((FONT, TICK_PX))
+            .light_line_style(RGBColor(235, 235, 235))
+            .bold_line_style(RGBColor(210, 210, 210))
+            .draw()
+            .map_err(|e| plot_err(title, e))?;
+        let mut row = 0.0;
+        let mut labels = Vec::new();
+        for g in groups {
+            let start = row;
+            for b in &g.bars {
+                let i = series.iter().position(|s| *s == b.series).unwrap_or(0);
+                let col = colour(i);
+                c.draw_series(std::iter::once(Rectangle::new(
+                    [(0.0, row + 0.1), (b.mean, row + 0.9)],
+                    col.mix(0.8).filled(),
+                )))
+                .map_err(|e| plot_err(title, e))?;
+                if let Some((lo, hi)) = b.interval {
+                    c.draw_series(std::iter::once(ErrorBar::new_horizontal(
+                        row + 0.5,
+                        lo,
+                        b.mean,
+                        hi,
+                        BLACK.stroke_width(2),
+                        10,
+                    )))
+                    .map_err(|e| plot_err(title, e))?;
+                }
+                row += 1.0;
+            }
+            labels.push((g.label.as_str(), (start + row) / 2.0));
+            row += GROUP_GAP_BARS;
+        }
+        let x0 = c.x_range().start;
+        for (label, centre) in labels {
+            let (px, py) = c.backend_coord(&(x0, centre));
+            let style = TextStyle::from((FONT, TICK_PX).into_font())
+                .pos(Pos::new(HPos::Right, VPos::Center));
+            top.draw(&Text::new(label.to_string(), (px - 8, py), style))
+                .map_err(|e| plot_err(title, e))?;
+        }
+        // The legend below the chart, four entries a row.
+        for (i, s) in series.iter().enumerate() {
+            let (col_i, row_i) = ((i % 4) as i32, (i / 4) as i32);
+            let x = label_px as i32 + col_i * 170;
+            let y = LABEL_PX as i32 / 2 + row_i * (LABEL_PX as i32 + 8);
+            bottom
+                .draw(&Rectangle::new(
+                    [(x, y), (x + 22, y + LABEL_PX as i32 - 2)],
+                    colour(i).mix(0.8).filled(),
+                ))
+                .map_err(|e| plot_err(title, e))?;
+            bottom
+                .draw(&Text::new(
+                    s.to_string(),
+                    (x + 28, y + 1),
+                    (FONT, LABEL_PX).into_font(),
+                ))
+                .map_err(|e| plot_err(title, e))?;
+        }
+        root.present().map_err(|e| plot_err(title, e))?;
+    }
+    Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Parse `svg` as XML and return the number of elements named `name`.
+    fn count_elements(svg: &str, name: &str) -> usize {
+        let mut reader = quick_xml::Reader::from_str(svg);
+        let mut n = 0;
+        loop {
+            match reader.read_event() {
+                Ok(quick_xml::events::Event::Start(e)) | Ok(quick_xml::events::Event::Empty(e)) => {
+                    if e.name().as_ref() == name.as_bytes() {
+                        n += 1;
+                    }
+                }
+                Ok(quick_xml::events::Event::Eof) => return n,
+                Ok(_) => {}
+                Err(e) => panic!("SVG does not parse: {e}"),
+            }
+        }
+    }
+
+    fn texts(svg: &str) -> Vec<String> {
+        let mut reader = quick_xml::Reader::from_str(svg);
+        let mut out = Vec::new();
+        loop {
+            match reader.read_event() {
+                Ok(quick_xml::events::Event::Text(t)) => {
+                    let s = t.decode().map(|s| s.trim().to_string()).unwrap_or_default();
+                    if !s.is_empty() {
+                        out.push(s);
+                    }
+                }
+                Ok(quick_xml::events::Event::Eof) => return out,
+                Ok(_) => {}
+                Err(e) => panic!("SVG does not parse: {e}"),
+            }
+        }
+    }
+
+    #[test]
+    fn thinning_keeps_every_extreme_and_bounds_the_size() {
+        let n = 10_000;
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * 0.01).collect();
+        let mut y: Vec<f64> = t.iter().map(|t| (0.7 * t).sin()).collect();
+        y[1234] = 5.0; // a spike
+        y[8765] = -4.0;
+        y[10] = f64::NAN;
+        let p = thin(&t, &y, 1400);
+        assert!(p.len() <= 1400, "{} points", p.len());
+        assert!(p.iter().all(|(a, b)| a.is_finite() && b.is_finite()));
+        assert!(p.contains(&(t[1234], 5.0)) && p.contains(&(t[8765], -4.0)));
+        assert!(p.windows(2).all(|w| w[0].0 < w[1].0), "time order kept");
+        // Short series pass unchanged (less the non-finite sample).
+        assert_eq!(thin(&t[..20], &y[..20], 1400).len(), 19);
+    }
+
+    #[test]
+    fn ranges_pad_by_five_percent_and_survive_constants() {
+        let r = padded_range([0.0, 10.0, f64::NAN]);
+        assert!((r.start + 0.5).abs() < 1e-12 && (r.end - 10.5).abs() < 1e-12);
+        assert_eq!(padded_range([3.0, 3.0]), 2.0..4.0);
+        assert_eq!(padded_range(std::iter::empty()), 0.0..1.0);
+    }
+
+    #[test]
+    fn ticks_carry_the_decimals_the_span_needs_and_an_unsigned_zero() {
+        let f = tick_format(&(-1.0..1.0));
+        assert_eq!(
+            (f(&-0.0), f(&-1e-17), f(&0.4), f(&-0.8)),
+            ("0.0".into(), "0.0".into(), "0.4".into(), "-0.8".into())
+        );
+        let f = tick_format(&(0.0..250.0));
+        assert_eq!(f(&50.0), "50");
+        assert_eq!(tick_format(&(0.0..0.01))(&0.002), "0.002");
+    }
+
+    #[test]
+    fn time_panels_draw_every_line_with_its_legend_and_units() {
+        let t: Vec<f64> = (0..500).map(|k| k as f64 * 0.02).collect();
+        let meas: Vec<f64> = t.iter().map(|t| t.sin()).collect();
+        let sim: Vec<f64> = t.iter().map(|t| 0.9 * t.sin()).collect();
+        let panels = [Panel {
+            title: "rec1: fit 81.2 %".into(),
+            y_label: "theta (rad)".into(),
+            lines: vec![
+                Line {
+                    label: "measured",
+                    values: &meas,
+                    stroke: Stroke::Reference,
+                },
+                Line {
+                    label: "simulated",
+                    values: &sim,
+                    stroke: Stroke::Solid,
+                },
+            ],
+        }];
+        let svg = time_panels("Validation", &t, &panels).unwrap();
+        let text = texts(&svg);
+        for want in [
+            "measured",
+            "simulated",
+            "time (s)",
+            "theta (rad)",
+            "Validation",
+        ] {
+            assert!(text.iter().any(|s| s == want), "missing {want}: {text:?}");
+        }
+        assert!(svg.contains(&format!("width=\"{WIDTH_PX}\"")));
+        // Every font is at least 14 px.
+        for size in svg.split("font-size=\"").skip(1) {
+            let px: f64 = size.split('"').next().unwrap().parse().unwrap();
+            assert!(px >= 14.0, "font {px} px");
+        }
+        assert_eq!(
+            svg,
+            time_panels("Validation", &t, &panels).unwrap(),
+            "deterministic"
+        );
+        let bad = [Panel {
+            lines: vec![Line {
+                label: "short",
+                values: &sim[..3],
+                stroke: Stroke::Solid,
+            }],
+            ..panels[0].clone()
+        }];
+        let err = time_panels("Validation", &t, &bad).unwrap_err().to_string();
+        assert!(err.contains("short") && err.contains("3 values"), "{err}");
+    }
+
+    #[test]
+    fn pole_zero_map_is_round_and_marks_every_root() {
+        let poles = [[0.5, 0.3], [0.5, -0.3], [0.9, 0.0]];
+        let zeros = [[-0.4, 0.0]];
+        let sets = [
+            RootSet {
+                input: "u1",
+                poles: &poles,
+                zeros: &zeros,
+            },
+            RootSet {
+                input: "u2",
+                poles: &poles[2..],
+                zeros: &[],
+            },
+        ];
+        let svg = pole_zero("Poles and zeros", &sets).unwrap();
+        // Zeros are circles, plus one legend marker (u2 has none, so no entry for them).
+        assert_eq!(count_elements(&svg, "circle"), zeros.len() + 1);
+        assert!(!texts(&svg).iter().any(|s| s == "u2 zeros"));
+        let text = texts(&svg);
+        for want in [
+            "Re",
+            "Im",
+            "u1 poles",
+            "u2 poles",
+            "u1 zeros",
+            "unit circle",
+        ] {
+            assert!(text.iter().any(|s| s == want), "missing {want}");
+        }
+        // The unit circle's polyline is as wide as it is tall in pixels.
+        let circle = svg
+            .split("<polyline")
+            .filter_map(|p| p.split("points=\"").nth(1))
+            .filter_map(|p| p.split('"').next())
+            .max_by_key(|p| p.split_whitespace().count())
+            .unwrap();
+        let pts: Vec<(f64, f64)> = circle
+            .split_whitespace()
+            .map(|p| {
+                let (x, y) = p.split_once(',').unwrap();
+                (x.parse().unwrap(), y.parse().unwrap())
+            })
+            .collect();
+        let span = |f: fn(&(f64, f64)) -> f64| {
+            let v: Vec<f64> = pts.iter().map(f).collect();
+            v.iter().copied().fold(f64::MIN, f64::max) - v.iter().copied().fold(f64::MAX, f64::min)
+        };
+        let (w, h) = (span(|p| p.0), span(|p| p.1));
+        assert!((w - h).abs() <= 2.0 && w > 300.0, "circle {w} x {h} px");
+        // A root outside the unit circle widens the axes to hold it.
+        assert!(
+            (root_extent(&[RootSet {
+                input: "u",
+                poles: &[[-2.0, 0.0]],
+                zeros: &[]
+            }]) - 2.3)
+                .abs()
+                < 1e-12
+        );
+        assert!(pole_zero("empty", &[]).is_err());
+    }
+
+    #[test]
+    fn landscape_best_per_order_is_the_maximum() {
+        let p = |s: &str, o, f| LandscapePoint {
+            structure: s.into(),
+            total_order: o,
+            fit_percent: f,
+        };
+        let points = vec![
+            p("ARX", 2, 40.0),
+            p("ARX", 2, 55.0),
+            p("ARX", 3, 60.0),
+            p("ARMAX", 3, 62.0),
+            p("ARMAX", 4, -900.0),
+            p("ARX", 4, f64::NAN),
+        ];
+        assert_eq!(best_per_order(&points, "ARX"), vec![(2, 55.0), (3, 60.0)]);
+        assert_eq!(
+            best_per_order(&points, "ARMAX"),
+            vec![(3, 62.0), (4, -900.0)]
+        );
+        let svg = landscape("Order search", &points, Some((3, 62.0))).unwrap();
+        let text = texts(&svg);
+        assert!(
+            text.iter().any(|s| s.contains("2 below -50 % not shown")),
+            "{text:?}"
+        );
+        for want in [
+            "total order",
+            "fit (%)",
+            "ARX best per order",
+            "ARMAX best per order",
+            "selected",
+        ] {
+            assert!(text.iter().any(|s| s == want), "missing {want}");
+        }
+        // Four visible dots, the selection ring and its legend marker.
+        assert_eq!(count_elements(&svg, "circle"), 4 + 1 + 1);
+    }
+
+    #[test]
+    fn grouped_bars_draw_one_bar_and_one_error_bar_per_figure() {
+        let bar = |s: &str, m: f64, i| Bar {
+            series: s.into(),
+            mean: m,
+            interval: i,
+        };
+        let groups = vec![
+            BarGroup {
+                label: "scara / q1".into(),
+                bars: vec![
+                    bar("ARX", 50.0, Some((45.0, 55.0))),
+                    bar("ARMAX", 60.0, Some((58.0, 62.0))),
+                ],
+            },
+            BarGroup {
+                label: "tendon1 / theta".into(),
+                bars: vec![bar("ARMAX", 80.0, None)],
+            },
+        ];
+        let svg = grouped_bars("Fits", "fit (%)", &groups).unwrap();
+        // Background, the plot frame... count only the filled bar rectangles by colour.
+        let bars =
+            svg.matches("fill=\"#0072B2\"").count() + svg.matches("fill=\"#D55E00\"").count();
+        assert_eq!(bars, 3 + 2, "three bars and two legend swatches");
+        let text = texts(&svg);
+        for want in ["scara / q1", "tendon1 / theta", "ARX", "ARMAX", "fit (%)"] {
+            assert!(text.iter().any(|s| s == want), "missing {want}");
+        }
+        assert!(grouped_bars("none", "fit (%)", &[]).is_err());
+    }
+}
