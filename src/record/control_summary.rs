@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::summary::CONTROL_METRICS_FILE;
 use crate::error::{Error, Result};
+use crate::report::figures::PlotLink;
 
 /// Metrics of one loop of one control run. Times [s]; errors in the output's unit; effort
 /// in the input's unit squared times seconds.
@@ -114,7 +115,11 @@ fn cell(v: Option<f64>, digits: usize) -> String {
 }
 
 /// One table per `[[control]]`: controller sets x loops x metrics.
-pub fn control_markdown(rows: &[LoopMetrics], csv_file: &str) -> String {
+pub fn control_markdown(
+    rows: &[LoopMetrics],
+    csv_file: &str,
+    plots: &std::collections::BTreeMap<String, Vec<PlotLink>>,
+) -> String {
     if rows.is_empty() {
         return String::new();
     }
@@ -161,6 +166,9 @@ pub fn control_markdown(rows: &[LoopMetrics], csv_file: &str) -> String {
                 cell(r.model_following_iae, 4),
                 gains.join(", ")
             ));
+        }
+        for l in plots.get(c).into_iter().flatten() {
+            md.push_str(&l.markdown());
         }
     }
     md

@@ -7,6 +7,7 @@ use super::control_summary::{control_markdown, LoopMetrics};
 use super::hw_summary::HwSummary;
 use super::structure_comparison::{structures_markdown, EqualOrders, StructureBest};
 use crate::data::{Dataset, Role};
+use crate::report::figures::{IdentifyLinks, ReportLinks};
 
 /// The control metrics table, next to `summary.json`.
 pub const CONTROL_METRICS_FILE: &str = "control_metrics.csv";
@@ -190,8 +191,13 @@ impl ExperimentSummary {
 }
 
 impl Summary {
-    /// The human-readable report.
+    /// The human-readable report, without plots.
     pub fn to_markdown(&self) -> String {
+        self.to_markdown_with(&ReportLinks::default())
+    }
+
+    /// The human-readable report, embedding the plots of `links` in their sections.
+    pub fn to_markdown_with(&self, links: &ReportLinks) -> String {
         let mut md = format!(
             "# {}\n\n{}\n\nRobot `{}`, seed {}, physics dt {} s x {} solver iterations, sample time {} s.\n\
              plantbench {}, Rapier {}, Rerun {}.\n",
@@ -209,15 +215,23 @@ impl Summary {
         for e in &self.experiments {
             md.push_str(&experiment_markdown(e));
         }
+        let none = IdentifyLinks::default();
         for id in &self.identify {
-            md.push_str(&identify_markdown(id));
+            md.push_str(&identify_markdown(
+                id,
+                links.identify.get(&id.name).unwrap_or(&none),
+            ));
         }
-        md.push_str(&control_markdown(&self.control, CONTROL_METRICS_FILE));
+        md.push_str(&control_markdown(
+            &self.control,
+            CONTROL_METRICS_FILE,
+            &links.control,
+        ));
         md
     }
 }
 
-fn identify_markdown(id: &IdentifySummary) -> String {
+fn identify_markdown(id: &IdentifySummary, links: &IdentifyLinks) -> String {
     let mut md = format!(
         "\n## Identification `{}`: {} from {}\n\nEstimated on `{}`, validated on {:?}; {} candidates ({} failed), selected by {}; {}. Table: `{}`.\n",
         id.name,
@@ -240,6 +254,9 @@ fn identify_markdown(id: &IdentifySummary) -> String {
     if !id.correlation_delays.is_empty() {
         md.push('\n');
     }
+    if let Some(l) = &links.landscape {
+        md.push_str(&l.markdown());
+    }
     let Some(m) = &id.selected else {
         md.push_str("\nNo candidate succeeded.\n");
         return md;
@@ -254,12 +271,18 @@ fn identify_markdown(id: &IdentifySummary) -> String {
             v.record, v.fit_percent, v.error_percent
         ));
     }
+    for l in &links.fits {
+        md.push_str(&l.markdown());
+    }
     md.push_str(&format!("\n```\n{}\n```\n", m.polynomials.trim_end()));
     md.push_str(&format!(
         "\nPoles per input: {}.\nZeros per input: {}.\n",
         format_roots(&m.poles),
         format_roots(&m.zeros)
     ));
+    for l in &links.poles {
+        md.push_str(&l.markdown());
+    }
     md.push_str(&structures_markdown(
         &id.structure_bests,
         id.equal_orders.as_ref(),

@@ -2,6 +2,7 @@
 //! recording and the report writer, the report text built from them, and the SVG plots
 //! ([`plots`]) written beside `report.md` and `COMPARISON.md`.
 
+pub mod figures;
 pub mod plots;
 pub mod traces;
 
@@ -9,7 +10,8 @@ pub use traces::StudyTraces;
 
 use crate::record::Summary;
 
-/// The `report.md` text of a run, from its summary and the series its stages produced.
-pub fn report_markdown(summary: &Summary, _traces: &StudyTraces) -> String {
-    summary.to_markdown()
+/// The `report.md` text of a run, from its summary and the series its stages produced; it
+/// links the plots that [`figures::Figures::render`] draws from the same series.
+pub fn report_markdown(summary: &Summary, traces: &StudyTraces) -> String {
+    summary.to_markdown_with(&figures::Figures::plan(traces).links)
 }

@@ -13,6 +13,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use super::traces::LandscapePoint;
 use crate::error::{Error, Result};
 
 /// Width of every plot, px.
@@ -88,17 +89,6 @@ pub struct RootSet<'a> {
     pub poles: &'a [[f64; 2]],
     /// Zeros, `[re, im]`.
     pub zeros: &'a [[f64; 2]],
-}
-
-/// One candidate of an order search.
-#[derive(Clone, Debug)]
-pub struct LandscapePoint {
-    /// Structure, e.g. `ARX` or `ARMAX`.
-    pub structure: String,
-    /// Sum of the polynomial orders (na + sum nb + nc + ...).
-    pub total_order: usize,
-    /// Validation fit of the candidate, %.
-    pub fit_percent: f64,
 }
 
 /// One bar of a grouped bar chart: a mean with an interval.
@@ -451,13 +441,13 @@ pub const LANDSCAPE_MAX_DOTS: usize = 1500;
 
 /// The order-search landscape: validation fit against total order, a colour per structure,
 /// each candidate a dot (for searches of up to [`LANDSCAPE_MAX_DOTS`] candidates) and the
-/// best per order joined by a line; `selected` (total order, fit) is ringed. Fits below
+/// best per order joined by a line; the selected candidate is ringed. Fits below
 /// [`LANDSCAPE_FLOOR_PERCENT`] are left off and counted in the title.
-pub fn landscape(
-    title: &str,
-    points: &[LandscapePoint],
-    selected: Option<(usize, f64)>,
-) -> Result<String> {
+pub fn landscape(title: &str, points: &[LandscapePoint]) -> Result<String> {
+    let selected = points
+        .iter()
+        .find(|p| p.selected && p.fit_percent.is_finite())
+        .map(|p| (p.total_order, p.fit_percent));
     let shown =
         |p: &&LandscapePoint| p.fit_percent.is_finite() && p.fit_percent >= LANDSCAPE_FLOOR_PERCENT;
     let visible: Vec<&LandscapePoint> = points.iter().filter(shown).collect();
@@ -861,8 +851,10 @@ mod tests {
     fn landscape_best_per_order_is_the_maximum() {
         let p = |s: &str, o, f| LandscapePoint {
             structure: s.into(),
+            label: format!("{s} total {o}"),
             total_order: o,
             fit_percent: f,
+            selected: s == "ARMAX" && o == 3,
         };
         let points = vec![
             p("ARX", 2, 40.0),
@@ -877,7 +869,7 @@ mod tests {
             best_per_order(&points, "ARMAX"),
             vec![(3, 62.0), (4, -900.0)]
         );
-        let svg = landscape("Order search", &points, Some((3, 62.0))).unwrap();
+        let svg = landscape("Order search", &points).unwrap();
         let text = texts(&svg);
         assert!(
             text.iter().any(|s| s.contains("2 below -50 % not shown")),

@@ -229,6 +229,10 @@ fn run_into(
     };
     let json = serde_json::to_vec_pretty(&summary).map_err(|e| encode_err("summary", e))?;
     results.write("summary.json", &json)?;
+    // The plots report.md links, drawn from the same series (each written atomically).
+    for (file, svg) in crate::report::figures::Figures::plan(&traces).render(&traces)? {
+        results.write(&file, svg.as_bytes())?;
+    }
     results.write(
         "report.md",
         crate::report::report_markdown(&summary, &traces).as_bytes(),
