@@ -384,7 +384,9 @@ fn responses_plot(traces: &StudyTraces, control: &str) -> Result<String> {
         }
     }
     // Owned, padded series first; the panels borrow them.
-    let label = |r: &ControlTraces, controller: &str| format!("{} ({controller})", r.set);
+    // One colour per controller set, whichever controller each of its loops runs (the
+    // metrics table names them).
+    let label = |r: &ControlTraces, _controller: &str| r.set.clone();
     let mut series: Vec<(String, Vec<f64>)> = Vec::new();
     let mut panel_specs: Vec<(String, String, Vec<(usize, Stroke)>)> = Vec::new();
     for (out, unit) in &outputs {

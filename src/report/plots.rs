@@ -29,8 +29,9 @@ const LABEL_PX: u32 = 20;
 /// Font of tick labels.
 const TICK_PX: u32 = 18;
 const FONT: &str = "sans-serif";
-/// Points kept per line before thinning (about two per pixel column of the plot area).
-const MAX_POINTS: usize = 1400;
+/// Points kept per line before thinning (a minimum and a maximum per pair of pixel columns
+/// of the plot area): finer detail would not show at 800 px and only grows the file.
+const MAX_POINTS: usize = 700;
 
 /// Colours that stay apart for the colour-blind (Okabe-Ito), then a few more.
 const PALETTE: [RGBColor; 8] = [
@@ -187,7 +188,17 @@ fn tick_format(range: &Range<f64>) -> impl Fn(&f64) -> String {
     } else {
         0
     };
+    let magnitude = range.start.abs().max(range.end.abs());
+    // Beyond 3 decimals (or past 1e5) a fixed format gets too wide for the label area.
+    let exponent = decimals > 3 || magnitude >= 1e5;
     move |v: &f64| {
+        if exponent {
+            return if *v == 0.0 || v.abs() < 1e-3 * step {
+                "0".to_string()
+            } else {
+                format!("{v:.1e}")
+            };
+        }
         let s = format!("{v:.decimals$}");
         if s.trim_start_matches('-')
             .chars()
@@ -231,8 +242,8 @@ fn chart<'a, 'b>(
         .y_desc(y_label)
         .axis_desc_style((FONT, LABEL_PX))
         .label_style((FONT, TICK_PX))
-        .light_line_style(RGBColor(235, 235, 235))
-        .bold_line_style(RGBColor(210, 210, 210))
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(222, 222, 222))
         .draw()
         .map_err(|e| plot_err(title, e))?;
     Ok(c)
@@ -292,32 +303,48 @@ pub fn time_panels(title: &str, time_secs: &[f64], panels: &[Panel<'_>]) -> Resu
         let x = padded_range(time_secs.iter().copied());
         let x = time_secs[0].min(x.start)..x.end;
         let areas = root.split_evenly((panels.len(), 1));
+        // A label keeps its colour in every panel and enters the legend once, in the first
+        // panel it appears in, so stacked panels do not repeat one legend.
+        let mut solid_labels: Vec<&str> = Vec::new();
+        let mut shown: Vec<&str> = Vec::new();
         for (panel, area) in panels.iter().zip(&areas) {
             let y = padded_range(panel.lines.iter().flat_map(|l| l.values.iter().copied()));
             let mut c = chart(area, &panel.title, "time (s)", &panel.y_label, x.clone(), y)?;
-            let mut solid = 0;
+            let mut labelled = false;
             for l in &panel.lines {
                 let points = thin(time_secs, l.values, MAX_POINTS);
-                let drawn = match l.stroke {
-                    Stroke::Reference => c
-                        .draw_series(DashedLineSeries::new(points, 8, 5, BLACK.stroke_width(2)))
-                        .map_err(|e| plot_err(title, e))?,
-                    Stroke::Solid => {
-                        let style = colour(solid).stroke_width(2);
-                        solid += 1;
-                        c.draw_series(LineSeries::new(points, style))
-                            .map_err(|e| plot_err(title, e))?
-                    }
-                };
                 let style = match l.stroke {
                     Stroke::Reference => BLACK.stroke_width(2),
-                    Stroke::Solid => colour(solid - 1).stroke_width(2),
+                    Stroke::Solid => {
+                        let i = match solid_labels.iter().position(|s| *s == l.label) {
+                            Some(i) => i,
+                            None => {
+                                solid_labels.push(l.label);
+                                solid_labels.len() - 1
+                            }
+                        };
+                        colour(i).stroke_width(2)
+                    }
                 };
-                drawn
-                    .label(l.label)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+                let drawn = match l.stroke {
+                    Stroke::Reference => c
+                        .draw_series(DashedLineSeries::new(points, 8, 5, style))
+                        .map_err(|e| plot_err(title, e))?,
+                    Stroke::Solid => c
+                        .draw_series(LineSeries::new(points, style))
+                        .map_err(|e| plot_err(title, e))?,
+                };
+                if !shown.contains(&l.label) {
+                    shown.push(l.label);
+                    labelled = true;
+                    drawn
+                        .label(l.label)
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+                }
             }
-            legend(&mut c, title, SeriesLabelPosition::UpperRight)?;
+            if labelled {
+                legend(&mut c, title, SeriesLabelPosition::UpperRight)?;
+            }
         }
         root.present().map_err(|e| plot_err(title, e))?;
     }
@@ -459,7 +486,7 @@ pub fn landscape(title: &str, points: &[LandscapePoint]) -> Result<String> {
     }
     let hidden = points.len() - visible.len();
     let full_title = if hidden > 0 {
-        format!("{title} ({hidden} below {LANDSCAPE_FLOOR_PERCENT} % not shown)")
+        format!("{title}, {hidden} below {LANDSCAPE_FLOOR_PERCENT} % not shown")
     } else {
         title.to_string()
     };
@@ -483,8 +510,8 @@ pub fn landscape(title: &str, points: &[LandscapePoint]) -> Result<String> {
                 c.draw_series(visible.iter().filter(|p| p.structure == s).map(|p| {
                     Circle::new(
                         (p.total_order as f64, p.fit_percent),
-                        2,
-                        col.mix(0.45).filled(),
+                        3,
+                        col.mix(0.5).filled(),
                     )
                 }))
                 .map_err(|e| plot_err(title, e))?;
@@ -587,8 +614,8 @@ pub fn grouped_bars(title: &str, x_label: &str, groups: &[BarGroup]) -> Result<S
             .x_desc(x_label)
             .axis_desc_style((FONT, LABEL_PX))
             .label_style((FONT, TICK_PX))
-            .light_line_style(RGBColor(235, 235, 235))
-            .bold_line_style(RGBColor(210, 210, 210))
+            .light_line_style(TRANSPARENT)
+            .bold_line_style(RGBColor(222, 222, 222))
             .draw()
             .map_err(|e| plot_err(title, e))?;
         let mut row = 0.0;
@@ -726,6 +753,8 @@ mod tests {
         let f = tick_format(&(0.0..250.0));
         assert_eq!(f(&50.0), "50");
         assert_eq!(tick_format(&(0.0..0.01))(&0.002), "0.002");
+        let tiny = tick_format(&(-1e-5..1e-6));
+        assert_eq!((tiny(&-5e-6), tiny(&0.0)), ("-5.0e-6".into(), "0".into()));
     }
 
     #[test]
