@@ -413,7 +413,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
             if let Some(file) = compare {
                 let dirs: Vec<PathBuf> = plans.iter().map(|p| out.join(&p.name)).collect();
                 let c = plantbench::compare::Comparison::from_dirs(&dirs)?;
-                write_report(&file, &c.render(plantbench::compare::Format::Md)?)?;
+                plantbench::compare::write_markdown(&c, &file)?;
                 write_report(
                     &file.with_extension("csv"),
                     &c.render(plantbench::compare::Format::Csv)?,
@@ -440,10 +440,13 @@ fn execute(command: Command) -> anyhow::Result<()> {
         } => {
             let Some(baseline) = baseline else {
                 let c = plantbench::compare::Comparison::from_dirs(&dirs)?;
-                let text = c.render(format)?;
                 match out {
-                    Some(file) => write_report(&file, &text)?,
-                    None => print!("{text}"),
+                    // Markdown to a file gets its fit chart beside it.
+                    Some(file) if format == plantbench::compare::Format::Md => {
+                        plantbench::compare::write_markdown(&c, &file)?;
+                    }
+                    Some(file) => write_report(&file, &c.render(format)?)?,
+                    None => print!("{}", c.render(format)?),
                 }
                 return Ok(());
             };

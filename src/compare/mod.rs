@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 
 pub use collect::{collect, CaseResult};
 pub use controllers::{ControllerPair, ControllerRow};
+pub use render::{chart_path, fits_chart, write_markdown};
 pub use stats::{Stats, Verdict};
 pub use structures::{Figure, StructureTable};
 

@@ -1,9 +1,12 @@
 //! Writing a comparison as Markdown (for people and GitHub) and as long-format CSV (one line
 //! per statistic, for scripts).
 
+use std::path::{Path, PathBuf};
+
 use super::structures::{Figure, StructureTable};
 use super::{Comparison, Stats};
 use crate::error::{Error, Result};
+use crate::report::plots::{grouped_bars, Bar, BarGroup};
 
 fn interval(s: &Stats) -> String {
     match s.half_width {
@@ -80,6 +83,85 @@ fn pairs_md(t: &StructureTable, md: &mut String) {
 
 /// The comparison as Markdown.
 pub fn markdown(c: &Comparison) -> String {
+    markdown_with_chart(c, None)
+}
+
+/// The chart of the fit table: per row (robot / output) one bar per structure, its mean fit
+/// with the 95 % interval; `None` without identification results.
+pub fn fits_chart(c: &Comparison) -> Result<Option<String>> {
+    let groups: Vec<BarGroup> = c
+        .fit
+        .rows
+        .iter()
+        .map(|row| BarGroup {
+            label: row.clone(),
+            bars: c
+                .fit
+                .columns
+                .iter()
+                .filter_map(|col| {
+                    c.fit
+                        .cells
+                        .iter()
+                        .find(|x| &x.row == row && &x.column == col)
+                })
+                .map(|cell| Bar {
+                    series: cell.column.clone(),
+                    mean: cell.stats.mean,
+                    interval: cell
+                        .stats
+                        .half_width
+                        .map(|_| (cell.stats.low(), cell.stats.high())),
+                })
+                .collect(),
+        })
+        .filter(|g| !g.bars.is_empty())
+        .collect();
+    if groups.is_empty() {
+        return Ok(None);
+    }
+    grouped_bars(
+        "Validation fit per structure: mean and 95 % interval (cut to -100..100 %)",
+        "fit (%)",
+        &groups,
+        Some(-100.0..100.0),
+    )
+    .map(Some)
+}
+
+/// Where the fit chart of the Markdown report `md_path` goes: `<stem>_fits.svg` beside it.
+pub fn chart_path(md_path: &Path) -> PathBuf {
+    let stem = md_path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "COMPARISON".to_string());
+    md_path.with_file_name(format!("{stem}_fits.svg"))
+}
+
+/// Write the comparison as Markdown to `md_path` with its fit chart beside it (both
+/// atomically, the chart first so the link never dangles); returns the chart's path, if any.
+pub fn write_markdown(c: &Comparison, md_path: &Path) -> Result<Option<PathBuf>> {
+    if let Some(dir) = md_path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "creating", e))?;
+    }
+    let chart = match fits_chart(c)? {
+        Some(svg) => {
+            let path = chart_path(md_path);
+            crate::record::write_atomic(&path, svg.as_bytes())?;
+            Some(path)
+        }
+        None => None,
+    };
+    let link = chart
+        .as_ref()
+        .and_then(|p| p.file_name())
+        .map(|n| n.to_string_lossy().into_owned());
+    crate::record::write_atomic(md_path, markdown_with_chart(c, link.as_deref()).as_bytes())?;
+    Ok(chart)
+}
+
+/// The comparison as Markdown, embedding the fit chart `chart` (a path relative to it).
+fn markdown_with_chart(c: &Comparison, chart: Option<&str>) -> String {
     let mut md = format!(
         "# Model structures and controllers across robots\n\n{} result folders. Cells give the mean over cases, the Student-t 95 % interval of the mean in brackets and the number of cases n; then the orders chosen most often (in how many cases) and how often the column was its row's best. A case's figure is the mean over its validation records. Paired differences are taken case by case between models fitted to the same records (one result folder), so the spread between cases cancels.\n\n",
         c.cases
@@ -105,6 +187,11 @@ pub fn markdown(c: &Comparison) -> String {
     }
     md.push('\n');
     md.push_str("## Validation fit % (free-run simulation; higher is better)\n\n");
+    if let Some(file) = chart {
+        md.push_str(&format!(
+            "![Validation fit % per structure and robot / output, mean and 95 % interval]({file})\n\n"
+        ));
+    }
     structure_md(&c.fit, &mut md);
     md.push_str("### Paired differences of fit % (points)\n\n");
     pairs_md(&c.fit, &mut md);

@@ -560,13 +560,24 @@ const BAR_PX: u32 = 26;
 const GROUP_GAP_BARS: f64 = 0.8;
 
 /// A horizontal grouped bar chart with error bars: one band per group (its label at the
-/// left), one bar per series in each, coloured by series with a legend. `x_label` names
-/// the bar length with its unit, e.g. `fit (%)`.
-pub fn grouped_bars(title: &str, x_label: &str, groups: &[BarGroup]) -> Result<String> {
+/// left), one bar per series in each, coloured by series with a legend below. `x_label`
+/// names the bar length with its unit, e.g. `fit (%)`. Bars and intervals are cut to
+/// `clip` when given (a fit above 100 % is impossible, and one diverging case would squash
+/// every other bar); the title should say so.
+pub fn grouped_bars(
+    title: &str,
+    x_label: &str,
+    groups: &[BarGroup],
+    clip: Option<Range<f64>>,
+) -> Result<String> {
     let bars: usize = groups.iter().map(|g| g.bars.len()).sum();
     if bars == 0 {
         return Err(plot_err(title, "no bars to draw"));
     }
+    let cut = |v: f64| match &clip {
+        Some(r) => v.clamp(r.start, r.end),
+        None => v,
+    };
     let series = series_in(groups);
     // Rows top to bottom: each group's bars, then a gap.
     let rows = bars as f64 + GROUP_GAP_BARS * groups.len() as f64;
@@ -578,7 +589,11 @@ pub fn grouped_bars(title: &str, x_label: &str, groups: &[BarGroup]) -> Result<S
         .clamp(6, 34) as u32
         * (TICK_PX * 6 / 10)
         + 16;
-    let legend_px = LABEL_PX * 2 + (series.len() as u32).div_ceil(4) * (LABEL_PX + 8);
+    // Legend entries in columns as wide as the longest name.
+    let longest = series.iter().map(|s| s.chars().count()).max().unwrap_or(1) as u32;
+    let column_px = longest * (LABEL_PX * 55 / 100) + 44;
+    let per_row = ((WIDTH_PX - label_px - MARGIN_PX) / column_px).max(1);
+    let legend_px = LABEL_PX * 2 + (series.len() as u32).div_ceil(per_row) * (LABEL_PX + 8);
     let plot_px = (rows * BAR_PX as f64).ceil() as u32;
     let height = plot_px + X_LABEL_AREA_PX + 2 * MARGIN_PX + TITLE_PX + 16 + legend_px;
     let x = padded_range(
@@ -592,6 +607,7 @@ pub fn grouped_bars(title: &str, x_label: &str, groups: &[BarGroup]) -> Result<S
                     b.interval.map_or(b.mean, |i| i.1),
                 ]
             })
+            .map(cut)
             .chain([0.0]),
     );
     let mut svg = String::new();
@@ -626,16 +642,16 @@ pub fn grouped_bars(title: &str, x_label: &str, groups: &[BarGroup]) -> Result<S
                 let i = series.iter().position(|s| *s == b.series).unwrap_or(0);
                 let col = colour(i);
                 c.draw_series(std::iter::once(Rectangle::new(
-                    [(0.0, row + 0.1), (b.mean, row + 0.9)],
+                    [(0.0, row + 0.1), (cut(b.mean), row + 0.9)],
                     col.mix(0.8).filled(),
                 )))
                 .map_err(|e| plot_err(title, e))?;
                 if let Some((lo, hi)) = b.interval {
                     c.draw_series(std::iter::once(ErrorBar::new_horizontal(
                         row + 0.5,
-                        lo,
-                        b.mean,
-                        hi,
+                        cut(lo),
+                        cut(b.mean),
+                        cut(hi),
                         BLACK.stroke_width(2),
                         10,
                     )))
@@ -654,10 +670,11 @@ pub fn grouped_bars(title: &str, x_label: &str, groups: &[BarGroup]) -> Result<S
             top.draw(&Text::new(label.to_string(), (px - 8, py), style))
                 .map_err(|e| plot_err(title, e))?;
         }
-        // The legend below the chart, four entries a row.
+        // The legend below the chart.
         for (i, s) in series.iter().enumerate() {
-            let (col_i, row_i) = ((i % 4) as i32, (i / 4) as i32);
-            let x = label_px as i32 + col_i * 170;
+            let per_row = per_row as usize;
+            let (col_i, row_i) = ((i % per_row) as i32, (i / per_row) as i32);
+            let x = label_px as i32 + col_i * column_px as i32;
             let y = LABEL_PX as i32 / 2 + row_i * (LABEL_PX as i32 + 8);
             bottom
                 .draw(&Rectangle::new(
@@ -937,7 +954,7 @@ mod tests {
                 bars: vec![bar("ARMAX", 80.0, None)],
             },
         ];
-        let svg = grouped_bars("Fits", "fit (%)", &groups).unwrap();
+        let svg = grouped_bars("Fits", "fit (%)", &groups, Some(-100.0..100.0)).unwrap();
         // Background, the plot frame... count only the filled bar rectangles by colour.
         let bars =
             svg.matches("fill=\"#0072B2\"").count() + svg.matches("fill=\"#D55E00\"").count();
@@ -946,6 +963,6 @@ mod tests {
         for want in ["scara / q1", "tendon1 / theta", "ARX", "ARMAX", "fit (%)"] {
             assert!(text.iter().any(|s| s == want), "missing {want}");
         }
-        assert!(grouped_bars("none", "fit (%)", &[]).is_err());
+        assert!(grouped_bars("none", "fit (%)", &[], None).is_err());
     }
 }
