@@ -388,7 +388,9 @@ fn responses_plot(traces: &StudyTraces, control: &str) -> Result<String> {
     // metrics table names them).
     let label = |r: &ControlTraces, _controller: &str| r.set.clone();
     let mut series: Vec<(String, Vec<f64>)> = Vec::new();
-    let mut panel_specs: Vec<(String, String, Vec<(usize, Stroke)>)> = Vec::new();
+    // (title, y label, lines as (series index, stroke)).
+    type PanelSpec = (String, String, Vec<(usize, Stroke)>);
+    let mut panel_specs: Vec<PanelSpec> = Vec::new();
     for (out, unit) in &outputs {
         let mut lines = Vec::new();
         if let Some(l) = runs
