@@ -48,21 +48,6 @@ pub struct ReportLinks {
     pub control: BTreeMap<String, Vec<PlotLink>>,
 }
 
-impl ReportLinks {
-    /// Every linked file, in report order within a section.
-    pub fn files(&self) -> Vec<&str> {
-        let ident = self.identify.values().flat_map(|l| {
-            l.landscape
-                .iter()
-                .chain(&l.fits)
-                .chain(&l.poles)
-                .map(|p| p.file.as_str())
-        });
-        let control = self.control.values().flatten().map(|p| p.file.as_str());
-        ident.chain(control).collect()
-    }
-}
-
 #[derive(Clone, Debug)]
 enum Kind {
     Fit {

@@ -228,8 +228,13 @@ fn chart<'a, 'b>(
     y: Range<f64>,
 ) -> Result<Chart<'a, 'b>> {
     let (x_fmt, y_fmt) = (tick_format(&x), tick_format(&y));
+    let caption = fit_text(
+        title,
+        TITLE_PX,
+        area.dim_in_pixel().0.saturating_sub(2 * MARGIN_PX),
+    );
     let mut c = ChartBuilder::on(area)
-        .caption(title, (FONT, TITLE_PX))
+        .caption(caption, (FONT, TITLE_PX))
         .margin(MARGIN_PX)
         .x_label_area_size(X_LABEL_AREA_PX)
         .y_label_area_size(Y_LABEL_AREA_PX)
@@ -298,7 +303,10 @@ pub fn time_panels(title: &str, time_secs: &[f64], panels: &[Panel<'_>]) -> Resu
         let root = SVGBackend::with_string(&mut svg, (WIDTH_PX, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| plot_err(title, e))?;
         let root = root
-            .titled(title, (FONT, TITLE_PX + 2))
+            .titled(
+                &fit_text(title, TITLE_PX + 2, WIDTH_PX - 2 * MARGIN_PX),
+                (FONT, TITLE_PX + 2),
+            )
             .map_err(|e| plot_err(title, e))?;
         let x = padded_range(time_secs.iter().copied());
         let x = time_secs[0].min(x.start)..x.end;
@@ -351,24 +359,57 @@ pub fn time_panels(title: &str, time_secs: &[f64], panels: &[Panel<'_>]) -> Resu
     Ok(svg)
 }
 
-/// The axis range of a pole-zero map: square, holding the unit circle and every root.
+/// Roots farther than this from the origin (in |re| or |im|) are left off a pole-zero map
+/// and counted in its title: one far zero would shrink the unit circle to a dot.
+pub const ROOT_VIEW_LIMIT: f64 = 2.5;
+
+/// The axis range of a pole-zero map: square, holding the unit circle and every root within
+/// [`ROOT_VIEW_LIMIT`].
 fn root_extent(sets: &[RootSet<'_>]) -> f64 {
     let r = sets
         .iter()
         .flat_map(|s| s.poles.iter().chain(s.zeros))
-        .flat_map(|[re, im]| [re.abs(), im.abs()])
-        .filter(|v| v.is_finite())
+        .map(|[re, im]| re.abs().max(im.abs()))
+        .filter(|v| v.is_finite() && *v <= ROOT_VIEW_LIMIT)
         .fold(1.0, f64::max);
     1.15 * r
 }
 
+/// Whether a root is drawn on the map.
+fn in_view(v: &&[f64; 2]) -> bool {
+    v[0].is_finite() && v[1].is_finite() && v[0].abs().max(v[1].abs()) <= ROOT_VIEW_LIMIT
+}
+
+/// At most as many characters as a line of `font_px` text fits in `width_px`, cut with an
+/// ellipsis: plotters does not wrap, and a clipped title hides its end.
+fn fit_text(text: &str, font_px: u32, width_px: u32) -> String {
+    // The SVG font is font_px / 1.24 px; an average sans-serif glyph is about 0.55 em wide.
+    let max_chars = (f64::from(width_px) / (f64::from(font_px) / 1.24 * 0.55)) as usize;
+    if text.chars().count() <= max_chars {
+        return text.to_string();
+    }
+    let kept: String = text.chars().take(max_chars.saturating_sub(1)).collect();
+    format!("{}…", kept.trim_end())
+}
+
 /// A pole-zero map in the z plane: the unit circle, poles as crosses and zeros as circles,
-/// one colour per input, with equal scales on both axes so the circle is round.
+/// one colour per input, with equal scales on both axes so the circle is round. Roots
+/// beyond [`ROOT_VIEW_LIMIT`] are counted in the title, not drawn.
 pub fn pole_zero(title: &str, sets: &[RootSet<'_>]) -> Result<String> {
     if sets.is_empty() {
         return Err(plot_err(title, "no inputs to draw"));
     }
     let r = root_extent(sets);
+    let outside = sets
+        .iter()
+        .flat_map(|s| s.poles.iter().chain(s.zeros))
+        .filter(|v| !in_view(v))
+        .count();
+    let title = &if outside > 0 {
+        format!("{title} ({outside} beyond ±{ROOT_VIEW_LIMIT} not shown)")
+    } else {
+        title.to_string()
+    };
     // Square plot area: the width left of an 800 px figure, the same height.
     let side = WIDTH_PX - Y_LABEL_AREA_PX - 2 * MARGIN_PX;
     let height = side + X_LABEL_AREA_PX + 2 * MARGIN_PX + TITLE_PX + 16;
@@ -403,7 +444,7 @@ pub fn pole_zero(title: &str, sets: &[RootSet<'_>]) -> Result<String> {
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], RGBColor(90, 90, 90)));
         for (i, s) in sets.iter().enumerate() {
             let col = colour(i);
-            let finite = |v: &&[f64; 2]| v[0].is_finite() && v[1].is_finite();
+            let finite = in_view;
             // An input without zeros (or poles) gets no legend entry for them.
             if s.poles.iter().any(|p| finite(&p)) {
                 c.draw_series(
@@ -617,7 +658,10 @@ pub fn grouped_bars(
         let (top, bottom) = root.split_vertically(height - legend_px);
         let x_fmt = tick_format(&x);
         let mut c = ChartBuilder::on(&top)
-            .caption(title, (FONT, TITLE_PX))
+            .caption(
+                fit_text(title, TITLE_PX, WIDTH_PX - 2 * MARGIN_PX),
+                (FONT, TITLE_PX),
+            )
             .margin(MARGIN_PX)
             .x_label_area_size(X_LABEL_AREA_PX)
             .y_label_area_size(label_px)
@@ -761,6 +805,16 @@ mod tests {
     }
 
     #[test]
+    fn long_titles_are_cut_to_the_width_with_an_ellipsis() {
+        let long = "x".repeat(200);
+        let cut = fit_text(&long, TITLE_PX, 768);
+        assert!(cut.ends_with('…') && cut.chars().count() < 200);
+        // At 24 / 1.24 px and 0.55 em a glyph, 768 px hold 72 characters.
+        assert_eq!(cut.chars().count(), 72);
+        assert_eq!(fit_text("short", TITLE_PX, 768), "short");
+    }
+
+    #[test]
     fn ticks_carry_the_decimals_the_span_needs_and_an_unsigned_zero() {
         let f = tick_format(&(-1.0..1.0));
         assert_eq!(
@@ -880,7 +934,24 @@ mod tests {
         };
         let (w, h) = (span(|p| p.0), span(|p| p.1));
         assert!((w - h).abs() <= 2.0 && w > 300.0, "circle {w} x {h} px");
-        // A root outside the unit circle widens the axes to hold it.
+        // A root outside the unit circle widens the axes to hold it; a far one is counted.
+        let far = pole_zero(
+            "far",
+            &[RootSet {
+                input: "u",
+                poles: &poles,
+                zeros: &[[-16.0, 0.0]],
+            }],
+        )
+        .unwrap();
+        assert!(texts(&far)
+            .iter()
+            .any(|t| t == "far (1 beyond ±2.5 not shown)"));
+        assert_eq!(
+            count_elements(&far, "circle"),
+            0,
+            "the far zero is not drawn"
+        );
         assert!(
             (root_extent(&[RootSet {
                 input: "u",
