@@ -392,6 +392,14 @@ fn fit_text(text: &str, font_px: u32, width_px: u32) -> String {
     format!("{}…", kept.trim_end())
 }
 
+/// `title` cut so that `note` still fits after it on a chart title line.
+fn with_note(title: &str, note: &str) -> String {
+    let glyph_px = f64::from(TITLE_PX) / 1.24 * 0.55;
+    let note_px = (note.chars().count() as f64 * glyph_px).ceil() as u32;
+    let width = (WIDTH_PX - 2 * MARGIN_PX).saturating_sub(note_px);
+    format!("{}{note}", fit_text(title, TITLE_PX, width))
+}
+
 /// A pole-zero map in the z plane: the unit circle, poles as crosses and zeros as circles,
 /// one colour per input, with equal scales on both axes so the circle is round. Roots
 /// beyond [`ROOT_VIEW_LIMIT`] are counted in the title, not drawn.
@@ -406,7 +414,10 @@ pub fn pole_zero(title: &str, sets: &[RootSet<'_>]) -> Result<String> {
         .filter(|v| !in_view(v))
         .count();
     let title = &if outside > 0 {
-        format!("{title} ({outside} beyond ±{ROOT_VIEW_LIMIT} not shown)")
+        with_note(
+            title,
+            &format!(" ({outside} beyond ±{ROOT_VIEW_LIMIT} not shown)"),
+        )
     } else {
         title.to_string()
     };
@@ -527,7 +538,10 @@ pub fn landscape(title: &str, points: &[LandscapePoint]) -> Result<String> {
     }
     let hidden = points.len() - visible.len();
     let full_title = if hidden > 0 {
-        format!("{title}, {hidden} below {LANDSCAPE_FLOOR_PERCENT} % not shown")
+        with_note(
+            title,
+            &format!(", {hidden} below {LANDSCAPE_FLOOR_PERCENT} % not shown"),
+        )
     } else {
         title.to_string()
     };
