@@ -2,12 +2,12 @@
 //! number): `min ||y - Phi theta||` with `Phi = Q R`, `theta = R^-1 Q^T y`, residual sum of
 //! squares from the trailing part of `Q^T y`, covariance `V (R^T R)^-1`.
 //!
-//! Single fits use [`solve_pivoted`], a column-pivoted QR `Phi P = Q R`: the pivoting moves
-//! (numerically) dependent columns to the end, where their tiny `|R_jj|` reveal the rank
-//! deficiency and name the culprit column. [`solve`] keeps the columns in order; the ARX
+//! Single fits use [`solve_pivoted`], a column-pivoted QR `Phi P = Q R` (largest remaining
+//! column norm first): the pivoting moves (numerically) dependent columns to the end, where
+//! their tiny `|R_jj|` reveal the rank deficiency and name the culprit column. [`solve`] keeps the columns in order; the ARX
 //! order grid needs that, as its candidates are leading column subsets of one factor.
 
-use nalgebra::{ColPivQR, DMatrix, DVector, Dyn, PermutationSequence, QR};
+use nalgebra::{DMatrix, DVector, QR};
 
 /// The solution of one least-squares problem.
 #[derive(Clone, Debug)]
@@ -48,13 +48,75 @@ pub(crate) fn solve(
 /// is numerically a combination of the columns chosen before it.
 pub(crate) fn solve_pivoted(
     phi: DMatrix<f64>,
-    mut y: DVector<f64>,
+    y: DVector<f64>,
     n_rows_for_tol: usize,
 ) -> Result<LsSolution, LsFailure> {
     check_shape(&phi, &y)?;
-    let qr = ColPivQR::new(phi);
-    qr.q_tr_mul(&mut y);
-    from_factor(qr.r(), y, Some(qr.p()), n_rows_for_tol)
+    let (r, qty, order) = pivoted_qr(phi, y);
+    from_factor(r, qty, Some(&order), n_rows_for_tol)
+}
+
+/// Householder QR with column pivoting (Businger-Golub): at step k the remaining column with
+/// the largest norm below row k is moved to position k, so `|R_kk|` decreases and a
+/// (numerically) dependent column ends up last with a tiny `|R_kk|`. Returns `R` (d x d),
+/// `Q^T y` and `order[k]`, the original index of the column at position k. The norms are
+/// downdated per step and recomputed when cancellation has eaten most of them (as LAPACK's
+/// `xGEQP3` does).
+fn pivoted_qr(
+    mut a: DMatrix<f64>,
+    mut y: DVector<f64>,
+) -> (DMatrix<f64>, DVector<f64>, Vec<usize>) {
+    let (n, d) = a.shape();
+    let mut order: Vec<usize> = (0..d).collect();
+    let mut norms: Vec<f64> = a.column_iter().map(|c| c.norm_squared()).collect();
+    let mut reference = norms.clone();
+    let mut v = vec![0.0; n];
+    for k in 0..d {
+        let p = (k..d).fold(k, |best, j| if norms[j] > norms[best] { j } else { best });
+        if p != k {
+            a.swap_columns(k, p);
+            norms.swap(k, p);
+            reference.swap(k, p);
+            order.swap(k, p);
+        }
+        // Reflector H = I - 2 v v^T / (v^T v) mapping a[k.., k] onto r_kk e_1.
+        let x = a.view((k, k), (n - k, 1));
+        let alpha = x.norm();
+        if alpha == 0.0 {
+            continue;
+        }
+        let x0 = x[0];
+        let r_kk = if x0 >= 0.0 { -alpha } else { alpha };
+        let v = &mut v[..n - k];
+        for (vi, xi) in v.iter_mut().zip(x.iter()) {
+            *vi = *xi;
+        }
+        v[0] = x0 - r_kk;
+        let vtv: f64 = v.iter().map(|t| t * t).sum();
+        let reflect = |col: &mut [f64]| {
+            let s: f64 = v.iter().zip(col.iter()).map(|(a, b)| a * b).sum();
+            let f = 2.0 * s / vtv;
+            for (c, vi) in col.iter_mut().zip(v.iter()) {
+                *c -= f * vi;
+            }
+        };
+        for j in k + 1..d {
+            reflect(&mut a.column_mut(j).as_mut_slice()[k..]);
+        }
+        reflect(&mut y.as_mut_slice()[k..]);
+        let mut col = a.column_mut(k);
+        col[k] = r_kk;
+        col.rows_mut(k + 1, n - k - 1).fill(0.0);
+        for j in k + 1..d {
+            norms[j] -= a[(k, j)] * a[(k, j)];
+            if norms[j] <= 1e-6 * reference[j] {
+                norms[j] = a.view((k + 1, j), (n - k - 1, 1)).norm_squared();
+                reference[j] = norms[j];
+            }
+        }
+    }
+    let r = a.rows(0, d).upper_triangle();
+    (r, y, order)
 }
 
 fn check_shape(phi: &DMatrix<f64>, y: &DVector<f64>) -> Result<(), LsFailure> {
@@ -65,41 +127,45 @@ fn check_shape(phi: &DMatrix<f64>, y: &DVector<f64>) -> Result<(), LsFailure> {
     Ok(())
 }
 
-/// The solution from `R` and `Q^T y` of `Phi P = Q R` (`p = None`: no pivoting).
+/// The solution from `R` and `Q^T y` of `Phi P = Q R` (`order = None`: no pivoting;
+/// otherwise `order[k]` is the original column at position k).
 fn from_factor(
     r: DMatrix<f64>,
     y: DVector<f64>,
-    p: Option<&PermutationSequence<Dyn>>,
+    order: Option<&[usize]>,
     n_rows_for_tol: usize,
 ) -> Result<LsSolution, LsFailure> {
     let d = r.ncols();
-    // order[j]: the original column at pivot position j.
-    let mut order = DMatrix::from_fn(1, d, |_, j| j);
-    if let Some(p) = p {
-        p.permute_columns(&mut order);
-    }
+    let original = |k: usize| order.and_then(|o| o.get(k).copied()).unwrap_or(k);
     let diag: Vec<f64> = (0..d).map(|j| r[(j, j)].abs()).collect();
     let max = diag.iter().copied().fold(0.0, f64::max);
     let tol = n_rows_for_tol.max(d) as f64 * f64::EPSILON * max;
     // Not above the tolerance, NaN included.
     let tiny = |x: &f64| x.partial_cmp(&tol) != Some(std::cmp::Ordering::Greater);
     if let Some(j) = diag.iter().position(tiny) {
-        return Err(LsFailure::RankDeficient(order[j]));
+        return Err(LsFailure::RankDeficient(original(j)));
     }
-    let first = order.get(0).copied().unwrap_or(0);
     let r = r.view((0, 0), (d, d)).into_owned();
     let qty = y.rows(0, d).into_owned();
-    let mut theta = r
+    let z = r
         .solve_upper_triangular(&qty)
-        .ok_or(LsFailure::RankDeficient(first))?;
-    let mut r_inv = r
+        .ok_or(LsFailure::RankDeficient(original(0)))?;
+    let z_inv = r
         .solve_upper_triangular(&DMatrix::identity(d, d))
-        .ok_or(LsFailure::RankDeficient(first))?;
-    if let Some(p) = p {
-        // theta = P z and P R^-1: undo the column swaps on the rows, last swap first.
-        p.inv_permute_rows(&mut theta);
-        p.inv_permute_rows(&mut r_inv);
-    }
+        .ok_or(LsFailure::RankDeficient(original(0)))?;
+    // theta = P z and P R^-1: row k of the pivoted solution belongs to column order[k].
+    let (theta, r_inv) = match order {
+        None => (z, z_inv),
+        Some(_) => {
+            let mut theta = DVector::zeros(d);
+            let mut r_inv = DMatrix::zeros(d, d);
+            for k in 0..d {
+                theta[original(k)] = z[k];
+                r_inv.row_mut(original(k)).copy_from(&z_inv.row(k));
+            }
+            (theta, r_inv)
+        }
+    };
     let rss = y.rows(d, y.len() - d).norm_squared();
     let min = diag.iter().copied().fold(f64::INFINITY, f64::min);
     Ok(LsSolution {
@@ -155,6 +221,26 @@ mod tests {
             .iter()
             .zip(s.theta.iter())
             .all(|(t, s)| (t - s).abs() < 1e-12));
+    }
+
+    /// `Phi P = Q R` with `|R_kk|` non-increasing: checked through `R^T R = (Phi P)^T (Phi P)`
+    /// (Q orthogonal) on columns of very different scales, the largest moved first.
+    #[test]
+    fn pivoted_factor_reproduces_the_gram_matrix_with_decreasing_diagonal() {
+        let phi = DMatrix::from_fn(15, 4, |i, j| {
+            let t = i as f64;
+            [(0.3 * t).sin(), 1e3 * (0.1 * t).cos(), t * t, 1e-2 * t][j]
+        });
+        let y = DVector::from_fn(15, |i, _| i as f64 * 0.5 - 2.0);
+        let (r, qty, order) = pivoted_qr(phi.clone(), y.clone());
+        let diag: Vec<f64> = (0..4).map(|k| r[(k, k)].abs()).collect();
+        assert!(diag.windows(2).all(|w| w[1] <= w[0]), "{diag:?}");
+        assert_eq!(order[0], 1, "the 1e3-scaled column has the largest norm");
+        let permuted = DMatrix::from_fn(15, 4, |i, k| phi[(i, order[k])]);
+        let gram = permuted.transpose() * &permuted;
+        assert!((r.transpose() * &r - &gram).norm() < 1e-12 * gram.norm());
+        // Q^T preserves the norm of y.
+        assert!((qty.norm() - y.norm()).abs() < 1e-12 * y.norm());
     }
 
     /// A regressor with a constant column twice (e.g. a constant input next to an offset)

@@ -1,6 +1,7 @@
 //! The B/F recursion `y(t) = sum_{j>=0} b_j x(t-j) - sum_{j>=1} f_j y(t-j)` (F monic), the
-//! only implementation of it: plants step it sample by sample, batch filtering runs the same
-//! step over a record, so both give the same bits.
+//! only implementation of it: plants step it sample by sample with its own delay lines,
+//! batch filtering runs the same recursion over a record (reading the record itself as the
+//! delay line), so both give the same bits.
 
 /// A last-`len` history, newest first, readable as one contiguous slice: every value is
 /// stored twice, at `head` and `head + len`, so `buf[head..head + len]` is always in order
@@ -74,15 +75,14 @@ impl BfFilter {
     /// in the order `b_0 x(t), b_1 x(t-1), .., then - f_1 y(t-1), - f_2 y(t-2), ..`.
     pub fn step(&mut self, x: f64) -> f64 {
         self.x.push(x);
-        let mut acc = 0.0;
-        for (c, v) in self.b.iter().zip(self.x.values()) {
-            acc += c * v;
-        }
-        for (c, v) in self.f.iter().skip(1).zip(self.y.values()) {
-            acc -= c * v;
-        }
-        self.y.push(acc);
-        acc
+        let y = recursion(
+            &self.b,
+            &self.f,
+            self.x.values().iter(),
+            self.y.values().iter(),
+        );
+        self.y.push(y);
+        y
     }
 
     /// Back to rest.
@@ -91,7 +91,7 @@ impl BfFilter {
         self.y.clear();
     }
 
-    /// `b / f` applied to a whole record from rest (by [`BfFilter::step`]).
+    /// `b / f` applied to a whole record from rest (the recursion of [`BfFilter::step`]).
     pub fn filter(b: &[f64], f: &[f64], x: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; x.len()];
         Self::filter_into(b, f, x, &mut out);
@@ -99,13 +99,35 @@ impl BfFilter {
     }
 
     /// [`BfFilter::filter`] into a preallocated buffer of the same length as `x` (extra
-    /// entries of `out` are left untouched).
+    /// entries of `out` are left untouched). The record is its own delay line: the same
+    /// recursion reads `x(t), x(t-1), ..` and `y(t-1), ..` backwards from sample t, so the
+    /// result is bit-for-bit that of [`BfFilter::step`] for finite coefficients (pre-start
+    /// terms are skipped rather than added as `c * 0`, which leaves every sum unchanged).
     pub fn filter_into(b: &[f64], f: &[f64], x: &[f64], out: &mut [f64]) {
-        let mut s = Self::new(b, f);
-        for (o, v) in out.iter_mut().zip(x) {
-            *o = s.step(*v);
+        let n = x.len().min(out.len());
+        for t in 0..n {
+            out[t] = recursion(b, f, x[..=t].iter().rev(), out[..t].iter().rev());
         }
     }
+}
+
+/// The B/F recursion of one sample from the histories `x(t), x(t-1), ..` and
+/// `y(t-1), y(t-2), ..` (newest first; shorter histories stand for zeros before the start).
+#[inline]
+fn recursion<'a>(
+    b: &[f64],
+    f: &[f64],
+    x_newest_first: impl Iterator<Item = &'a f64>,
+    y_newest_first: impl Iterator<Item = &'a f64>,
+) -> f64 {
+    let mut acc = 0.0;
+    for (c, v) in b.iter().zip(x_newest_first) {
+        acc += c * v;
+    }
+    for (c, v) in f.iter().skip(1).zip(y_newest_first) {
+        acc -= c * v;
+    }
+    acc
 }
 
 #[cfg(test)]
