@@ -70,7 +70,7 @@ fn pivoted_qr(
     let mut order: Vec<usize> = (0..d).collect();
     let mut norms: Vec<f64> = a.column_iter().map(|c| c.norm_squared()).collect();
     let mut reference = norms.clone();
-    let mut v = vec![0.0; n];
+    let mut v = DVector::zeros(n);
     for k in 0..d {
         let p = (k..d).fold(k, |best, j| if norms[j] > norms[best] { j } else { best });
         if p != k {
@@ -80,30 +80,27 @@ fn pivoted_qr(
             order.swap(k, p);
         }
         // Reflector H = I - 2 v v^T / (v^T v) mapping a[k.., k] onto r_kk e_1.
-        let x = a.view((k, k), (n - k, 1));
-        let alpha = x.norm();
+        let m = n - k;
+        let alpha = a.view((k, k), (m, 1)).norm();
         if alpha == 0.0 {
             continue;
         }
-        let x0 = x[0];
+        let x0 = a[(k, k)];
         let r_kk = if x0 >= 0.0 { -alpha } else { alpha };
-        let v = &mut v[..n - k];
-        for (vi, xi) in v.iter_mut().zip(x.iter()) {
-            *vi = *xi;
-        }
+        let mut v = v.rows_mut(0, m);
+        v.copy_from(&a.view((k, k), (m, 1)));
         v[0] = x0 - r_kk;
-        let vtv: f64 = v.iter().map(|t| t * t).sum();
-        let reflect = |col: &mut [f64]| {
-            let s: f64 = v.iter().zip(col.iter()).map(|(a, b)| a * b).sum();
-            let f = 2.0 * s / vtv;
-            for (c, vi) in col.iter_mut().zip(v.iter()) {
-                *c -= f * vi;
-            }
-        };
+        let vtv = v.norm_squared();
+        // nalgebra's dot and axpy (unrolled accumulators) for the column updates.
         for j in k + 1..d {
-            reflect(&mut a.column_mut(j).as_mut_slice()[k..]);
+            let mut cj = a.column_mut(j);
+            let mut col = cj.rows_mut(k, m);
+            let f = 2.0 * v.dot(&col) / vtv;
+            col.axpy(-f, &v, 1.0);
         }
-        reflect(&mut y.as_mut_slice()[k..]);
+        let mut tail = y.rows_mut(k, m);
+        let f = 2.0 * v.dot(&tail) / vtv;
+        tail.axpy(-f, &v, 1.0);
         let mut col = a.column_mut(k);
         col[k] = r_kk;
         col.rows_mut(k + 1, n - k - 1).fill(0.0);
