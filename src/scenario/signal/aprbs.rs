@@ -27,11 +27,15 @@ pub struct Aprbs {
     /// random stream (different switching instants per record); set it for a fixed start.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shift_clocks: Option<u64>,
+    /// Lower bound of the levels, in the channel's unit (finite).
     pub low: f64,
+    /// Upper bound of the levels, in the channel's unit (>= `low`).
     pub high: f64,
 }
 
 impl Aprbs {
+    /// Check values; `key` is the entry's path in the scenario, named in the error with the
+    /// offending field.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         validate_clocking(check, key, self.order, self.clock_samples)?;
         check.finite(&format!("{key}.low"), self.low)?;

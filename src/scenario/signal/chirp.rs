@@ -23,18 +23,27 @@ pub enum Sweep {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Chirp {
+    /// Sine amplitude about `offset`, in the channel's unit.
     pub amplitude: f64,
+    /// Constant added to the sine (default 0).
     #[serde(default)]
     pub offset: f64,
+    /// Instantaneous frequency at the start of each sweep [Hz] (> 0 for `log`).
     pub f0_hz: f64,
+    /// Instantaneous frequency at the end of each sweep [Hz] (> 0 for `log`).
     pub f1_hz: f64,
+    /// Linear or logarithmic frequency law (default `linear`).
     #[serde(default)]
     pub sweep: Sweep,
+    /// Length of one sweep [s], > 0, after which it starts again; default one sweep over
+    /// the record.
     #[serde(default)]
     pub duration_secs: Option<f64>,
 }
 
 impl Chirp {
+    /// Check values; `key` is the entry's path in the scenario, named in the error with the
+    /// offending field.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
         check.finite(&k("amplitude"), self.amplitude)?;

@@ -12,10 +12,13 @@ use crate::error::Result;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Sum {
+    /// Signals to add, at least one; each draws from the shared random stream in turn.
     pub signals: Vec<SignalSpec>,
 }
 
 impl Sum {
+    /// Check values; `key` is the entry's path in the scenario, named in the error with the
+    /// offending field.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         if self.signals.is_empty() {
             return Err(check.error(&format!("{key}.signals"), "needs at least one signal"));
@@ -31,7 +34,9 @@ impl Sum {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Part {
+    /// Length of this part [s], > 0.
     pub duration_secs: f64,
+    /// Signal of this part, generated with its time origin at the part's first sample.
     pub signal: SignalSpec,
 }
 
@@ -51,12 +56,16 @@ pub enum After {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Concat {
+    /// Parts in order, at least one.
     pub parts: Vec<Part>,
+    /// What follows the last part (default `hold`).
     #[serde(default)]
     pub after: After,
 }
 
 impl Concat {
+    /// Check values; `key` is the entry's path in the scenario, named in the error with the
+    /// offending field.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         if self.parts.is_empty() {
             return Err(check.error(&format!("{key}.parts"), "needs at least one part"));
@@ -75,15 +84,22 @@ impl Concat {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Staircase {
+    /// First level, in the channel's unit.
     pub start: f64,
+    /// Increment from one level to the next (negative for a descending staircase).
     pub step: f64,
+    /// Time each level is held [s], > 0.
     pub step_duration_secs: f64,
+    /// Number of levels, >= 1.
     pub count: usize,
+    /// Start again from `start` after the last level instead of holding it (default false).
     #[serde(default)]
     pub repeat: bool,
 }
 
 impl Staircase {
+    /// Check values; `key` is the entry's path in the scenario, named in the error with the
+    /// offending field.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         check.finite(&format!("{key}.start"), self.start)?;
         check.finite(&format!("{key}.step"), self.step)?;
@@ -102,13 +118,18 @@ impl Staircase {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Steps {
+    /// Levels in order, in the channel's unit; at least one.
     pub values: Vec<f64>,
+    /// Time each value is held [s], > 0.
     pub hold_secs: f64,
+    /// Start again from the first value after the last instead of holding it (default false).
     #[serde(default)]
     pub repeat: bool,
 }
 
 impl Steps {
+    /// Check values; `key` is the entry's path in the scenario, named in the error with the
+    /// offending field.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         if self.values.is_empty() {
             return Err(check.error(&format!("{key}.values"), "needs at least one value"));

@@ -12,7 +12,9 @@ use crate::error::Result;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Gcps {
+    /// Pulse height above and below `offset`, in the channel's unit.
     pub amplitude: f64,
+    /// Level the pulses alternate about (default 0).
     #[serde(default)]
     pub offset: f64,
     /// Width of the first pulse, in samples (>= 1).
@@ -22,6 +24,8 @@ pub struct Gcps {
 }
 
 impl Gcps {
+    /// Check values; `key` is the entry's path in the scenario, named in the error with the
+    /// offending field.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         check.finite(&format!("{key}.amplitude"), self.amplitude)?;
         check.finite(&format!("{key}.offset"), self.offset)?;

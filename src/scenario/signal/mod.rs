@@ -31,27 +31,43 @@ use crate::error::Result;
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SignalSpec {
     /// A constant value.
-    Constant { value: f64 },
+    Constant {
+        /// Value held over the whole record.
+        value: f64,
+    },
     /// `from` before `at_secs`, `to` from then on.
     Step {
+        /// Switching time from the record start [s], >= 0.
         at_secs: f64,
+        /// Value before `at_secs` (default 0).
         #[serde(default)]
         from: f64,
+        /// Value from `at_secs` on.
         to: f64,
     },
     /// Piecewise-constant levels: `[time_secs, value]` pairs in increasing time; the first
     /// value also holds before the first time.
-    Levels { levels: Vec<[f64; 2]> },
+    Levels {
+        /// `[time_secs, value]` pairs, at least one; times >= 0 and strictly increasing.
+        levels: Vec<[f64; 2]>,
+    },
     /// Random binary signal: at each sample the level flips with `switch_probability`.
     /// The mean switching interval is `1 / switch_probability` samples.
     Rbs {
+        /// Lower level.
         low: f64,
+        /// Upper level.
         high: f64,
+        /// Probability of a flip at each sample after the first, in [0, 1]; the first level
+        /// is drawn with even odds.
         switch_probability: f64,
     },
     /// Cubic point-to-point segments through `[time_secs, value]` way-points with zero
     /// velocity at each way-point; holds the last value afterwards.
-    Cubic { points: Vec<[f64; 2]> },
+    Cubic {
+        /// `[time_secs, value]` way-points, at least one; times >= 0 and strictly increasing.
+        points: Vec<[f64; 2]>,
+    },
     /// Maximum-length pseudo-random binary sequence from a linear feedback shift register.
     Prbs(Prbs),
     /// Amplitude-modulated PRBS: a random level in `[low, high]` at each PRBS switch. The

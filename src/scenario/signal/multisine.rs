@@ -25,15 +25,18 @@ pub enum Normalize {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Multisine {
+    /// Peak or RMS of `x - offset` (per `normalize`), in the channel's unit.
     pub amplitude: f64,
+    /// Constant added to the sum (default 0).
     #[serde(default)]
     pub offset: f64,
+    /// Whether `amplitude` fixes the peak or the RMS (default `peak`).
     #[serde(default)]
     pub normalize: Normalize,
     /// Base period T in samples; harmonics must lie below period_samples / 2.
     #[serde(default)]
     pub period_samples: Option<usize>,
-    /// Base frequency 1 / T; harmonics should lie below Nyquist (not checkable here).
+    /// Base frequency 1 / T [Hz]; harmonics should lie below Nyquist (not checkable here).
     #[serde(default)]
     pub base_frequency_hz: Option<f64>,
     /// Harmonic numbers, strictly increasing, >= 1.
@@ -61,6 +64,8 @@ impl Multisine {
         }
     }
 
+    /// Check values; `key` is the entry's path in the scenario, named in the error with the
+    /// offending field.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
         check.finite(&k("amplitude"), self.amplitude)?;

@@ -16,10 +16,12 @@ use crate::error::Result;
 pub struct FilteredNoise {
     /// Standard deviation of the white noise before filtering.
     pub std: f64,
+    /// Cut-off frequency of the low-pass FIR [Hz], > 0; clamped to Nyquist.
     pub cutoff_hz: f64,
     /// FIR length, odd, >= 3; transition width about 5.5 / taps of the sample rate.
     #[serde(default = "default_taps")]
     pub taps: usize,
+    /// Constant added to the filtered noise (default 0).
     #[serde(default)]
     pub offset: f64,
 }
@@ -29,6 +31,8 @@ fn default_taps() -> usize {
 }
 
 impl FilteredNoise {
+    /// Check values; `key` is the entry's path in the scenario, named in the error with the
+    /// offending field.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         check.non_negative(&format!("{key}.std"), self.std)?;
         check.positive(&format!("{key}.cutoff_hz"), self.cutoff_hz)?;

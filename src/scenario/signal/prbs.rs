@@ -20,7 +20,9 @@ pub struct Prbs {
     /// Clocks to skip at the start, for shifted copies on other channels.
     #[serde(default)]
     pub shift_clocks: u64,
+    /// Level where the register outputs 0, in the channel's unit.
     pub low: f64,
+    /// Level where the register outputs 1, in the channel's unit.
     pub high: f64,
 }
 
@@ -29,6 +31,8 @@ pub(crate) fn one() -> usize {
 }
 
 impl Prbs {
+    /// Check values; `key` is the entry's path in the scenario, named in the error with the
+    /// offending field.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         validate_clocking(check, key, self.order, self.clock_samples)?;
         check.finite(&format!("{key}.low"), self.low)?;

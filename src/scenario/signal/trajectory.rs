@@ -15,13 +15,18 @@ use crate::error::Result;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CubicChain {
+    /// Lower end of the range, in the channel's unit.
     pub min: f64,
+    /// Upper end of the range, > `min`.
     pub max: f64,
+    /// First value, inside the range; default the midpoint `(min + max) / 2`.
     #[serde(default)]
     pub start: Option<f64>,
     /// Minimum number of segments (>= 1).
     pub segments: usize,
+    /// Shortest segment duration [s], > 0.
     pub min_duration_secs: f64,
+    /// Longest segment duration [s], >= `min_duration_secs`.
     pub max_duration_secs: f64,
     /// Smallest move per segment, at most (max - min) / 2.
     #[serde(default)]
@@ -29,6 +34,8 @@ pub struct CubicChain {
 }
 
 impl CubicChain {
+    /// Check values; `key` is the entry's path in the scenario, named in the error with the
+    /// offending field.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
         check.finite(&k("min"), self.min)?;
@@ -66,16 +73,21 @@ impl CubicChain {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Trapezoid {
+    /// Way-point values in the channel's unit, visited in order; the signal starts at the
+    /// first. At least one.
     pub points: Vec<f64>,
     /// Speed limit in channel units per second.
     pub max_velocity_per_sec: f64,
     /// Acceleration limit in channel units per second squared.
     pub max_accel_per_sec2: f64,
+    /// Hold at each way-point before the next move [s], >= 0 (default 0).
     #[serde(default)]
     pub dwell_secs: f64,
 }
 
 impl Trapezoid {
+    /// Check values; `key` is the entry's path in the scenario, named in the error with the
+    /// offending field.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
         if self.points.is_empty() {
