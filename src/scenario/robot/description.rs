@@ -41,9 +41,12 @@ pub struct JointSpec {
     pub input: String,
     /// Output channel name (rad or m).
     pub output: String,
+    /// How the joint is driven (`kind = "dc_motor"` or `"servo"`).
     pub actuator: ActuatorSpec,
+    /// Joint friction; none when left out.
     #[serde(default)]
     pub friction: Option<Friction>,
+    /// Position sensor of the output channel; ideal and noise-free when left out.
     #[serde(default)]
     pub sensor: SensorSpec,
 }
@@ -53,7 +56,9 @@ pub struct JointSpec {
 pub struct RobotDescription {
     /// Path of the sidecar file.
     pub path: PathBuf,
+    /// The sidecar as read and validated.
     pub file: RobotFile,
+    /// The mechanism parsed from the URDF.
     pub model: RobotModel,
     /// For each entry of `file.joints`, the index of its joint in `model.joints`.
     pub joint_index: Vec<usize>,

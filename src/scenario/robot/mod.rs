@@ -69,6 +69,7 @@ impl Robot {
         }
     }
 
+    /// Robot name from its file (`name`).
     pub fn name(&self) -> &str {
         match self {
             Self::Arm(r) => &r.file.name,
@@ -77,6 +78,7 @@ impl Robot {
         }
     }
 
+    /// One-line description from its file (`description`), shown by `plantbench list`.
     pub fn description(&self) -> &str {
         match self {
             Self::Arm(r) => &r.file.description,

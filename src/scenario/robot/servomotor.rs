@@ -33,9 +33,12 @@ pub enum ServoInput {
 pub struct ServomotorFile {
     /// Must be `"servomotor"`.
     pub kind: String,
+    /// Robot name, as [`Robot::name`](super::Robot::name) returns it.
     pub name: String,
+    /// One line for `plantbench list`.
     #[serde(default)]
     pub description: String,
+    /// What the input channel commands (default `closed_loop`).
     #[serde(default)]
     pub input: ServoInput,
     /// Rotor inertia J [kg m^2].
@@ -64,11 +67,14 @@ pub struct ServomotorFile {
 /// A loaded, validated servomotor.
 #[derive(Clone, Debug)]
 pub struct ServomotorDescription {
+    /// Path of the servomotor file.
     pub path: PathBuf,
+    /// The file as read and validated.
     pub file: ServomotorFile,
 }
 
 impl ServomotorDescription {
+    /// Read and validate a servomotor file.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
         Self::from_text(path, text)

@@ -27,17 +27,24 @@ use crate::error::{Error, Result};
 pub struct TendonFile {
     /// Must be `"tendon"`.
     pub kind: String,
+    /// Robot name, as [`Robot::name`](super::Robot::name) returns it.
     pub name: String,
+    /// One line for `plantbench list`.
     #[serde(default)]
     pub description: String,
     /// Number of coil springs stacked in the section.
     pub springs: usize,
     /// Rigid links each spring is discretised into (bending joints per spring).
     pub links_per_spring: usize,
+    /// Geometry and material of every coil spring (`[spring]`).
     pub spring: SpringSpec,
+    /// The rigid disks between, below and above the springs (`[disk]`).
     pub disk: DiskSpec,
+    /// Tendon routing and cable stiffness (`[tendons]`).
     pub tendons: TendonSpec,
+    /// The motors that wind the tendons (`[motor]`).
     pub motor: MotorSpec,
+    /// Noise and frame drops of the tag camera (`[camera]`); noise-free by default.
     #[serde(default)]
     pub camera: CameraSpec,
     /// Disturbance sources (eyelet friction, torque ripple, camera drift); all off by default.
@@ -154,8 +161,11 @@ impl SpringSpec {
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DiskSpec {
+    /// Mass of one disk [kg].
     pub mass_kg: f64,
+    /// Disk radius [m].
     pub radius_m: f64,
+    /// Disk thickness along the axis [m].
     pub thickness_m: f64,
 }
 
@@ -195,6 +205,7 @@ pub enum TendonInput {
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MotorSpec {
+    /// What the input channels command (default `length`).
     #[serde(default)]
     pub input: TendonInput,
     /// Pulley radius [m]; winding by angle a shortens the tendon by r a.
@@ -238,7 +249,9 @@ pub struct CameraSpec {
 /// A loaded, validated tendon robot.
 #[derive(Clone, Debug)]
 pub struct TendonDescription {
+    /// Path of the tendon robot file.
     pub path: PathBuf,
+    /// The file as read and validated.
     pub file: TendonFile,
 }
 
@@ -337,6 +350,7 @@ impl TendonOutput {
 }
 
 impl TendonDescription {
+    /// Read and validate a tendon robot file.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
         Self::from_text(path, text)

@@ -47,6 +47,7 @@ fn yes() -> bool {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EyeletFrictionSpec {
+    /// `false` turns this source off while keeping its values (default true).
     #[serde(default = "yes")]
     pub enabled: bool,
     /// Kinetic friction coefficient of cable on eyelet (braided polyethylene line on printed
@@ -83,6 +84,7 @@ fn presliding() -> f64 {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TorqueRippleSpec {
+    /// `false` turns this source off while keeping its values (default true).
     #[serde(default = "yes")]
     pub enabled: bool,
     /// Amplitude of the periodic ripple at the pulley [N m].
@@ -121,6 +123,7 @@ fn servo_k() -> f64 {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CameraDriftSpec {
+    /// `false` turns this source off while keeping its values (default true).
     #[serde(default = "yes")]
     pub enabled: bool,
     /// Stationary standard deviation of the bias about each axis [rad].
