@@ -82,7 +82,11 @@ fn rate(n: usize, mut f: impl FnMut()) -> f64 {
 
 fn actuated_step(p: &mut ArmPlant, k: &mut usize) {
     *k += 1;
-    let v = if (*k / 200) % 2 == 0 { 4.0 } else { -4.0 };
+    let v = if (*k / 200).is_multiple_of(2) {
+        4.0
+    } else {
+        -4.0
+    };
     if let Err(e) = p.step(black_box(&[v, -v, 0.0, 0.1, 0.0, 0.0])) {
         panic!("{e}");
     }

@@ -430,11 +430,7 @@ fn control_recording_keeps_gains_and_reference_model_apart() {
         assert_eq!(n(&format!("/controller/step-mrac/{gain}")), 301);
     }
     assert_eq!(n("/outputs/step-pid/q1"), 301);
-    assert_eq!(
-        n("/world/scara/link6") > 600,
-        true,
-        "the arm moves in both runs"
-    );
+    assert!(n("/world/scara/link6") > 600, "the arm moves in both runs");
     let csv = std::fs::read_to_string(outcome.results_dir.join("step-mrac.csv")).expect("csv");
     let header = csv.lines().next().expect("header");
     for col in ["q1_y_model [rad]", "q1_e_m [rad]", "q1_kp [1]"] {

@@ -16,9 +16,7 @@ const NOT_FOUND: &str = "No such file";
 /// The error of loading `scenario`, its report and the binary's `check` message each say
 /// the OS error once and name `names`; the error's chain holds the OS error itself.
 fn missing(scenario: &Path, names: &[&str]) {
-    let err = Scenario::load(scenario)
-        .err()
-        .expect("a missing file fails the load");
+    let err = Scenario::load(scenario).expect_err("a missing file fails the load");
     let report = err.report();
     println!("{report}");
     assert_eq!(report.matches(NOT_FOUND).count(), 1, "{report}");
@@ -130,7 +128,7 @@ fn wrapped_errors_print_their_cause_once() {
     // The TOML parser's error is the message (file, line), said once.
     let dir = common::tempdir();
     let p = common::write(dir.path(), "bad.toml", "name = \"x\"\nseed = = 3\n");
-    let err = Scenario::load(&p).err().expect("bad TOML fails");
+    let err = Scenario::load(&p).expect_err("bad TOML fails");
     let report = err.report();
     assert!(
         report.contains("bad.toml") && report.contains("line 2"),

@@ -123,7 +123,7 @@ fn hammerstein_wiener_beats_arx_and_armax_on_both_scara_joints() {
 fn armax_and_arx_are_equivalent_on_the_tendon_chain_with_white_noise() {
     let dir = common::tempdir();
     let quick = "\"experiments[aprbs].duration_secs\" = [40.0]\n\"experiments[aprbs_validation].duration_secs\" = [20.0]\n\"identify[theta_arx].na\" = [[1, 4]]\n\"identify[theta_arx].nb\" = [[1, 4]]\n\"identify[theta_arx].nk\" = [[1, 2]]\n\"identify[phi_arx].na\" = [[1, 4]]\n\"identify[phi_arx].nb\" = [[1, 4]]\n\"identify[phi_arx].nk\" = [[1, 2]]\n\"identify[theta_armax].na\" = [[1, 3]]\n\"identify[theta_armax].nb\" = [[1, 3]]\n\"identify[theta_armax].nc\" = [[1, 3]]\n\"identify[phi_armax].na\" = [[1, 3]]\n\"identify[phi_armax].nb\" = [[1, 3]]\n\"identify[phi_armax].nc\" = [[1, 3]]";
-    let c = sweep(dir.path(), "tendon1_aprbs", &quick);
+    let c = sweep(dir.path(), "tendon1_aprbs", quick);
     for output in ["theta", "phi"] {
         let row = format!("tendon1 {output}");
         let (lo, hi) = diff(&c, Figure::FitPercent, &row, "ARMAX", "ARX");

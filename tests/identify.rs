@@ -203,7 +203,7 @@ fn bad_identify_requests_are_errors_naming_the_key() {
         ),
     ] {
         let path = common::write(dir.path(), "b.toml", &format!("{base}{extra}"));
-        let err = Scenario::load(&path).err().expect("rejected").to_string();
+        let err = Scenario::load(&path).expect_err("rejected").to_string();
         assert!(err.contains(needle), "{needle}: {err}");
     }
 }

@@ -274,37 +274,37 @@ fn shipped_scenarios_are_estimated_within_the_limits() {
             failures.push(e.report());
         }
         let r = &s.resources;
-        if !(r.peak_memory_bytes <= limits.max_memory_bytes / 2) {
+        if r.peak_memory_bytes > limits.max_memory_bytes / 2 {
             failures.push(format!(
                 "{}: peak_memory_bytes within half its limit",
                 f.display()
             ));
         }
-        if !(r.physics_steps <= limits.max_physics_steps / 2) {
+        if r.physics_steps > limits.max_physics_steps / 2 {
             failures.push(format!(
                 "{}: physics_steps within half its limit",
                 f.display()
             ));
         }
-        if !(r.max_candidates <= limits.max_candidates / 2) {
+        if r.max_candidates > limits.max_candidates / 2 {
             failures.push(format!(
                 "{}: max_candidates within half its limit",
                 f.display()
             ));
         }
-        if !(r.signal_operations <= limits.max_signal_operations / 2) {
+        if r.signal_operations > limits.max_signal_operations / 2 {
             failures.push(format!(
                 "{}: signal_operations within half its limit",
                 f.display()
             ));
         }
-        if !(r.identify_operations <= limits.max_identify_operations / 2) {
+        if r.identify_operations > limits.max_identify_operations / 2 {
             failures.push(format!(
                 "{}: identify_operations within half its limit",
                 f.display()
             ));
         }
-        if !(r.recording_bytes <= limits.max_recording_bytes / 2) {
+        if r.recording_bytes > limits.max_recording_bytes / 2 {
             failures.push(format!(
                 "{}: recording_bytes within half its limit",
                 f.display()

@@ -431,7 +431,7 @@ fn asset_blob(rrd: &Path, entity: &str) -> Vec<u8> {
                 continue;
             }
             for (id, c) in chunk.components().iter() {
-                if id.to_string() == "Asset3D:blob" {
+                if *id == "Asset3D:blob" {
                     let blob = c.list_array.values().as_list::<i32>();
                     assert_eq!(blob.len(), 1);
                     return blob.values().as_primitive::<UInt8Type>().values().to_vec();

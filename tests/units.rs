@@ -53,10 +53,10 @@ fn tendon_plant_rejects_an_unknown_output_at_build() {
     let mut d =
         TendonDescription::load(&common::root().join("robots/tendon/tendon1.toml")).expect("loads");
     d.file.outputs = vec!["theta".into(), "theta_s2".into()];
-    let err = TendonPlant::new(d, TendonOptions::default())
-        .err()
-        .expect("a one-spring chain has no spring 2")
-        .to_string();
+    let Err(err) = TendonPlant::new(d, TendonOptions::default()) else {
+        panic!("a one-spring chain has no spring 2");
+    };
+    let err = err.to_string();
     assert!(
         err.contains("outputs[1]") && err.contains("`theta_s2`"),
         "{err}"

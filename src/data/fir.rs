@@ -186,7 +186,7 @@ impl LowPass {
     ) -> Result<Self> {
         check_sample_time(DESIGN, sample_time_secs)?;
         check_window(&window)?;
-        if taps < 3 || taps % 2 == 0 || taps > MAX_TAPS {
+        if taps < 3 || taps.is_multiple_of(2) || taps > MAX_TAPS {
             return Err(Error::signal(
                 DESIGN,
                 format!(

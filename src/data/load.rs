@@ -1236,7 +1236,8 @@ rows = [0, 300]
             s
         };
         base.validate(&check, "datasets[0]").unwrap();
-        let cases: Vec<(Box<dyn Fn(&mut DatasetFileSpec)>, &str)> = vec![
+        type Mutation = Box<dyn Fn(&mut DatasetFileSpec)>;
+        let cases: Vec<(Mutation, &str)> = vec![
             (Box::new(|s| s.name = "a b".into()), "datasets[0].name"),
             (
                 Box::new(|s| s.outputs.clear()),

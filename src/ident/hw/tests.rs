@@ -741,7 +741,7 @@ fn hw_plant_loads_models_from_json_files() {
     .unwrap();
     let (u1, u2) = (levels(300, 41), levels(300, 42));
     let (r1, r2) = (
-        y1.simulate(&[u1.clone()]).unwrap(),
+        y1.simulate(std::slice::from_ref(&u1)).unwrap(),
         y2.simulate(&[u1.clone(), u2.clone()]).unwrap(),
     );
     let mut worst: f64 = 0.0;
