@@ -21,8 +21,10 @@ use crate::scenario::signal::{SignalSpec, ValidSignal};
 pub struct ControllerSetSpec {
     /// Names the set in tables and files. Letters, digits, `-` and `_`.
     pub name: String,
+    /// Free-text note for readers of the scenario; not used.
     #[serde(default)]
     pub description: String,
+    /// The loops, one controller each; at least one, no plant input driven twice.
     pub loops: Vec<LoopSpec>,
     /// In a run with `initial_gains_from`, start from the gains the set named here reached
     /// in that earlier run, instead of this set's own. With the MIT MRAC's loops and every
@@ -37,8 +39,11 @@ pub struct ControllerSetSpec {
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LoopSpec {
+    /// Plant input channel the controller drives (e.g. a motor voltage).
     pub input: String,
+    /// Plant output channel that must follow the reference of the same name.
     pub output: String,
+    /// The controller of this loop, selected by its `kind`.
     pub controller: ControllerSpec,
 }
 
@@ -60,20 +65,24 @@ pub enum ControlPlantSpec {
 pub struct ControlSpec {
     /// Letters, digits, `-` and `_`.
     pub name: String,
+    /// Free-text note for readers of the scenario; not used.
     #[serde(default)]
     pub description: String,
+    /// What the controllers drive: `"robot"` (default) or `"model"`.
     #[serde(default)]
     pub plant: ControlPlantSpec,
     /// With `plant = "model"`: identifications (with a `hammerstein_wiener` stage) whose
     /// models form the plant, one per output.
     #[serde(default)]
     pub models: Vec<String>,
+    /// Length of the run [s]; at least two samples.
     pub duration_secs: f64,
     /// Names of `[[controllers]]` sets to evaluate.
     pub controllers: Vec<String>,
     /// Initial joint positions of the robot [rad or m] / [deg].
     #[serde(default)]
     pub initial_positions: BTreeMap<String, f64>,
+    /// Initial joint positions of angular joints [deg], converted to radians at load.
     #[serde(default)]
     pub initial_positions_deg: BTreeMap<String, f64>,
     /// One reference per loop output; outputs without one hold their initial value.
@@ -101,9 +110,12 @@ pub struct ControlSpec {
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceSpec {
+    /// Plant output channel this reference is for.
     pub output: String,
+    /// Unit the signal is written in: `"si"` (default) or `"deg"` (angle outputs only).
     #[serde(default)]
     pub unit: ValueUnit,
+    /// The reference signal, in `unit`.
     pub signal: SignalSpec,
 }
 
@@ -111,10 +123,14 @@ pub struct ReferenceSpec {
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HoldSpec {
+    /// Plant input channel the PID drives; no controller set may drive it too.
     pub input: String,
+    /// Plant output channel held; no controller set may control it too.
     pub output: String,
+    /// Constant the output is held at [the output's SI unit]; default 0.
     #[serde(default)]
     pub value: f64,
+    /// The holding PID.
     pub pid: PidSpec,
 }
 
@@ -122,7 +138,9 @@ pub struct HoldSpec {
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DisturbanceSpec {
+    /// Plant input channel the signal is added to.
     pub input: String,
+    /// The disturbance signal [the input's SI unit].
     pub signal: SignalSpec,
 }
 
@@ -130,7 +148,9 @@ pub struct DisturbanceSpec {
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PayloadSpec {
+    /// Time of the change from the start of the run [s], >= 0.
     pub at_secs: f64,
+    /// Mass added to the payload link [kg], >= 0.
     pub mass_kg: f64,
 }
 
@@ -140,14 +160,20 @@ pub(super) type Channels = (Vec<Channel>, Vec<Channel>);
 /// A loop with its channels resolved to plant indices.
 #[derive(Clone, Debug)]
 pub struct ControlLoop {
-    /// Indices into the run's plant channels, and their names.
+    /// Index of the driven input in the plant's input channels.
     pub input: usize,
+    /// Index of the controlled output in the plant's output channels.
     pub output: usize,
+    /// Name of the driven input channel.
     pub input_name: String,
+    /// Name of the controlled output channel.
     pub output_name: String,
+    /// The loop's controller (a `Pid` for `hold` loops).
     pub controller: ControllerSpec,
     /// Reference in SI (scaled at generation).
     pub reference: ValidSignal,
+    /// Factor applied to the reference at generation: `RAD_PER_DEG` for `unit = "deg"`,
+    /// else 1.
     pub scale: f64,
     /// False for `hold` loops: run, recorded, but not in the metrics table.
     pub scored: bool,
@@ -158,17 +184,25 @@ pub struct ControlLoop {
 pub struct ControlRun {
     /// `<control>-<set>`.
     pub name: String,
+    /// Name of the `[[control]]` entry.
     pub control: String,
+    /// Name of the `[[controllers]]` set.
     pub set: String,
+    /// What the run drives.
     pub plant: ControlPlantSpec,
+    /// Identifications whose models form the plant (`plant = "model"`).
     pub models: Vec<String>,
+    /// Run length in samples: `duration_secs / sample time`, rounded.
     pub samples: usize,
+    /// Initial joint positions [SI: rad or m], by joint name.
     pub initial_positions: Vec<(String, f64)>,
+    /// The set's loops, then the `hold` loops (unscored).
     pub loops: Vec<ControlLoop>,
     /// Sample index and mass [kg].
     pub payload: Option<(usize, f64)>,
     /// Plant input index and the signal added to it.
     pub disturbances: Vec<(usize, ValidSignal)>,
+    /// Earlier control run whose final gains the PID and MRAC controllers start from.
     pub initial_gains_from: Option<String>,
     /// The set whose gains at the end of `initial_gains_from` this run starts from: `set`
     /// or its `gains_from`.

@@ -28,6 +28,7 @@ pub struct FeedForwardSpec {
 }
 
 impl FeedForwardSpec {
+    /// Check the PID and the feed-forward values; `key` is the entry's path, for messages.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
         self.pid.validate(check, &k("pid"))?;

@@ -29,9 +29,12 @@ pub enum ScheduleVariable {
 pub struct GainPoint {
     /// Value of the scheduling variable.
     pub at: f64,
+    /// Proportional gain at this breakpoint [actuator unit / output unit].
     pub kp: f64,
+    /// Integral gain at this breakpoint [actuator unit / (output unit * s)]; default 0.
     #[serde(default)]
     pub ki: f64,
+    /// Derivative gain at this breakpoint [actuator unit * s / output unit]; default 0.
     #[serde(default)]
     pub kd: f64,
 }
@@ -40,6 +43,7 @@ pub struct GainPoint {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GainScheduleSpec {
+    /// What the gains are scheduled on.
     pub variable: ScheduleVariable,
     /// Breakpoints in strictly increasing `at`.
     pub points: Vec<GainPoint>,
@@ -48,11 +52,15 @@ pub struct GainScheduleSpec {
     pub derivative_filter_secs: f64,
     /// Symmetric actuator limit.
     pub output_limit: f64,
+    /// Stop integrating while the output saturates and the error pushes further into it
+    /// (default on).
     #[serde(default = "default_true")]
     pub anti_windup: bool,
 }
 
 impl GainScheduleSpec {
+    /// Check the breakpoints (non-empty, finite, strictly increasing, `[-1, 1]` for
+    /// `direction`), filter and limit; `key` is the entry's path, for messages.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
         if self.points.is_empty() {

@@ -12,8 +12,10 @@ use crate::error::Result;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum PlantSign {
+    /// More actuation moves the joint forward (default).
     #[default]
     Positive,
+    /// More actuation moves the joint backward.
     Negative,
 }
 
@@ -31,6 +33,7 @@ pub struct LyapunovMracSpec {
     pub k_x2: AdaptiveGainSpec,
     /// Reference gain [actuator unit / rad].
     pub k_r: AdaptiveGainSpec,
+    /// Sign of the plant's input gain, which sets the direction of adaptation.
     #[serde(default)]
     pub plant_sign: PlantSign,
     /// Weight of the position error in Q = diag(q_position, q_velocity).
@@ -51,6 +54,8 @@ fn one() -> f64 {
 }
 
 impl LyapunovMracSpec {
+    /// Check the reference model, gains, weights, filter and limit; `key` is the entry's
+    /// path, for messages.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
         check.positive(&k("wn_rad_s"), self.wn_rad_s)?;

@@ -22,6 +22,8 @@ pub struct AdaptiveGainSpec {
 }
 
 impl AdaptiveGainSpec {
+    /// Check that `initial` is finite and in `[min, max]`, `gamma >= 0` and the bounds are
+    /// ordered and not NaN; `key` is the gain's path, for messages.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         check.finite(&format!("{key}.initial"), self.initial)?;
         check.non_negative(&format!("{key}.gamma"), self.gamma)?;
@@ -57,8 +59,11 @@ pub struct MitMracSpec {
     pub wn_rad_s: f64,
     /// Damping ratio of the reference model.
     pub zeta: f64,
+    /// Adapted proportional gain [actuator unit / output unit].
     pub kp: AdaptiveGainSpec,
+    /// Adapted integral gain [actuator unit / (output unit * s)].
     pub ki: AdaptiveGainSpec,
+    /// Adapted derivative gain [actuator unit * s / output unit].
     pub kd: AdaptiveGainSpec,
     /// Divide the step by `alpha + psi' psi`, which bounds it whatever the signal amplitude.
     #[serde(default)]
@@ -78,6 +83,8 @@ fn default_alpha() -> f64 {
 }
 
 impl MitMracSpec {
+    /// Check the reference model, gains, `alpha`, filter and limit; `key` is the entry's
+    /// path, for messages.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
         check.positive(&k("wn_rad_s"), self.wn_rad_s)?;

@@ -38,6 +38,8 @@ pub(crate) fn default_true() -> bool {
 }
 
 impl PidSpec {
+    /// Check that the gains are finite and the filter and limit positive; `key` is the
+    /// entry's path, for messages.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
         check.finite(&format!("{key}.kp"), self.kp)?;
         check.finite(&format!("{key}.ki"), self.ki)?;
