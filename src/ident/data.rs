@@ -12,10 +12,15 @@ use crate::error::{Error, Result};
 /// candidate when they refuse).
 #[derive(Clone, Debug, PartialEq)]
 pub struct IdData {
+    /// Channel name of the output signal (used in labels and error messages).
     pub output_name: String,
+    /// Output samples y(t), one per sample time.
     pub output: Vec<f64>,
+    /// Channel names of the inputs, in the order of `inputs`.
     pub input_names: Vec<String>,
+    /// Input signals u_i(t), one vector per input, each as long as `output`.
     pub inputs: Vec<Vec<f64>>,
+    /// Sample time [s].
     pub sample_time_secs: f64,
 }
 
@@ -69,10 +74,12 @@ impl IdData {
         self.output.len()
     }
 
+    /// True when there are no output samples.
     pub fn is_empty(&self) -> bool {
         self.output.is_empty()
     }
 
+    /// Number of input signals.
     pub fn n_inputs(&self) -> usize {
         self.inputs.len()
     }
@@ -94,9 +101,8 @@ impl IdData {
         }
     }
 
-    /// Each signal minus its mean (MATLAB `detrend(z, 0)`).
-    /// Subtract the means of `reference` (the estimation record), so validation data is
-    /// centred the way the model was fitted.
+    /// Each signal minus the mean of the same signal in `reference` (the estimation record),
+    /// so validation data is centred the way the model was fitted.
     pub fn minus_means_of(&self, reference: &IdData) -> Self {
         let mean = |v: &Vec<f64>| crate::linsys::mean(v);
         let shift = |v: &Vec<f64>, m: f64| v.iter().map(|x| x - m).collect();
@@ -114,6 +120,7 @@ impl IdData {
         }
     }
 
+    /// Each signal minus its own mean (MATLAB `detrend(z, 0)`).
     pub fn remove_means(&self) -> Self {
         let centre = |v: &Vec<f64>| {
             let m = crate::linsys::mean(v);

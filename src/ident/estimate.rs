@@ -18,6 +18,7 @@ pub struct MethodInfo {
     pub name: String,
     /// Iterations of an iterative method; 0 for direct solutions.
     pub iterations: usize,
+    /// Whether the stopping rule was met (always true for direct solutions).
     pub converged: bool,
     /// Final value of the minimised cost (the loss V for least squares).
     pub final_cost: f64,
@@ -28,7 +29,9 @@ pub struct MethodInfo {
 /// A fitted model and how well it fits its estimation data.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Estimate {
+    /// The fitted polynomial model.
     pub model: PolyModel,
+    /// Orders and delays of the fitted candidate.
     pub orders: Orders,
     /// Loss V: mean squared one-step prediction error over the rows used.
     pub loss_v: f64,
@@ -45,6 +48,7 @@ pub struct Estimate {
     pub covariance: Option<DMatrix<f64>>,
     /// Square roots of the covariance diagonal, same order.
     pub std_devs: Option<Vec<f64>>,
+    /// Method name, iterations, convergence and notes.
     pub method: MethodInfo,
 }
 
@@ -83,5 +87,7 @@ impl Estimate {
 pub trait Estimator {
     /// The structure this estimator produces.
     fn structure(&self) -> Structure;
+    /// Fits the model of `orders` to `data`; errors name the candidate when the data or
+    /// orders cannot be fitted.
     fn estimate(&self, data: &IdData, orders: &Orders) -> Result<Estimate>;
 }

@@ -54,9 +54,13 @@ pub enum RowPolicy {
 /// An ARX order search with fixed delays.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArxGrid {
+    /// Searched `na` values (free A coefficients after the leading 1).
     pub na: RangeInclusive<usize>,
+    /// Searched `nb` values per input.
     pub nb: NbSearch,
+    /// Fixed input delays `nk` in samples, one per input.
     pub nk: Vec<usize>,
+    /// Which rows each candidate is fitted on.
     pub rows: RowPolicy,
 }
 
@@ -64,10 +68,13 @@ pub struct ArxGrid {
 /// and candidates whose regressors were rank deficient.
 #[derive(Clone, Debug)]
 pub struct GridResult {
+    /// Estimates of the candidates that could be fitted, in enumeration order.
     pub candidates: Vec<Estimate>,
+    /// Rank-deficient candidates with the error message explaining why.
     pub failed: Vec<(Orders, String)>,
     /// Orders of the largest candidate, whose regressor was factorised.
     pub largest: Orders,
+    /// Rows factorised and row policy used, for reports.
     pub notes: Vec<String>,
 }
 

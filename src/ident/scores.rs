@@ -42,18 +42,25 @@ pub enum InitialHandling {
 /// Information criteria from a loss V over N rows with d parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Criteria {
+    /// N: rows the loss was computed over.
     pub n: usize,
+    /// d: estimated parameters.
     pub d: usize,
+    /// Loss V: mean squared one-step prediction error over the N rows [output unit^2].
     pub v: f64,
+    /// Akaike's final prediction error `V (1 + d/N) / (1 - d/N)`; infinite when N <= d.
     pub fpe: f64,
     /// `N ln V + 2d` (see the module notes for MATLAB's constant).
     pub aic: f64,
+    /// Corrected AIC `AIC + 2d(d+1)/(N-d-1)`; infinite when N <= d + 1.
     pub aicc: f64,
     /// BIC = MDL = `N ln V + d ln N`.
     pub bic: f64,
 }
 
 impl Criteria {
+    /// All criteria from loss `v` over `n` rows with `d` parameters (formulas in the module
+    /// notes).
     pub fn from_loss(v: f64, n: usize, d: usize) -> Self {
         let (nf, df) = (n as f64, d as f64);
         let fpe = if n > d {
@@ -89,14 +96,20 @@ impl Criteria {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Criterion {
+    /// Loss V (favours the largest model; use only with validation data).
     Loss,
+    /// Akaike's final prediction error.
     Fpe,
+    /// Akaike's information criterion `N ln V + 2d`.
     Aic,
+    /// AIC corrected for small N.
     Aicc,
+    /// Bayesian information criterion (MDL) `N ln V + d ln N`.
     Bic,
 }
 
 impl Criteria {
+    /// Value of criterion `c`; lower is better for all of them.
     pub fn get(&self, c: Criterion) -> f64 {
         match c {
             Criterion::Loss => self.v,
@@ -111,13 +124,19 @@ impl Criteria {
 /// Scores of a model on one dataset.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Scores {
+    /// Whether `yhat` was a free-run simulation or a k-step prediction.
     pub horizon: Horizon,
+    /// How samples before the record were treated.
     pub initial: InitialHandling,
     /// First scored sample (0-based) for fit%, error% and RMSE, and how many were scored.
     pub first_row: usize,
+    /// Number of scored samples.
     pub n_rows: usize,
+    /// MATLAB `compare` fit `100 (1 - ||y - yhat|| / ||y - mean(y)||)` [%]; 100 is perfect.
     pub fit_percent: f64,
+    /// Relative error `100 sqrt(sum (y - yhat)^2 / sum y^2)` [%]; 0 is perfect.
     pub error_percent: f64,
+    /// Root-mean-square error of `yhat` [output unit].
     pub rmse: f64,
     /// V, FPE, AIC, AICc, BIC from one-step prediction errors (whatever the horizon), over
     /// the rows the initial handling leaves.

@@ -26,10 +26,13 @@ pub enum Selection {
     /// Highest mean fit% over the validation records (the studies' rule).
     #[default]
     ValidationFit,
-    /// Lowest information criterion on the estimation data.
+    /// Lowest AIC (`N ln V + 2d`) on the estimation data.
     Aic,
+    /// Lowest small-sample corrected AIC on the estimation data.
     Aicc,
+    /// Lowest BIC (MDL, `N ln V + d ln N`) on the estimation data.
     Bic,
+    /// Lowest final prediction error on the estimation data.
     Fpe,
 }
 
@@ -37,12 +40,19 @@ pub enum Selection {
 /// to every input.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SearchSpace {
+    /// Model structures to search (ARX, ARMAX, OE, BJ, ...).
     pub structures: Vec<Structure>,
+    /// Searched A orders (number of A coefficients after the leading 1).
     pub na: RangeInclusive<usize>,
+    /// Searched B orders (number of B coefficients per input).
     pub nb: RangeInclusive<usize>,
+    /// Searched C (noise numerator) orders.
     pub nc: RangeInclusive<usize>,
+    /// Searched D (noise denominator) orders.
     pub nd: RangeInclusive<usize>,
+    /// Searched F (input denominator) orders.
     pub nf: RangeInclusive<usize>,
+    /// Searched input delays [samples].
     pub nk: RangeInclusive<usize>,
 }
 
@@ -84,7 +94,9 @@ impl SearchSpace {
 /// One row of the search table.
 #[derive(Clone, Debug, Serialize)]
 pub struct Candidate {
+    /// Model structure of this candidate.
     pub structure: Structure,
+    /// Orders and delays of this candidate.
     pub orders: Orders,
     /// The fit, or why it failed.
     #[serde(skip)]
@@ -137,13 +149,16 @@ impl Candidate {
 /// Every candidate and the selected one.
 #[derive(Clone, Debug)]
 pub struct SearchResult {
+    /// Every candidate, in search order, failures included.
     pub candidates: Vec<Candidate>,
+    /// The rule `best` was chosen by.
     pub selection: Selection,
     /// Index of the selected candidate, if any succeeded.
     pub best: Option<usize>,
 }
 
 impl SearchResult {
+    /// The selected candidate, if any succeeded.
     pub fn best(&self) -> Option<&Candidate> {
         self.best.map(|i| &self.candidates[i])
     }

@@ -32,6 +32,7 @@ pub enum Structure {
 }
 
 impl Structure {
+    /// Whether A(q) is estimated (otherwise fixed to 1).
     pub fn uses_a(self) -> bool {
         matches!(
             self,
@@ -39,18 +40,22 @@ impl Structure {
         )
     }
 
+    /// Whether the model has inputs, i.e. B polynomials (false only for ARMA).
     pub fn uses_b(self) -> bool {
         !matches!(self, Self::Arma)
     }
 
+    /// Whether the noise numerator C(q) is estimated (otherwise fixed to 1).
     pub fn uses_c(self) -> bool {
         matches!(self, Self::Armax | Self::Arma | Self::Ararmax | Self::Bj)
     }
 
+    /// Whether the noise denominator D(q) is estimated (otherwise fixed to 1).
     pub fn uses_d(self) -> bool {
         matches!(self, Self::Ararx | Self::Ararmax | Self::Bj)
     }
 
+    /// Whether the input denominators F_i(q) are estimated (otherwise fixed to 1).
     pub fn uses_f(self) -> bool {
         matches!(self, Self::Oe | Self::Bj)
     }
@@ -83,12 +88,18 @@ impl std::fmt::Display for Structure {
     Clone, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema,
 )]
 pub struct Orders {
+    /// Free coefficients of A(q) after the leading 1.
     pub na: usize,
+    /// Coefficients of each B_i(q), one entry per input.
     pub nb: Vec<usize>,
+    /// Free coefficients of C(q) after the leading 1.
     pub nc: usize,
+    /// Free coefficients of D(q) after the leading 1.
     pub nd: usize,
+    /// Free coefficients of each F_i(q) after the leading 1; empty means none.
     #[serde(default)]
     pub nf: Vec<usize>,
+    /// Input delay of each input [samples].
     pub nk: Vec<usize>,
 }
 
