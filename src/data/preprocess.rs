@@ -11,8 +11,11 @@ use crate::scenario::preprocess::{LowpassSpec, PreprocessSpec, WindowKind};
 /// A trend removed from one series.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SeriesTrend {
+    /// Name of the series' channel.
     pub channel: String,
+    /// Whether the series is an input or an output.
     pub role: Role,
+    /// Trend that was subtracted (offset and slope per sample).
     pub trend: Trend,
 }
 

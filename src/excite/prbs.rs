@@ -6,8 +6,9 @@ use crate::config::Check;
 use crate::error::Result;
 use crate::scenario::signal::prbs::Prbs;
 
-/// Lowest and highest supported register order.
+/// Lowest supported register order (period 3 clocks).
 pub const MIN_ORDER: u32 = 2;
+/// Highest supported register order (period 2^24 - 1 clocks).
 pub const MAX_ORDER: u32 = 24;
 
 /// Feedback taps (exponents of a primitive polynomial x^n + ... + 1 over GF(2)) per order

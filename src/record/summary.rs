@@ -12,7 +12,7 @@ use crate::report::figures::{IdentifyLinks, ReportLinks};
 /// The control metrics table, next to `summary.json`.
 pub const CONTROL_METRICS_FILE: &str = "control_metrics.csv";
 
-/// Versions of the stack that produced a result.
+/// plantbench version that produced a result (the crate version).
 pub const PLANTBENCH_VERSION: &str = env!("CARGO_PKG_VERSION");
 /// Rapier version the simulation is built on (see Cargo.toml).
 pub const RAPIER_VERSION: &str = "0.36";
@@ -22,18 +22,29 @@ pub const RERUN_VERSION: &str = "0.36.3";
 /// The whole run.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Summary {
+    /// Scenario name (`name` of the scenario file).
     pub scenario: String,
+    /// Free-text description of the scenario.
     pub description: String,
     /// The scenario file as given on the command line.
     pub scenario_file: String,
+    /// Seed all random streams were drawn from.
     pub seed: u64,
+    /// Name of the robot, or `none` for a scenario without one.
     pub robot: String,
+    /// plantbench version that wrote the result.
     pub plantbench_version: String,
+    /// Rapier version the simulation used.
     pub rapier_version: String,
+    /// Rerun SDK version of the recording.
     pub rerun_version: String,
+    /// Physics step [s].
     pub physics_dt_secs: f64,
+    /// Rapier solver iterations per physics step.
     pub solver_iterations: usize,
+    /// Sample time of the datasets and controllers [s].
     pub sample_time_secs: f64,
+    /// One entry per simulated experiment and loaded dataset.
     pub experiments: Vec<ExperimentSummary>,
     /// One entry per `[[identify]]` search.
     pub identify: Vec<IdentifySummary>,
@@ -45,21 +56,29 @@ pub struct Summary {
 /// What an identification search found.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct IdentifySummary {
+    /// Name of the `[[identify]]` entry.
     pub name: String,
+    /// Estimation record (experiment or dataset name).
     pub dataset: String,
+    /// Validation record names.
     pub validation: Vec<String>,
+    /// Output channel the models predict.
     pub output: String,
+    /// Input channels, in model order.
     pub inputs: Vec<String>,
     /// Candidates tried and how many failed (see the search table for why).
     pub candidates: usize,
+    /// How many of the candidates failed to estimate.
     pub failed: usize,
     /// Selection rule, e.g. `validation_fit`.
     pub selection: String,
     /// How fits were computed.
     pub scoring: String,
+    /// Search table, one row per candidate: `models/<name>_search.csv` in the results folder.
     pub search_table: String,
     /// Delay of each input to the output from the Pearson cross-correlation, when asked.
     pub correlation_delays: Vec<CorrelationDelay>,
+    /// The selected model, or `None` when no candidate succeeded.
     pub selected: Option<SelectedModel>,
     /// The Hammerstein-Wiener model started from the selection, when asked.
     #[serde(default)]
@@ -75,8 +94,11 @@ pub struct IdentifySummary {
 /// The lag of largest |r| between an input and the output, over lags >= 0.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct CorrelationDelay {
+    /// Input channel.
     pub input: String,
+    /// Delay [s]: `lag_samples` times the sample time.
     pub delay_secs: f64,
+    /// Lag of the largest |r| [samples].
     pub lag_samples: usize,
     /// Pearson coefficient at that lag.
     pub coefficient: f64,
@@ -87,13 +109,19 @@ pub struct CorrelationDelay {
 pub struct SelectedModel {
     /// e.g. `ARMAX na=3 nb=[4 2] nc=2 nk=[1 2]`.
     pub label: String,
+    /// Model file, relative to the results folder (`models/<name>.json`).
     pub model_file: String,
+    /// MATLAB `compare` fit on the estimation record [%]; 100 is perfect.
     pub estimation_fit_percent: f64,
     /// Per validation record: simulation fit% and the SCARA study's error%.
     pub validation: Vec<ValidationScore>,
+    /// Loss V: mean squared one-step prediction error on the estimation record [output unit^2].
     pub loss_v: f64,
+    /// Akaike's final prediction error `V (1 + d/N) / (1 - d/N)`.
     pub fpe: f64,
+    /// Akaike's information criterion `N ln V + 2d`.
     pub aic: f64,
+    /// Bayesian information criterion (MDL) `N ln V + d ln N`.
     pub bic: f64,
     /// How the estimate was computed (method, iterations, converged).
     pub method: String,
@@ -101,27 +129,37 @@ pub struct SelectedModel {
     pub polynomials: String,
     /// Poles and zeros per input, as [re, im].
     pub poles: Vec<Vec<[f64; 2]>>,
+    /// Zeros per input, as [re, im].
     pub zeros: Vec<Vec<[f64; 2]>>,
 }
 
 /// Scores of the selected model on one validation record.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ValidationScore {
+    /// Validation record name.
     pub record: String,
+    /// MATLAB `compare` fit `100 (1 - ||y - yhat|| / ||y - mean(y)||)` [%]; 100 is perfect.
     pub fit_percent: f64,
+    /// Relative error `100 sqrt(sum (y - yhat)^2 / sum y^2)` [%]; 0 is perfect.
     pub error_percent: f64,
 }
 
 /// Figures of one experiment or loaded dataset.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ExperimentSummary {
+    /// Experiment or dataset name.
     pub name: String,
     /// `simulated`, or `file <path>` for measured data.
     pub source: String,
+    /// Number of samples.
     pub samples: usize,
+    /// Record length [s]: samples times the sample time.
     pub duration_secs: f64,
+    /// Dataset CSV file, relative to the results folder (`<name>.csv`).
     pub dataset_csv: String,
+    /// Dataset JSON file, relative to the results folder (`<name>.json`).
     pub dataset_json: String,
+    /// Range and end value of every series.
     pub channels: Vec<ChannelFigures>,
     /// One entry per closed-loop channel.
     pub tracking: Vec<TrackingFigures>,
@@ -130,25 +168,38 @@ pub struct ExperimentSummary {
 /// Range and end value of one series.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ChannelFigures {
+    /// Channel name.
     pub name: String,
+    /// Unit symbol of the channel.
     pub unit: String,
+    /// Whether the series is an input, output or reference.
     pub role: Role,
+    /// Smallest value, in the channel's unit.
     pub min: f64,
+    /// Largest value, in the channel's unit.
     pub max: f64,
+    /// Last value (NaN for an empty series), in the channel's unit.
     pub last: f64,
 }
 
 /// Tracking error of a closed-loop output (reference minus measurement).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct TrackingFigures {
+    /// Tracked output channel.
     pub output: String,
+    /// Unit symbol of the output.
     pub unit: String,
+    /// Root-mean-square tracking error, in the output's unit.
     pub rms_error: f64,
+    /// Largest absolute tracking error, in the output's unit.
     pub max_abs_error: f64,
+    /// Tracking error at the last sample (NaN for an empty record), in the output's unit.
     pub final_error: f64,
 }
 
 impl ExperimentSummary {
+    /// Figures of a dataset: range of every series and tracking error of every reference;
+    /// `source` is `simulated` or `file <path>`.
     pub fn from_dataset(ds: &Dataset, source: &str) -> Self {
         let channels = ds
             .series

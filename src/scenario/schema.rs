@@ -20,6 +20,7 @@ use crate::scenario::signal::SignalSpec;
 pub struct ScenarioFile {
     /// Name; results go to `results/<name>/`. Letters, digits, `-` and `_`.
     pub name: String,
+    /// Free-text description, printed by `plantbench list` and in the run summary.
     #[serde(default)]
     pub description: String,
     /// Seed of every random signal, sensor noise and Hammerstein-Wiener restart. Each draws
@@ -32,6 +33,7 @@ pub struct ScenarioFile {
     /// Robot file, relative to this file; needed by experiments.
     #[serde(default)]
     pub robot: Option<PathBuf>,
+    /// Physics and sampling settings; defaults when omitted.
     #[serde(default)]
     pub simulation: SimulationSpec,
     /// Simulated experiments, each giving a dataset.
@@ -115,8 +117,10 @@ fn earth() -> [f64; 3] {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum DriveSpec {
+    /// Voltages and servo set-points go through the robot's actuator models (motors, friction).
     #[default]
     Actuators,
+    /// Inputs are joint torques [N m] applied directly, without motors or friction.
     Torque,
 }
 
@@ -126,8 +130,10 @@ pub enum DriveSpec {
 pub struct ExperimentSpec {
     /// Name; the dataset is `<name>.csv`. Letters, digits, `-` and `_`.
     pub name: String,
+    /// Free-text description of the experiment.
     #[serde(default)]
     pub description: String,
+    /// Length of the record [s]; at least two samples.
     pub duration_secs: f64,
     /// Initial joint positions by URDF joint name [rad or m].
     #[serde(default)]
@@ -164,6 +170,7 @@ pub struct ChannelSpec {
     /// Unit of the signal's values.
     #[serde(default)]
     pub unit: ValueUnit,
+    /// Signal on the input, or the reference of `track` in closed loop.
     pub signal: SignalSpec,
     /// Controller, required with `track`.
     #[serde(default)]
