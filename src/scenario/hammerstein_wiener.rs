@@ -15,6 +15,7 @@ use crate::ident::LmOptions;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum NonlinearitySpec {
+    /// The identity, `f(x) = x`, with no parameters (a linear side).
     Identity,
     /// One-hidden-layer network (MATLAB `idNeuralNetwork`). With `linear_term` (default, as
     /// MATLAB's sigmoid network) it starts as the identity through its linear term and
@@ -23,8 +24,10 @@ pub enum NonlinearitySpec {
     Network {
         /// Hidden units.
         units: usize,
+        /// Activation of the hidden units; default `tanh`.
         #[serde(default = "tanh")]
         activation: ActivationSpec,
+        /// Add a term linear in the input to the network's output (default on).
         #[serde(default = "yes")]
         linear_term: bool,
     },
@@ -34,18 +37,23 @@ pub enum NonlinearitySpec {
     DeadZone,
     /// Piecewise linear through `breakpoints` values spread evenly over the signal's range.
     PiecewiseLinear {
+        /// Number of breakpoints, 2 to 200.
         breakpoints: usize,
     },
     /// Polynomial of this degree, starting at `x`.
     Polynomial {
+        /// Degree, 1 to 9 (higher degrees are ill-conditioned).
         degree: usize,
     },
 }
 
+/// Activation function of a network nonlinearity's hidden units.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ActivationSpec {
+    /// Hyperbolic tangent, `tanh(z)`, in (-1, 1).
     Tanh,
+    /// Logistic sigmoid, `1 / (1 + exp(-z))`, in (0, 1).
     Sigmoid,
 }
 
@@ -136,6 +144,7 @@ pub struct HwStageSpec {
     /// One nonlinearity for every input, or one per input.
     #[serde(default = "default_input")]
     pub input_nonlinearity: Vec<NonlinearitySpec>,
+    /// Nonlinearity on the linear block's output; default `identity` (a Hammerstein model).
     #[serde(default = "identity")]
     pub output_nonlinearity: NonlinearitySpec,
     /// Levenberg-Marquardt iterations per start.
@@ -148,6 +157,7 @@ pub struct HwStageSpec {
     /// identification's own stream (record `identify/<name>`, purpose `hw_restarts`).
     #[serde(default)]
     pub restarts: usize,
+    /// The `spread` of the restarts' perturbation `1 + spread N(0,1)`, >= 0; default 0.2.
     #[serde(default = "spread")]
     pub restart_spread: f64,
     /// Record that picks among starts and drives early stopping: a validation record of
@@ -164,10 +174,14 @@ pub struct HwStageSpec {
     pub grid_points: usize,
 }
 
+/// Early stopping of the Hammerstein-Wiener fit on the `select_on` record; the parameters
+/// of the best check are kept.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct EarlyStoppingSpec {
+    /// Iterations between checks of the `select_on` fit, >= 1.
     pub check_every: usize,
+    /// Checks without improvement before the fit stops, >= 1.
     pub patience: usize,
 }
 

@@ -30,16 +30,22 @@ pub struct IdentifySpec {
     /// Structures to search, e.g. ["arx", "armax"].
     pub structures: Vec<Structure>,
     /// Inclusive ranges `[min, max]` of each order; nb and nk are common to all inputs.
+    /// This one is na, the order of A (ARX, ARMAX, ARMA, ARARX, ARARMAX); default `[1, 1]`.
     #[serde(default = "one_range")]
     pub na: [usize; 2],
+    /// Range of nb, the number of B coefficients of each input (>= 1); default `[1, 1]`.
     #[serde(default = "one_range")]
     pub nb: [usize; 2],
+    /// Range of nc, the order of the noise numerator C (ARMA, ARMAX, ARARMAX, BJ); default `[1, 1]`.
     #[serde(default = "one_range")]
     pub nc: [usize; 2],
+    /// Range of nd, the order of the noise denominator D (ARARX, ARARMAX, BJ); default `[1, 1]`.
     #[serde(default = "one_range")]
     pub nd: [usize; 2],
+    /// Range of nf, the order of the denominator F (OE, BJ); default `[1, 1]`.
     #[serde(default = "one_range")]
     pub nf: [usize; 2],
+    /// Range of nk, the input delay [samples], common to all inputs; default `[1, 1]`.
     #[serde(default = "one_range")]
     pub nk: [usize; 2],
     /// Score fits on k-step-ahead prediction instead of free-run simulation.

@@ -32,8 +32,10 @@ pub enum TrendKind {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum WindowKind {
+    /// Hamming window (default): 46 dB stop-band attenuation promised (53 typical).
     #[default]
     Hamming,
+    /// Blackman window: 67 dB promised (74 typical), transition 5/3 as wide as Hamming's.
     Blackman,
     /// Uses `attenuation_db` (default 60).
     Kaiser,
@@ -44,11 +46,15 @@ pub enum WindowKind {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct LowpassSpec {
+    /// Cut-off frequency [Hz], > 0 and below Nyquist.
     pub cutoff_hz: f64,
+    /// FIR length, odd and >= 3 (linear phase); excludes `transition_hz`.
     #[serde(default)]
     pub taps: Option<usize>,
+    /// Transition width [Hz], > 0, from which the length is chosen; excludes `taps`.
     #[serde(default)]
     pub transition_hz: Option<f64>,
+    /// Window of the windowed-sinc design; default `hamming`.
     #[serde(default)]
     pub window: WindowKind,
     /// Kaiser only: promised stop-band attenuation.
@@ -67,8 +73,10 @@ fn yes() -> bool {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PreprocessSpec {
+    /// Trend removed first: `"mean"` or `"linear"`; none by default.
     #[serde(default)]
     pub detrend: Option<TrendKind>,
+    /// FIR low-pass applied after detrending; none by default.
     #[serde(default)]
     pub lowpass: Option<LowpassSpec>,
     /// Integer decimation factor (>= 1) with FIR anti-aliasing.
