@@ -11,10 +11,13 @@ use crate::plant::Shape;
 /// Kind of a joint we can simulate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointKind {
+    /// Rotation about the axis within position limits [rad].
     Revolute,
     /// Revolute without limits.
     Continuous,
+    /// Translation along the axis within position limits [m].
     Prismatic,
+    /// Rigid connection; no degree of freedom.
     Fixed,
 }
 
@@ -40,24 +43,33 @@ pub struct Inertial {
 /// in the link frame.
 #[derive(Clone, Debug)]
 pub struct LinkShape {
+    /// Pose of the shape in the link frame.
     pub origin: Isometry3<f64>,
+    /// Geometry of the shape.
     pub shape: Shape,
 }
 
 /// A link of the tree.
 #[derive(Clone, Debug)]
 pub struct Link {
+    /// URDF link name.
     pub name: String,
+    /// Mass properties from the `<inertial>` element, in link-frame axes.
     pub inertial: Inertial,
+    /// Shapes drawn for the link.
     pub shapes: Vec<LinkShape>,
 }
 
 /// A joint between a parent and a child link (indices into `RobotModel::links`).
 #[derive(Clone, Debug)]
 pub struct Joint {
+    /// URDF joint name.
     pub name: String,
+    /// Joint type.
     pub kind: JointKind,
+    /// Index of the parent link in `RobotModel::links`.
     pub parent: usize,
+    /// Index of the child link in `RobotModel::links`.
     pub child: usize,
     /// Child joint frame in the parent link frame at zero joint position.
     pub origin: Isometry3<f64>,
@@ -70,8 +82,11 @@ pub struct Joint {
 /// A validated kinematic tree. Joints are ordered so that a parent always comes first.
 #[derive(Clone, Debug)]
 pub struct RobotModel {
+    /// URDF robot name.
     pub name: String,
+    /// Links in URDF order.
     pub links: Vec<Link>,
+    /// Joints, parents before children.
     pub joints: Vec<Joint>,
     /// Index of the root link (fixed to the world).
     pub root: usize,

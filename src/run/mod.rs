@@ -37,8 +37,11 @@ pub struct RunOptions {
 /// What a successful run produced.
 #[derive(Clone, Debug)]
 pub struct RunOutcome {
+    /// Folder the results were written to, `<out_dir>/<scenario name>/`.
     pub results_dir: PathBuf,
+    /// The `.rrd` recording file, or `None` when the sink was not a file (e.g. a live viewer).
     pub recording: Option<PathBuf>,
+    /// What ran and its figures, as written to `summary.json`.
     pub summary: Summary,
     /// The series the identification and control stages produced.
     pub traces: StudyTraces,
