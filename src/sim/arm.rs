@@ -38,6 +38,7 @@ pub struct ArmOptions {
     pub sample_time_secs: f64,
     /// Gravity in the world frame [m/s^2].
     pub gravity_m_s2: [f64; 3],
+    /// How inputs reach the joints: through the actuator models or as torques.
     pub drive: Drive,
     /// Joints held fixed at their initial position (by URDF joint name).
     pub locked_joints: Vec<String>,

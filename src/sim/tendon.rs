@@ -37,7 +37,9 @@ use crate::scenario::units::deg_to_rad;
 /// Settings of a tendon-chain simulation.
 #[derive(Clone, Debug)]
 pub struct TendonOptions {
+    /// Physics step [s].
     pub physics_dt_secs: f64,
+    /// Rapier solver iterations (also the number of multibody substeps).
     pub solver_iterations: usize,
     /// Camera / sample period [s]; the study's camera runs at 25 Hz (0.04 s).
     pub sample_time_secs: f64,
