@@ -164,9 +164,11 @@ pub(crate) struct PlantShape {
 pub struct RecordEstimate {
     /// Where it is defined: `experiments[0]`, `control[1]` or `datasets[0]`.
     pub key: String,
+    /// Name of the experiment, control entry or dataset.
     pub name: String,
     /// Runs of this record (the controller sets of a control entry; 1 otherwise).
     pub runs: u64,
+    /// Samples per run.
     pub samples: u64,
     /// Series per run: inputs, outputs, references (and controller signals, at most).
     pub channels: u64,
@@ -176,8 +178,11 @@ pub struct RecordEstimate {
     pub kept: bool,
     /// Transient buffers while it runs and is written (signals, trace, CSV text) [bytes].
     pub working_bytes: u64,
+    /// Rapier steps over all runs (samples x steps per sample x runs).
     pub physics_steps: u64,
+    /// Multiply-adds generating the record's excitation signals, over all runs.
     pub signal_operations: u64,
+    /// Estimated Rerun recording size of all runs: scalar series plus scene [bytes].
     pub recording_bytes: u64,
 }
 
@@ -186,10 +191,13 @@ pub struct RecordEstimate {
 pub struct IdentifyEstimate {
     /// `identify[i]`.
     pub key: String,
+    /// Name of the `[[identify]]` entry.
     pub name: String,
-    /// Estimation samples after any split and decimation, and the validation samples.
+    /// Estimation samples after any split and decimation.
     pub rows: u64,
+    /// Samples of all validation records, after any split and decimation.
     pub validation_rows: u64,
+    /// Models the search fits.
     pub candidates: u64,
     /// Parameters of the largest candidate.
     pub max_parameters: u64,
@@ -197,8 +205,9 @@ pub struct IdentifyEstimate {
     pub regressor_bytes: u64,
     /// Taps of the longest preprocessing FIR (low-pass or decimation), 0 without.
     pub filter_taps: u64,
-    /// Parameters of the Hammerstein-Wiener model and its Jacobian [bytes] (0 without).
+    /// Parameters of the Hammerstein-Wiener model (0 without).
     pub hw_parameters: u64,
+    /// Jacobian of the Hammerstein-Wiener fit [bytes] (0 without).
     pub hw_jacobian_bytes: u64,
     /// Record copies, regressor or Jacobian and filter buffers at once [bytes].
     pub working_bytes: u64,
@@ -248,20 +257,27 @@ impl Part {
 /// `plantbench check`; checked against [`Limits`] when the scenario loads.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ResourceEstimate {
+    /// One estimate per experiment, control entry and dataset.
     pub records: Vec<RecordEstimate>,
+    /// One estimate per `[[identify]]` entry.
     pub identify: Vec<IdentifyEstimate>,
     /// f64 series kept through the run: experiments and datasets [bytes].
     pub kept_series_bytes: u64,
-    /// The largest transient working set [bytes], and what needs it.
+    /// The largest transient working set [bytes].
     pub working_bytes: u64,
+    /// What needs the largest working set, e.g. a record's run and CSV buffers.
     pub working_for: String,
     /// `kept_series_bytes + working_bytes`.
     pub peak_memory_bytes: u64,
+    /// Rapier steps over all records.
     pub physics_steps: u64,
+    /// Multiply-adds generating excitations and filtering records before identification.
     pub signal_operations: u64,
+    /// Multiply-adds of all searches, correlation windows and Hammerstein-Wiener fits.
     pub identify_operations: u64,
     /// Candidates of the largest search.
     pub max_candidates: u64,
+    /// Estimated size of the Rerun recording [bytes].
     pub recording_bytes: u64,
     sample_time_secs: f64,
     physics_dt_secs: f64,
