@@ -38,13 +38,16 @@ use crate::linsys::BfFilter;
 /// Options of [`estimate`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HwOptions {
+    /// Levenberg-Marquardt settings (default: at most 200 iterations).
     pub lm: LmOptions,
     /// Ridge weight rho (see the module notes).
     pub regularisation: f64,
     /// Extra starts besides the given one: every parameter multiplied by
     /// `1 + restart_spread * N(0, 1)` from a ChaCha8 stream seeded with `seed`.
     pub restarts: usize,
+    /// Relative standard deviation of the restart perturbation (default 0.2).
     pub restart_spread: f64,
+    /// Seed of the restart perturbations, so restarts are reproducible.
     pub seed: u64,
     /// Early stopping on the validation record (ignored without one).
     pub early_stopping: Option<EarlyStopping>,
@@ -55,7 +58,9 @@ pub struct HwOptions {
 /// at each check, which costs a few extra trial steps but keeps the minimiser unchanged.)
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct EarlyStopping {
+    /// LM iterations between validation checks (0 is treated as 1).
     pub check_every: usize,
+    /// Checks without a better validation fit before stopping (0 is treated as 1).
     pub patience: usize,
 }
 
@@ -78,11 +83,15 @@ impl Default for HwOptions {
 /// One start of the search.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct StartSummary {
+    /// LM iterations of this start (0 when the perturbed start was not admissible).
     pub iterations: usize,
+    /// Regularised cost V at the end of this start (infinite when not admissible).
     pub final_cost: f64,
+    /// Simulation fit% on the estimation data after this start (NaN when not admissible).
     pub fit_percent: f64,
     /// Fit on the validation record, when one was given.
     pub validation_fit_percent: Option<f64>,
+    /// Why this start stopped (converged, iteration limit, early stop, not admissible).
     pub reason: String,
 }
 
@@ -90,17 +99,24 @@ pub struct StartSummary {
 /// validation record is given, else the lowest cost.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct HwReport {
+    /// The estimated model (of the chosen start).
     pub model: HwModel,
+    /// LM iterations of the chosen start (up to its best check under early stopping).
     pub iterations: usize,
+    /// Whether the chosen start met LM's stopping rule.
     pub converged: bool,
+    /// Why the chosen start stopped.
     pub reason: String,
     /// Cost at the start and after every accepted step of the chosen start.
     pub cost_history: Vec<f64>,
     /// Simulation fit% on the estimation data, of the start and of the estimate.
     pub fit_before: f64,
     pub fit_after: f64,
+    /// Simulation fit% of the start model on the validation record, when one was given.
     pub validation_fit_before: Option<f64>,
+    /// Simulation fit% of the estimate on the validation record, when one was given.
     pub validation_fit_after: Option<f64>,
+    /// Summary of every start, the given one first.
     pub starts: Vec<StartSummary>,
     /// Which start was chosen (0 = the given model).
     pub chosen_start: usize,

@@ -11,7 +11,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Activation {
+    /// Hyperbolic tangent, range (-1, 1).
     Tanh,
+    /// Logistic sigmoid `1 / (1 + e^-z)`, range (0, 1).
     Sigmoid,
 }
 
@@ -36,10 +38,15 @@ impl Activation {
 /// fitted on, where the saturating units alone would flatten.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct OneHiddenLayer {
+    /// Input weight of each hidden unit; its length is the number of units.
     pub weights_in: Vec<f64>,
+    /// Bias of each hidden unit (same length as `weights_in`).
     pub biases: Vec<f64>,
+    /// Output weight of each hidden unit (same length as `weights_in`).
     pub weights_out: Vec<f64>,
+    /// Constant added to the output.
     pub bias_out: f64,
+    /// Activation of the hidden units.
     pub activation: Activation,
     /// Weight of the linear term, when the network has one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -127,24 +134,32 @@ pub enum Nonlinearity {
     Identity,
     /// `y = clamp(x, lower, upper)`; slope 1 inside.
     Saturation {
+        /// Lower limit, in the units of `x` (must not exceed `upper`).
         lower: f64,
+        /// Upper limit, in the units of `x`.
         upper: f64,
     },
     /// `y = 0` on `[lower, upper]`, `x - upper` above, `x - lower` below.
     DeadZone {
+        /// Lower edge of the zero band, in the units of `x` (must not exceed `upper`).
         lower: f64,
+        /// Upper edge of the zero band, in the units of `x`.
         upper: f64,
     },
     /// Linear interpolation of `values` at fixed increasing `breakpoints`, extended linearly
     /// beyond the ends; the parameters are the values.
     PiecewiseLinear {
+        /// Input points, finite and strictly increasing, at least 2; kept fixed.
         breakpoints: Vec<f64>,
+        /// Output at each breakpoint (one per breakpoint); these are estimated.
         values: Vec<f64>,
     },
     /// `y = sum_k coefficients_k x^k` (constant term first).
     Polynomial {
+        /// Coefficients `c_0, c_1, ..` (at least one).
         coefficients: Vec<f64>,
     },
+    /// One-hidden-layer neural network (see [`OneHiddenLayer`]).
     Network(OneHiddenLayer),
 }
 
