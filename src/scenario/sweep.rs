@@ -42,7 +42,9 @@ pub enum SeedsSpec {
     List(Vec<u64>),
     /// `count` consecutive seeds from `first`.
     Count {
+        /// Number of seeds.
         count: usize,
+        /// First seed (default 1).
         #[serde(default = "first_seed")]
         first: u64,
     },
@@ -86,7 +88,9 @@ pub enum Target {
 /// One step of a key path.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Segment {
+    /// A table key, e.g. `joints`.
     Key(String),
+    /// An array element by position (`[0]`).
     Index(usize),
     /// The array element whose `name` or `joint` equals this.
     Named(String),
@@ -97,7 +101,9 @@ pub enum Segment {
 pub struct KeyPath {
     /// As written in `[sweep.overrides]`.
     pub text: String,
+    /// Which file the path edits; the `robot.` prefix is removed from `segments`.
     pub target: Target,
+    /// Steps of the path, first to last.
     pub segments: Vec<Segment>,
 }
 
@@ -162,6 +168,7 @@ impl KeyPath {
 /// One case's overrides, in the order they are applied.
 #[derive(Clone, Debug, Default)]
 pub struct Overrides {
+    /// Key path and value of each override, applied in order.
     pub entries: Vec<(KeyPath, serde_json::Value)>,
 }
 
