@@ -24,12 +24,15 @@ use crate::sim::{ArmOptions, ArmPlant, Drive, ServomotorPlant, TendonOptions, Te
 /// A validated scenario, ready to run.
 #[derive(Clone, Debug)]
 pub struct Scenario {
+    /// The scenario file as given.
     pub path: PathBuf,
     /// The file's text, recorded as a document.
     pub text: String,
+    /// The parsed file, after any sweep overrides.
     pub file: ScenarioFile,
     /// The robot the experiments run on (none for a scenario of measured data only).
     pub robot: Option<Robot>,
+    /// Simulated experiments, in file order.
     pub experiments: Vec<Experiment>,
     /// Controller evaluations, one per `[[control]]` and controller set.
     pub controls: Vec<ControlRun>,
@@ -37,6 +40,7 @@ pub struct Scenario {
     pub datasets: Vec<Dataset>,
     /// The plant's input and output channels.
     pub inputs: Vec<Channel>,
+    /// The plant's output channels.
     pub outputs: Vec<Channel>,
     /// What running it would take, checked against the limits it was loaded with.
     pub resources: ResourceEstimate,
@@ -45,10 +49,13 @@ pub struct Scenario {
 /// An experiment in SI units with channels resolved to indices.
 #[derive(Clone, Debug)]
 pub struct Experiment {
+    /// Experiment name; its dataset is `<name>.csv`.
     pub name: String,
+    /// Record length [samples]: duration over sample time, rounded.
     pub samples: usize,
     /// By URDF joint name [rad or m].
     pub initial_positions: Vec<(String, f64)>,
+    /// Drives of the inputs the file's `channels` name; the others are held at 0.
     pub drives: Vec<InputDrive>,
 }
 
@@ -59,6 +66,7 @@ pub struct InputDrive {
     pub input: usize,
     /// Output index tracked in closed loop, with its controller.
     pub track: Option<(usize, PidSpec)>,
+    /// The input's signal, or the reference of `track`, in the file's unit (see `scale`).
     pub signal: ValidSignal,
     /// Multiplier from the file's unit to SI (pi/180 for degrees).
     pub scale: f64,
