@@ -36,10 +36,12 @@ pub struct IdentifySpec {
     /// Range of nb, the number of B coefficients of each input (>= 1); default `[1, 1]`.
     #[serde(default = "one_range")]
     pub nb: [usize; 2],
-    /// Range of nc, the order of the noise numerator C (ARMA, ARMAX, ARARMAX, BJ); default `[1, 1]`.
+    /// Range of nc, the order of the noise numerator C (ARMA, ARMAX, ARARMAX, BJ);
+    /// default `[1, 1]`.
     #[serde(default = "one_range")]
     pub nc: [usize; 2],
-    /// Range of nd, the order of the noise denominator D (ARARX, ARARMAX, BJ); default `[1, 1]`.
+    /// Range of nd, the order of the noise denominator D (ARARX, ARARMAX, BJ);
+    /// default `[1, 1]`.
     #[serde(default = "one_range")]
     pub nd: [usize; 2],
     /// Range of nf, the order of the denominator F (OE, BJ); default `[1, 1]`.
