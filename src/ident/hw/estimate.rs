@@ -109,8 +109,9 @@ pub struct HwReport {
     pub reason: String,
     /// Cost at the start and after every accepted step of the chosen start.
     pub cost_history: Vec<f64>,
-    /// Simulation fit% on the estimation data, of the start and of the estimate.
+    /// Simulation fit% of the start model on the estimation data.
     pub fit_before: f64,
+    /// Simulation fit% of the estimate on the estimation data.
     pub fit_after: f64,
     /// Simulation fit% of the start model on the validation record, when one was given.
     pub validation_fit_before: Option<f64>,
