@@ -5,6 +5,8 @@
 //! The seams: [`plant::Plant`] (anything sampled with named channels), [`control::Controller`]
 //! and, in later stages, identified models.
 
+#![warn(missing_docs)]
+
 pub mod bounded;
 pub mod channel;
 pub mod compare;

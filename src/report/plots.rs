@@ -33,8 +33,9 @@ const FONT: &str = "sans-serif";
 /// of the plot area): finer detail would not show at 800 px and only grows the file.
 const MAX_POINTS: usize = 700;
 
-/// Colours that stay apart for the colour-blind (Okabe-Ito), then a few more.
-const PALETTE: [RGBColor; 8] = [
+/// Colours that stay apart for the colour-blind (Okabe-Ito), then darker shades of the same
+/// hues, so a chart with up to 14 series never repeats a colour.
+const PALETTE: [RGBColor; 14] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
@@ -43,6 +44,12 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(86, 180, 233),
     RGBColor(120, 120, 120),
     RGBColor(240, 228, 66),
+    RGBColor(0, 60, 100),
+    RGBColor(130, 55, 0),
+    RGBColor(0, 95, 70),
+    RGBColor(130, 60, 100),
+    RGBColor(150, 100, 0),
+    RGBColor(30, 30, 30),
 ];
 
 /// The colour of the `i`-th series.

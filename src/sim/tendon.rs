@@ -3,7 +3,8 @@
 //!
 //! Layout: the section stands along +z from a fixed base disk. Each spring is cut into
 //! `links_per_spring` rigid links whose bending joints sit at link midpoints (half links at
-//! base and tip: this keeps the tip on the PCC arc, see DESIGN.md). A bending joint is a
+//! base and tip: joints on the disk planes put the tip 1-2 % of L off the PCC arc even
+//! without gravity, midpoint joints 0.01-0.02 %). A bending joint is a
 //! revolute X then a revolute Y through a tiny link (Rapier 0.36 cannot take two free angular
 //! DoFs in one joint); the middle joint of each spring also carries the axial compression
 //! (prismatic z) and, through one more tiny link, the torsion (revolute z). Stiffness and
@@ -82,7 +83,7 @@ impl TendonOptions {
     }
 }
 
-/// Mass of the tiny links between the revolute pairs [kg] (DESIGN.md: 1e-4 is fine).
+/// Mass of the tiny links between the revolute pairs [kg] (1e-4 kg is accurate and stable in Rapier 0.36).
 const SPECK_KG: f32 = 1e-4;
 
 struct Body {

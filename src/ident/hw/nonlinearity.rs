@@ -259,7 +259,9 @@ impl Nonlinearity {
                         breakpoints.len(),
                         values.len()
                     ))
-                } else if breakpoints.windows(2).any(|w| !(w[1] > w[0]))
+                } else if breakpoints
+                    .windows(2)
+                    .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
                     || breakpoints.iter().any(|b| !b.is_finite())
                 {
                     Err(format!(
