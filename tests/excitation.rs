@@ -39,14 +39,13 @@ fn segments_and_reversals(x: &[f64]) -> (usize, usize) {
 fn scara_estimation_chains_at_least_ten_cubic_segments_with_reversals_within_range() {
     let s =
         Scenario::load(&common::root().join("scenarios/scara_identification.toml")).expect("loads");
-    let (ei, e) = s
+    let e = s
         .experiments
         .iter()
-        .enumerate()
-        .find(|(_, e)| e.name == "estimation")
+        .find(|e| e.name == "estimation")
         .expect("estimation");
     let mut plant = s.build_plant(e).expect("plant");
-    let ds = run_experiment(plant.as_mut(), e, s.file.seed, ei, |_, _| Ok(())).expect("runs");
+    let ds = run_experiment(plant.as_mut(), e, s.file.seed, |_, _| Ok(())).expect("runs");
     let limit = 135f64.to_radians();
     for q in ["q1", "q2"] {
         let r = &ds.get(q, Role::Reference).expect("reference").values;

@@ -15,14 +15,13 @@ fn quickstart() -> Scenario {
 #[test]
 fn closed_loop_step_settles_within_two_degrees() {
     let s = quickstart();
-    let (ei, e) = s
+    let e = s
         .experiments
         .iter()
-        .enumerate()
-        .find(|(_, e)| e.name == "step_50deg")
+        .find(|e| e.name == "step_50deg")
         .expect("step experiment");
     let mut plant = s.build_plant(e).expect("plant");
-    let ds = run_experiment(plant.as_mut(), e, s.file.seed, ei, |_, _| Ok(())).expect("runs");
+    let ds = run_experiment(plant.as_mut(), e, s.file.seed, |_, _| Ok(())).expect("runs");
     for (out, target) in [("q1", 50.0f64), ("q2", -50.0)] {
         let y = &ds.get(out, Role::Output).expect("output").values;
         let r = &ds.get(out, Role::Reference).expect("reference").values;
@@ -169,4 +168,60 @@ fn same_seed_gives_byte_identical_results() {
     let header = csv.lines().next().expect("header");
     assert_eq!(header, "t [s],v1 [V],v2 [V],v3 [V],s4 [rad],s5 [rad],s6 [rad],q1 [rad],q2 [rad],q3 [m],q4 [rad],q5 [rad],q6 [rad],q1_ref [rad],q2_ref [rad]");
     assert_eq!(csv.lines().count(), 401);
+}
+
+/// Every file below `dir` (recordings left out), by path relative to it, with its bytes.
+fn result_files(dir: &std::path::Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut out = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).expect("read_dir") {
+            let path = entry.expect("entry").path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_none_or(|x| x != "rrd") {
+                let rel = path.strip_prefix(dir).expect("below").display().to_string();
+                out.insert(rel, std::fs::read(&path).expect("read"));
+            }
+        }
+    }
+    out
+}
+
+/// Without a recording the experiments run in parallel; with one they run in order (the
+/// recording logs poses sample by sample). Both must write the same files byte for byte.
+#[test]
+fn parallel_experiments_equal_serial_ones_byte_for_byte() {
+    let s =
+        Scenario::load(&common::root().join("scenarios/scara_identification.toml")).expect("loads");
+    assert!(
+        s.experiments.len() >= 4,
+        "several experiments to run at once"
+    );
+    let run = |sink: Sink, out: &std::path::Path| {
+        run_scenario(
+            &s,
+            &RunOptions {
+                out_dir: out.to_path_buf(),
+                sink: Some(sink),
+                progress: false,
+            },
+        )
+        .expect("runs")
+        .results_dir
+    };
+    let (a, b) = (common::tempdir(), common::tempdir());
+    let parallel = result_files(&run(Sink::None, a.path()));
+    let serial = result_files(&run(Sink::File(b.path().join("x.rrd")), b.path()));
+    assert!(parallel.len() > 20, "{} files", parallel.len());
+    assert_eq!(
+        parallel.keys().collect::<Vec<_>>(),
+        serial.keys().collect::<Vec<_>>()
+    );
+    for (name, bytes) in &parallel {
+        assert!(
+            bytes == &serial[name],
+            "{name} differs between parallel and serial runs"
+        );
+    }
 }

@@ -80,7 +80,7 @@ fn run(s: &Scenario, name: &str) -> Dataset {
         .find(|e| e.name == name)
         .expect("experiment");
     let mut plant = s.build_plant(e).expect("plant");
-    run_experiment(plant.as_mut(), e, s.file.seed, 0, |_, _| Ok(())).expect("runs")
+    run_experiment(plant.as_mut(), e, s.file.seed, |_, _| Ok(())).expect("runs")
 }
 
 fn values<'a>(d: &'a Dataset, name: &str, role: Role) -> &'a [f64] {

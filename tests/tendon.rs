@@ -301,7 +301,7 @@ fn sixty_seconds_of_the_shipped_5_spring_aprbs_stay_finite_without_chatter() {
         ..TendonOptions::default()
     };
     let mut p = TendonPlant::new(desc.clone(), options).expect("builds");
-    let ds = plantbench::run::run_experiment(&mut p, e, s.file.seed, 0, |_, _| Ok(()))
+    let ds = plantbench::run::run_experiment(&mut p, e, s.file.seed, |_, _| Ok(()))
         .expect("60 s run without divergence");
     for series in &ds.series {
         assert!(

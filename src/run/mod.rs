@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
 
 use crate::data::Dataset;
 use crate::engine::{self, Plan, RandomStreams};
@@ -58,7 +59,6 @@ pub fn run_experiment(
     plant: &mut dyn Plant,
     experiment: &Experiment,
     seed: u64,
-    _experiment_index: usize,
     on_sample: impl FnMut(usize, &dyn Plant) -> Result<()>,
 ) -> Result<Dataset> {
     let streams = RandomStreams::new(seed).experiment(&experiment.name);
@@ -174,43 +174,73 @@ fn run_into(
     for w in &warnings {
         eprintln!("warning: {w}");
     }
-    for (ei, experiment) in scenario.experiments.iter().enumerate() {
-        bar.set_message(experiment.name.clone());
-        let mut plant = scenario.build_plant(experiment)?;
-        if !scene_logged {
-            if let Some(scene) = plant.scene() {
-                for w in recorder.log_scene(&robot_name, scene)? {
-                    eprintln!("warning: {w}");
-                    warnings.push(w);
-                }
-            }
-            scene_logged = true;
+    let failed = |experiment: &Experiment, e: Error| {
+        bar.abandon();
+        Error::Experiment {
+            name: experiment.name.clone(),
+            source: Box::new(e),
         }
-        let ts = plant.sample_time_secs();
-        let dataset = run_experiment(plant.as_mut(), experiment, file.seed, ei, |k, p| {
-            bar.inc(1);
-            match p.scene() {
-                Some(scene) if recorder.is_enabled() => {
-                    recorder.log_scene_state(&robot_name, k as f64 * ts, scene)
+    };
+    if recorder.is_enabled() {
+        // The recording logs the robot's pose every sample, on one timeline that runs the
+        // experiments one after the other: so they run in order.
+        for experiment in &scenario.experiments {
+            bar.set_message(experiment.name.clone());
+            let mut plant = scenario.build_plant(experiment)?;
+            if !scene_logged {
+                if let Some(scene) = plant.scene() {
+                    for w in recorder.log_scene(&robot_name, scene)? {
+                        eprintln!("warning: {w}");
+                        warnings.push(w);
+                    }
                 }
-                _ => Ok(()),
+                scene_logged = true;
             }
-        });
-        let dataset = dataset.map_err(|e| {
-            bar.abandon();
-            Error::Experiment {
-                name: experiment.name.clone(),
-                source: Box::new(e),
-            }
-        })?;
-        experiments.push(record_dataset(
-            &dataset,
-            None,
-            results,
-            &mut recorder,
-            false,
-        )?);
-        simulated.push(dataset);
+            let ts = plant.sample_time_secs();
+            let dataset = run_experiment(plant.as_mut(), experiment, file.seed, |k, p| {
+                bar.inc(1);
+                match p.scene() {
+                    Some(scene) => recorder.log_scene_state(&robot_name, k as f64 * ts, scene),
+                    None => Ok(()),
+                }
+            })
+            .map_err(|e| failed(experiment, e))?;
+            experiments.push(record_dataset(
+                &dataset,
+                None,
+                results,
+                &mut recorder,
+                false,
+            )?);
+            simulated.push(dataset);
+        }
+    } else {
+        // Experiments are independent (each its own plant and random streams), so without a
+        // recording they run in parallel; results are kept in scenario order and equal a
+        // serial run's byte for byte.
+        let datasets: Vec<Result<Dataset>> = scenario
+            .experiments
+            .par_iter()
+            .map(|experiment| {
+                let mut plant = scenario.build_plant(experiment)?;
+                run_experiment(plant.as_mut(), experiment, file.seed, |_, _| {
+                    bar.inc(1);
+                    Ok(())
+                })
+                .map_err(|e| failed(experiment, e))
+            })
+            .collect();
+        for dataset in datasets {
+            let dataset = dataset?;
+            experiments.push(record_dataset(
+                &dataset,
+                None,
+                results,
+                &mut recorder,
+                false,
+            )?);
+            simulated.push(dataset);
+        }
     }
     for (dataset, spec) in scenario.datasets.iter().zip(&file.datasets) {
         experiments.push(record_dataset(
