@@ -124,7 +124,7 @@ fn hw_variant(label: &str) -> (String, String) {
 }
 
 fn mean(v: &[f64]) -> Option<f64> {
-    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+    (!v.is_empty()).then(|| crate::linsys::mean(v))
 }
 
 /// The row of an identification: robot (or the dataset, for measured data), output, and

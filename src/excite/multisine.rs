@@ -76,7 +76,7 @@ fn peak(x: &[f64]) -> f64 {
 /// Crest factor: peak `|x|` over RMS of `x` (NaN for an empty or all-zero signal). A single
 /// sine has sqrt(2); white Gaussian noise about 3 to 4.
 pub fn crest_factor(x: &[f64]) -> f64 {
-    let rms = (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+    let rms = crate::linsys::mean_square(x).sqrt();
     peak(x) / rms
 }
 

@@ -123,7 +123,7 @@ impl Candidate {
         if self.validation_fits.is_empty() {
             return f64::NAN;
         }
-        self.validation_fits.iter().sum::<f64>() / self.validation_fits.len() as f64
+        crate::linsys::mean(&self.validation_fits)
     }
 
     fn key(&self, selection: Selection) -> f64 {

@@ -263,7 +263,7 @@ fn equal_orders(
         upper_quartile_difference: quantile(0.75),
         both_nonnegative: nonnegative.len(),
         both_nonnegative_mean_difference: (!nonnegative.is_empty())
-            .then(|| nonnegative.iter().sum::<f64>() / nonnegative.len() as f64),
+            .then(|| crate::linsys::mean(&nonnegative)),
         loss_compared,
         loss_not_worse,
         at_arx_best: arx_best.and_then(triple).and_then(pair_at),

@@ -181,6 +181,12 @@ fn run_into(
             source: Box::new(e),
         }
     };
+    // A simulated record is written (and logged) as soon as it is kept, in scenario order.
+    let mut keep = |dataset: Dataset, recorder: &mut Recorder| -> Result<()> {
+        experiments.push(record_dataset(&dataset, None, results, recorder, false)?);
+        simulated.push(dataset);
+        Ok(())
+    };
     if recorder.is_enabled() {
         // The recording logs the robot's pose every sample, on one timeline that runs the
         // experiments one after the other: so they run in order.
@@ -205,14 +211,7 @@ fn run_into(
                 }
             })
             .map_err(|e| failed(experiment, e))?;
-            experiments.push(record_dataset(
-                &dataset,
-                None,
-                results,
-                &mut recorder,
-                false,
-            )?);
-            simulated.push(dataset);
+            keep(dataset, &mut recorder)?;
         }
     } else {
         // Experiments are independent (each its own plant and random streams), so without a
@@ -231,15 +230,7 @@ fn run_into(
             })
             .collect();
         for dataset in datasets {
-            let dataset = dataset?;
-            experiments.push(record_dataset(
-                &dataset,
-                None,
-                results,
-                &mut recorder,
-                false,
-            )?);
-            simulated.push(dataset);
+            keep(dataset?, &mut recorder)?;
         }
     }
     for (dataset, spec) in scenario.datasets.iter().zip(&file.datasets) {
