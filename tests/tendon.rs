@@ -88,7 +88,7 @@ fn lateral_gravity_sag_matches_cantilever_formula() {
         let expected = cantilever_tip(&d, 1.0);
         let mut p = plant(d, [1.0, 0.0, 0.0]);
         let slack = p.rest_length() + 0.01;
-        hold(&mut p, [slack; 3], 3.0);
+        hold(&mut p, [slack; 3], 8.0);
         let tip = p.disk_pose(springs).translation.vector;
         let section = p.description().section_length_m();
         println!(
@@ -97,9 +97,11 @@ fn lateral_gravity_sag_matches_cantilever_formula() {
             100.0 * expected / section
         );
         assert!(expected / section < 0.05, "small-deflection regime");
-        // Measured: -0.21 % (1 spring), +0.67 % (3 springs).
+        // Measured: -1.95 % (1 spring), -0.36 % (3 springs): four rigid links per spring
+        // bend by the midpoint rule, 1.6 % stiffer than the beam under a tip load. The chain's
+        // own rigid-link closed form holds to 2e-6 (tests/tendon_joint_models.rs).
         assert!(
-            (tip.x / expected - 1.0).abs() < 0.02,
+            (tip.x / expected - 1.0).abs() < 0.03,
             "sag {} vs {expected}",
             tip.x
         );

@@ -5,7 +5,9 @@ pub mod pcc;
 pub mod servomotor;
 pub mod tendon;
 pub mod tendon_disturbances;
+pub mod tendon_joints;
 
 pub use arm::{ArmOptions, ArmPlant, Drive};
 pub use servomotor::ServomotorPlant;
 pub use tendon::{TendonOptions, TendonPlant};
+pub use tendon_joints::BendingJoint;

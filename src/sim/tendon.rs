@@ -4,11 +4,10 @@
 //! Layout: the section stands along +z from a fixed base disk. Each spring is cut into
 //! `links_per_spring` rigid links whose bending joints sit at link midpoints (half links at
 //! base and tip: joints on the disk planes put the tip 1-2 % of L off the PCC arc even
-//! without gravity, midpoint joints 0.01-0.02 %). A bending joint is a
-//! revolute X then a revolute Y through a tiny link (Rapier 0.36 cannot take two free angular
-//! DoFs in one joint); the middle joint of each spring also carries the axial compression
-//! (prismatic z) and, through one more tiny link, the torsion (revolute z). Stiffness and
-//! damping are the multibody's implicit joint springs and damping.
+//! without gravity, midpoint joints 0.01-0.02 %). A bending point is one ball joint whose
+//! torsion is held by its spring, and the middle joint of each spring also carries the axial
+//! compression (see `tendon_joints` for it and the revolute-pair model it is tested against).
+//! Stiffness and damping are the multibody's implicit joint springs and damping.
 //!
 //! Cables: each tendon runs straight from eyelet to eyelet, one per disk, from the base to its
 //! anchor on the tip disk. Its tension is `k (path - free)` when taut and zero when slack; at
@@ -24,6 +23,9 @@ use rapier3d::prelude::*;
 
 use super::pcc::{phi_undefined_below_rad, Pcc, PhiHold, PHI_NOISE_MULTIPLE};
 use super::tendon_disturbances::TendonDisturbances;
+use super::tendon_joints::{
+    hold_ball_springs_on_rotation, join_bodies, set_joint_springs, BendingJoint,
+};
 use crate::bounded::{saturate, Probability};
 use crate::channel::{Channel, Unit};
 use crate::config::Check;
@@ -31,7 +33,7 @@ use crate::engine::streams::{RandomStreams, RecordStreams, CAMERA_DROPPED_FRAMES
 use crate::error::{Error, Result};
 use crate::plant::{check_inputs, LinkPose, Overlay, Plant, Scene, Shape, VisualShape};
 use crate::scenario::robot::tendon::{
-    CameraSpec, MotorSpec, SpringSpec, TendonDescription, TendonFile, TendonInput, TendonOutput,
+    CameraSpec, MotorSpec, TendonDescription, TendonFile, TendonInput, TendonOutput,
 };
 use crate::scenario::units::deg_to_rad;
 
@@ -52,6 +54,9 @@ pub struct TendonOptions {
     /// Record the camera's streams are scoped to: pose noise and dropped frames draw from
     /// (`seed`, `record`, `camera_noise`) and (`seed`, `record`, `camera_dropped_frames`).
     pub record: String,
+    /// How each bending point is jointed: one ball joint (the default) or the revolute pair
+    /// it is tested against.
+    pub bending_joint: BendingJoint,
 }
 
 impl Default for TendonOptions {
@@ -63,6 +68,7 @@ impl Default for TendonOptions {
             gravity_m_s2: [0.0, 0.0, -9.81],
             seed: 0,
             record: String::new(),
+            bending_joint: BendingJoint::default(),
         }
     }
 }
@@ -83,12 +89,10 @@ impl TendonOptions {
     }
 }
 
-/// Mass of the tiny links between the revolute pairs [kg] (1e-4 kg is accurate and stable in Rapier 0.36).
-const SPECK_KG: f32 = 1e-4;
-
-struct Body {
+/// A main body of the chain (not the tiny links between revolute pairs).
+pub(super) struct Body {
     name: String,
-    handle: RigidBodyHandle,
+    pub(super) handle: RigidBodyHandle,
 }
 
 /// A disk: its body and its centre in that body's frame [m].
@@ -146,11 +150,11 @@ fn v(x: f64, y: f64, z: f64) -> Vector {
 }
 
 /// Where the links and joints of the chain sit, shared by the builder steps.
-struct Geometry {
+pub(super) struct Geometry {
     /// Rigid links per spring.
-    links_per_spring: usize,
+    pub(super) links_per_spring: usize,
     /// Bending joints in the chain.
-    joints: usize,
+    pub(super) joints: usize,
     /// Link length [m].
     link_m: f64,
     /// Section length at rest [m].
@@ -170,12 +174,12 @@ impl Geometry {
     }
 
     /// Height of joint `j` at rest [m].
-    fn z_joint(&self, j: usize) -> f64 {
+    pub(super) fn z_joint(&self, j: usize) -> f64 {
         (j as f64 + 0.5) * self.link_m
     }
 
     /// Height of body `b`'s origin at rest [m]: the base at 0, body b at joint b-1.
-    fn origin_z(&self, b: usize) -> f64 {
+    pub(super) fn origin_z(&self, b: usize) -> f64 {
         if b == 0 {
             0.0
         } else {
@@ -273,138 +277,6 @@ fn insert_bodies(
         });
     }
     (bodies, disks)
-}
-
-/// An implicit joint spring to set once the multibody exists: (child body, axis index,
-/// stiffness).
-type JointSpring = (RigidBodyHandle, usize, f32);
-
-/// A tiny dynamic body between two revolute joints at `pose`.
-fn insert_speck(world: &mut PhysicsWorld, pose: Pose) -> RigidBodyHandle {
-    let mass = MassProperties::new(Vector::ZERO, SPECK_KG, Vector::splat(1e-9));
-    world.insert_body(
-        RigidBodyBuilder::dynamic()
-            .additional_mass_properties(mass)
-            .can_sleep(false)
-            .pose(pose),
-    )
-}
-
-/// The joints of one bending point `j` (parent body j, child body j + 1): revolute X, then
-/// revolute Y through a speck; the middle joint of each spring also carries the axial
-/// compression (prismatic z, with the revolute X) and the torsion (revolute z, through one
-/// more speck). Returns the joints to insert and the springs they carry.
-fn bending_point(
-    world: &mut PhysicsWorld,
-    spring: &SpringSpec,
-    geo: &Geometry,
-    bodies: &[Body],
-    j: usize,
-) -> (
-    Vec<(RigidBodyHandle, RigidBodyHandle, GenericJoint)>,
-    Vec<JointSpring>,
-) {
-    let k_bend = (spring.bending_stiffness() * geo.links_per_spring as f64) as f32;
-    let k_twist = spring.torsional_stiffness() as f32;
-    let k_axial = spring.axial_stiffness() as f32;
-    let lock_all_but = |free: JointAxesMask| JointAxesMask::all() & !free;
-    let (parent, child) = (bodies[j].handle, bodies[j + 1].handle);
-    let at = Pose::from_translation(v(0.0, 0.0, geo.z_joint(j) - geo.origin_z(j)));
-    let axial = j % geo.links_per_spring == geo.links_per_spring / 2;
-    let world_pose = Pose::from_translation(v(0.0, 0.0, geo.z_joint(j)));
-    let mut springs = Vec::new();
-    let inter_x = insert_speck(world, world_pose);
-    let mut free = JointAxesMask::ANG_X;
-    if axial {
-        free |= JointAxesMask::LIN_Z;
-    }
-    let mut first = GenericJointBuilder::new(lock_all_but(free)).local_frame1(at);
-    if axial {
-        let ls = spring.free_length_m;
-        first = first.limits(
-            JointAxis::LinZ,
-            [-(ls - spring.solid_length_m()) as f32, ls as f32],
-        );
-        springs.push((inter_x, 2, k_axial));
-    }
-    springs.push((inter_x, 3, k_bend));
-    let mut chain = vec![(parent, inter_x, first.build())];
-    let revolute = |mask| GenericJointBuilder::new(lock_all_but(mask)).build();
-    if axial {
-        let inter_y = insert_speck(world, world_pose);
-        chain.push((inter_x, inter_y, revolute(JointAxesMask::ANG_Y)));
-        chain.push((inter_y, child, revolute(JointAxesMask::ANG_Z)));
-        springs.push((inter_y, 4, k_bend));
-        springs.push((child, 5, k_twist));
-    } else {
-        chain.push((inter_x, child, revolute(JointAxesMask::ANG_Y)));
-        springs.push((child, 4, k_bend));
-    }
-    (chain, springs)
-}
-
-/// Join the bodies into one multibody; returns it and the springs to set on its joints.
-fn join_bodies(
-    world: &mut PhysicsWorld,
-    desc: &TendonDescription,
-    geo: &Geometry,
-    bodies: &[Body],
-) -> Result<(MultibodyJointHandle, Vec<JointSpring>)> {
-    let urdf_error = |message: &str| Error::Urdf {
-        path: desc.path.clone(),
-        message: message.into(),
-    };
-    let mut multibody = None;
-    let mut springs = Vec::new();
-    for j in 0..geo.joints {
-        let (chain, point_springs) = bending_point(world, &desc.file.spring, geo, bodies, j);
-        springs.extend(point_springs);
-        for (p, c, joint) in chain {
-            let handle = world
-                .multibody_joints
-                .insert(p, c, joint, true)
-                .ok_or_else(|| urdf_error("the chain could not be built as one multibody"))?;
-            multibody = Some(handle);
-        }
-    }
-    let multibody = multibody.ok_or_else(|| urdf_error("no joints"))?;
-    Ok((multibody, springs))
-}
-
-/// Collapse the fixed root's free joint before addressing DoFs (see ArmPlant::new), then set
-/// the joints' implicit springs and damping.
-fn set_joint_springs(
-    world: &mut PhysicsWorld,
-    options: &TendonOptions,
-    multibody: MultibodyJointHandle,
-    springs: &[JointSpring],
-    spring: &SpringSpec,
-) {
-    world.integration_parameters.dt = 0.0;
-    world.step();
-    world.integration_parameters.dt = options.physics_dt_secs as f32;
-    let Some((mb, _)) = world.multibody_joints.get_mut(multibody) else {
-        return;
-    };
-    let angular_c = spring.angular_damping_nm_s_per_rad as f32;
-    let axial_c = spring.axial_damping_n_s_per_m as f32;
-    let mut damping = vec![angular_c; mb.ndofs()];
-    for (body, axis, k) in springs {
-        let Some(id) = mb
-            .links()
-            .find(|l| l.rigid_body_handle() == *body)
-            .map(|l| l.link_id())
-        else {
-            continue;
-        };
-        if let Some(link) = mb.link_mut(id) {
-            link.joint.set_spring(*axis, *k, 0.0);
-            if *axis == 2 {
-                damping[link.assembly_id()] = axial_c;
-            }
-        }
-    }
-    mb.damping_mut().copy_from_slice(&damping);
 }
 
 /// Tendon azimuths [rad] and eyelet offsets from a disk centre [m].
@@ -532,8 +404,15 @@ impl TendonPlant {
         let geo = Geometry::new(f);
         let mut world = new_world(&options);
         let (bodies, disks) = insert_bodies(&mut world, f, &geo);
-        let (multibody, springs) = join_bodies(&mut world, &desc, &geo, &bodies)?;
-        set_joint_springs(&mut world, &options, multibody, &springs, &f.spring);
+        let (multibody, springs) =
+            join_bodies(&mut world, &desc, &geo, &bodies, options.bending_joint)?;
+        set_joint_springs(
+            &mut world,
+            options.physics_dt_secs,
+            multibody,
+            &springs,
+            &f.spring,
+        );
         let (azimuths_rad, eyelets) = eyelets(f);
         let inputs = motor_inputs(&f.motor);
         let holds = PhiHolds::new(&f.camera, f.springs);
@@ -599,6 +478,35 @@ impl TendonPlant {
     /// The disturbance sources and their state.
     pub fn disturbances(&self) -> &TendonDisturbances {
         &self.disturbances
+    }
+
+    /// Every body of the chain's multibody, the tiny links between revolute pairs included,
+    /// in the order Rapier holds them: mass [kg], centre of mass in the world [m] and
+    /// principal inertia about it [kg m^2].
+    pub fn link_inertias(&self) -> Vec<(f64, Vector3<f64>, Vector3<f64>)> {
+        let Some((mb, _)) = self.world.multibody_joints.get(self.multibody) else {
+            return Vec::new();
+        };
+        let f = |v: Vector| Vector3::new(v.x as f64, v.y as f64, v.z as f64);
+        mb.links()
+            .filter_map(|l| self.world.bodies.get(l.rigid_body_handle()))
+            .map(|b| {
+                let m = b.mass_properties();
+                (
+                    m.local_mprops.mass() as f64,
+                    f(m.world_com),
+                    f(m.local_mprops.principal_inertia()),
+                )
+            })
+            .collect()
+    }
+
+    /// Degrees of freedom of the chain's multibody.
+    pub fn ndofs(&self) -> usize {
+        self.world
+            .multibody_joints
+            .get(self.multibody)
+            .map_or(0, |(mb, _)| mb.ndofs())
     }
 
     /// Tendon tensions at the motors [N].
@@ -763,6 +671,9 @@ impl TendonPlant {
                 }
             }
             self.motor_angle_rad[i] += self.motor_speed_rad_s[i] * dt;
+        }
+        if self.options.bending_joint == BendingJoint::Ball {
+            hold_ball_springs_on_rotation(&mut self.world, self.multibody);
         }
         self.world.step();
         self.time_secs += dt;
