@@ -1,8 +1,8 @@
 //! Tendon-chain physics throughput: steps per second and real-time factor for 1, 3 and 5
 //! springs at 2 and 4 links per spring, at dt = 1 ms with one solver iteration (the shipped
-//! setting), under a changing tendon pull so the cables switch between slack and taut. A
-//! baseline measured in the same run (the cable-force update alone) gives a machine-independent
-//! ratio.
+//! setting), under a changing tendon pull so the cables switch between slack and taut, for the
+//! shipped ball-joint chain and the revolute-pair chain it replaced. The pair, measured in the
+//! same run, is the baseline: the ratio is machine-independent.
 //!
 //!   cargo bench --bench tendon_physics
 
@@ -11,9 +11,9 @@ use std::time::Instant;
 
 use plantbench::plant::Plant;
 use plantbench::scenario::robot::tendon::TendonDescription;
-use plantbench::sim::{TendonOptions, TendonPlant};
+use plantbench::sim::{BendingJoint, TendonOptions, TendonPlant};
 
-fn plant(springs: usize, links: usize) -> TendonPlant {
+fn plant(springs: usize, links: usize, bending_joint: BendingJoint) -> TendonPlant {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join(format!("robots/tendon/tendon{springs}.toml"));
     let mut d = match TendonDescription::load(&path) {
@@ -25,6 +25,7 @@ fn plant(springs: usize, links: usize) -> TendonPlant {
         physics_dt_secs: 1e-3,
         sample_time_secs: 1e-3,
         gravity_m_s2: [0.0, 0.0, 9.81],
+        bending_joint,
         ..TendonOptions::default()
     };
     match TendonPlant::new(d, options) {
@@ -33,33 +34,48 @@ fn plant(springs: usize, links: usize) -> TendonPlant {
     }
 }
 
+/// Best-of-three steps per second over 3000 steps.
+fn rate(p: &mut TendonPlant) -> f64 {
+    let rest = p.rest_length();
+    let n = 3000;
+    let mut best: f64 = 0.0;
+    for _ in 0..3 {
+        let t = Instant::now();
+        for k in 0..n {
+            let pull = 0.006 * (((k / 250) % 3) as f64);
+            let u = [rest - pull, rest - 0.5 * pull, rest];
+            if let Err(e) = p.step(black_box(&u)) {
+                panic!("{e}");
+            }
+        }
+        best = best.max(n as f64 / t.elapsed().as_secs_f64());
+    }
+    best
+}
+
 fn main() {
     println!(
-        "{:>8} {:>6} {:>6} {:>12} {:>16}",
-        "springs", "links", "DoFs", "steps/s", "real-time (1 ms)"
+        "{:>8} {:>6} {:>10} {:>12} {:>10} {:>12} {:>16} {:>10}",
+        "springs",
+        "links",
+        "ball DoFs",
+        "ball st/s",
+        "pair DoFs",
+        "pair st/s",
+        "real-time (1 ms)",
+        "ball/pair"
     );
     for springs in [1, 3, 5] {
         for links in [2, 4] {
-            let mut p = plant(springs, links);
-            let rest = p.rest_length();
-            let n = 3000;
-            let mut best: f64 = 0.0;
-            for _ in 0..3 {
-                let t = Instant::now();
-                for k in 0..n {
-                    let pull = 0.006 * (((k / 250) % 3) as f64);
-                    let u = [rest - pull, rest - 0.5 * pull, rest];
-                    if let Err(e) = p.step(black_box(&u)) {
-                        panic!("{e}");
-                    }
-                }
-                best = best.max(n as f64 / t.elapsed().as_secs_f64());
-            }
-            // Bending 2 per joint, plus axial and torsion once per spring.
-            let dofs = springs * links * 2 + springs * 2;
+            let mut ball = plant(springs, links, BendingJoint::Ball);
+            let mut pair = plant(springs, links, BendingJoint::RevolutePair);
+            let (ball_rate, pair_rate) = (rate(&mut ball), rate(&mut pair));
             println!(
-                "{springs:>8} {links:>6} {dofs:>6} {best:>12.0} {:>16.1}",
-                best * 1e-3
+                "{springs:>8} {links:>6} {:>10} {ball_rate:>12.0} {:>10} {pair_rate:>12.0} {:>16.1} {:>10.2}",
+                ball.ndofs(),
+                pair.ndofs(),
+                ball_rate * 1e-3,
+                ball_rate / pair_rate
             );
         }
     }

@@ -91,7 +91,10 @@ fn static_deflection_under_a_tendon_pull_agrees() {
         // tension 3.3e-3 / 4.6e-3 rel, phi 0.053 / 0.043 deg. The pair's tiny links weigh, and its torsion
         // spring holds a twist of zero in X-then-Y angles, which a bend about an oblique axis
         // is not; the ball's holds the rotation vector's.
-        assert!(dtheta < 5e-3 && tip < 5e-3 && dt < 5e-2, "{dtheta} {tip} {dt}");
+        assert!(
+            dtheta < 5e-3 && tip < 5e-3 && dt < 5e-2,
+            "{dtheta} {tip} {dt}"
+        );
         assert!(dphi < 0.3, "phi {dphi} deg");
     }
 }
@@ -143,7 +146,9 @@ fn lateral_gravity_sag_agrees_with_the_rigid_link_closed_form_and_between_models
             sag.push(x);
         }
         let rel = (sag[0] / sag[1] - 1.0).abs();
-        println!("{springs} springs: ball against pair {rel:.2e} rel (the pair's 0.1 g links weigh)");
+        println!(
+            "{springs} springs: ball against pair {rel:.2e} rel (the pair's 0.1 g links weigh)"
+        );
         // Measured: 1.75e-2 / 2.6e-2: the pair's tiny links add their weight.
         assert!(rel < 0.1);
     }
@@ -171,7 +176,8 @@ fn first_frequency_hz(model: BendingJoint) -> f64 {
         .map(|(k, w)| k as f64 + w[0] / (w[0] - w[1]))
         .collect();
     assert!(crossings.len() >= 5, "{} zero crossings", crossings.len());
-    let half_periods = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    let half_periods =
+        (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
     1.0 / (2.0 * half_periods * 1e-3)
 }
 
@@ -229,7 +235,10 @@ fn pcc_tendon_lengths_agree() {
             })
             .collect();
         let rest = plant(springs, BendingJoint::Ball, [0.0; 3], 0.04).rest_length();
-        let change = lengths[1].iter().map(|l| (rest - l).abs()).fold(0.0, f64::max);
+        let change = lengths[1]
+            .iter()
+            .map(|l| (rest - l).abs())
+            .fold(0.0, f64::max);
         let worst = (0..3)
             .map(|i| (lengths[0][i] - lengths[1][i]).abs() / change)
             .fold(0.0, f64::max);
@@ -247,7 +256,11 @@ fn a_closed_bending_loop_leaves_no_torsion() {
     let rest = p.rest_length();
     for _ in 0..3 {
         for pull in [[0.008, 0.0, 0.0], [0.0, 0.008, 0.0], [0.0, 0.0, 0.008]] {
-            hold(&mut p, [rest - pull[0], rest - pull[1], rest - pull[2]], 0.6);
+            hold(
+                &mut p,
+                [rest - pull[0], rest - pull[1], rest - pull[2]],
+                0.6,
+            );
         }
     }
     hold(&mut p, [rest + 0.01; 3], 4.0);
