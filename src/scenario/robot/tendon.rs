@@ -92,7 +92,7 @@ pub struct SpringSpec {
     /// Override of k_a for the whole spring [N/m].
     #[serde(default)]
     pub axial_stiffness_n_per_m: Option<f64>,
-    /// Damping of each bending and torsion joint [N m s/rad].
+    /// Damping of each bending joint, and of the spring's torsion [N m s/rad].
     #[serde(default = "bend_damping")]
     pub angular_damping_nm_s_per_rad: f64,
     /// Damping of the axial joint [N s/m].
