@@ -130,15 +130,16 @@ fn pulling_one_tendon_bends_toward_it_monotonically() {
             let pcc = p.true_pcc();
             let phi_err = wrap_deg(pcc.phi.to_degrees() - azimuth);
             println!(
-                "tendon {} pulled {pull_mm} mm: theta {:.2} deg, phi {:.2} deg (azimuth {azimuth})",
+                "tendon {} pulled {pull_mm} mm: theta {:.2} deg, phi {:.4} deg (azimuth {azimuth})",
                 tendon + 1,
                 pcc.theta.to_degrees(),
                 pcc.phi.to_degrees()
             );
             assert!(pcc.theta > last_theta, "theta grows with the pull");
-            // Measured: at most 0.09 deg (8 mm pulls on tendons 2 and 3).
+            // Measured: below 5e-5 deg (prints 0.0000) for every pull; the revolute-pair
+            // chain was up to 0.09 deg off, from its X-then-Y order.
             assert!(
-                phi_err.abs() < 0.5,
+                phi_err.abs() < 5e-4,
                 "bends toward the pulled tendon: {phi_err} deg"
             );
             last_theta = pcc.theta;
@@ -211,13 +212,13 @@ fn steady_bend_follows_pcc_tendon_lengths_and_arc() {
         }
         let change = pcc.theta * d;
         println!(
-            "{springs} springs, theta {:.1} deg: tendon length error {:.1} % (plain arc formula), {:.2} % (straight chords) of the length change",
+            "{springs} springs, theta {:.1} deg: tendon length error {:.1} % (plain arc formula), {:.3} % (straight chords) of the length change",
             pcc.theta.to_degrees(),
             100.0 * worst_plain / change,
             100.0 * worst_chord / change
         );
         assert!(pcc.theta.to_degrees() > 20.0, "a real bend");
-        // Measured: 2.6 / 1.8 % (plain arc), 0.06 / 0.23 % (straight chords), 3 / 5 springs.
+        // Measured: 2.6 / 1.8 % (plain arc), 0.003 / 0.214 % (straight chords), 3 / 5 springs.
         assert!(worst_plain < 0.05 * change);
         assert!(worst_chord < 0.005 * change);
         // Every disk lies on the arc fitted to the tip, within 2 % of the section length.
@@ -239,7 +240,7 @@ fn steady_bend_follows_pcc_tendon_lengths_and_arc() {
             100.0 * worst_disk / section,
             100.0 * tip_err / section
         );
-        // Measured: 0.021 % (3 springs), 0.61 % (5 springs) of L.
+        // Measured: 0.017 % (3 springs), 0.83 % (5 springs) of L.
         let bar = if springs == 3 { 0.002 } else { 0.02 };
         assert!(worst_disk < bar * section && tip_err < bar * section);
     }
