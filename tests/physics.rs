@@ -5,7 +5,7 @@ mod common;
 
 use common::two_link::TwoLink;
 use plantbench::plant::Plant;
-use plantbench::sim::{ArmOptions, ArmPlant};
+use plantbench::sim::{ArmOptions, ArmPlant, TorqueRefresh};
 
 fn torques(t: f64) -> [f64; 2] {
     [0.4 * (3.0 * t).cos(), 0.15 * (5.0 * t).sin()]
@@ -61,6 +61,76 @@ fn joints_1_2_follow_closed_form_two_link_dynamics() {
     let err = two_link_error(4);
     println!("max joint error vs RK4 over 1 s, dt 1 ms, 4 iterations: {err:.3e} rad");
     assert!(err < 1e-3, "joint error {err:.3e} rad exceeds 1e-3 rad");
+}
+
+#[test]
+fn the_shipped_default_reaches_the_accuracy_the_chart_claims() {
+    // The default's physics step and substeps, sampled every 1 ms like the chart's reference
+    // (`cargo bench --bench scara_physics`: 1.435e-3 rad at 1 substep, 6.865e-4 at 2).
+    let default = ArmOptions::default();
+    assert_eq!(
+        (default.physics_dt_secs, default.solver_iterations),
+        (1e-3, 1)
+    );
+    assert_eq!(default.torque_refresh, TorqueRefresh::EverySubstep);
+    let err = two_link_error(default.solver_iterations);
+    println!("shipped default (1 ms, 1 substep): {err:.3e} rad");
+    assert!(err < 2e-3, "joint error {err:.3e} rad exceeds 2e-3 rad");
+    // The SCARA identification and control scenarios' 2 substeps.
+    let err = two_link_error(2);
+    println!("scenarios' 2 substeps: {err:.3e} rad");
+    assert!(err < 1e-3, "joint error {err:.3e} rad exceeds 1e-3 rad");
+}
+
+/// Joint positions of the 6-DOF actuated SCARA (motors, gears, friction, servos) over 1 s of
+/// square-wave voltages, sampled every 1 ms.
+fn actuated_run(
+    physics_dt_secs: f64,
+    solver_iterations: usize,
+    refresh: TorqueRefresh,
+) -> Vec<Vec<f64>> {
+    let options = ArmOptions {
+        physics_dt_secs,
+        sample_time_secs: 1e-3,
+        solver_iterations,
+        torque_refresh: refresh,
+        ..ArmOptions::default()
+    };
+    let mut plant = ArmPlant::new(common::scara(), options).expect("plant builds");
+    (0..1000)
+        .map(|k| {
+            let v = if (k / 200) % 2 == 0 { 4.0 } else { -4.0 };
+            plant.step(&[v, -v, 0.0, 0.1, 0.0, 0.0]).expect("step");
+            plant.joint_state().0
+        })
+        .collect()
+}
+
+fn max_deviation(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    a.iter()
+        .zip(b)
+        .flat_map(|(x, y)| x.iter().zip(y).map(|(x, y)| (x - y).abs()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn actuator_torques_are_recomputed_every_integration_substep() {
+    // Four substeps of a 1 ms step must be exactly four 0.25 ms steps, each of which
+    // recomputes the motor, gear, servo and friction torques from its own starting state.
+    let substepped = actuated_run(1e-3, 4, TorqueRefresh::EverySubstep);
+    let explicit = actuated_run(0.25e-3, 1, TorqueRefresh::EverySubstep);
+    let same = max_deviation(&substepped, &explicit);
+    println!("4 substeps vs 4 explicit 0.25 ms steps: {same:.3e}");
+    assert!(
+        same < 1e-12,
+        "substeps deviate from explicit steps by {same:.3e}"
+    );
+    // Held over Rapier's four internal substeps instead, the torques are a step stale and
+    // the run measurably leaves the explicit one (3.9e-3 here): the check above can fail.
+    let held = actuated_run(1e-3, 4, TorqueRefresh::EveryPhysicsStep);
+    let stale = max_deviation(&held, &explicit);
+    println!("torques held per 1 ms step vs explicit 0.25 ms steps: {stale:.3e}");
+    assert!(stale > 1e-4, "held torques only deviate by {stale:.3e}");
 }
 
 #[test]

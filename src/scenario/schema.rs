@@ -63,7 +63,9 @@ pub struct SimulationSpec {
     /// Physics step [s].
     #[serde(default = "physics_dt")]
     pub physics_dt_secs: f64,
-    /// Rapier solver iterations; each is also a multibody substep (error ~ dt / iterations).
+    /// Substeps per physics step (error ~ dt / substeps). For an arm each substep is its own
+    /// Rapier step that recomputes the motor, servo and friction torques; for a tendon chain
+    /// they are Rapier solver iterations (multibody substeps).
     #[serde(default = "one")]
     pub solver_iterations: usize,
     /// Sample time of the datasets and controllers [s]; a multiple of `physics_dt_secs`.

@@ -27,13 +27,63 @@ pub enum Drive {
     Torque,
 }
 
+/// When the motor, servo and friction torques are recomputed from the joint state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TorqueRefresh {
+    /// Before every integration substep: a physics step is `solver_iterations` Rapier steps
+    /// of `physics_dt_secs / solver_iterations` with one solver iteration each, so the
+    /// torques follow the state at the rate it is integrated.
+    #[default]
+    EverySubstep,
+    /// Once per physics step, then held over Rapier's `solver_iterations` internal substeps
+    /// (one Rapier step with that many iterations). Kept to chart against `EverySubstep`.
+    EveryPhysicsStep,
+}
+
+/// Rapier solver settings besides the iteration count. Without contacts they only touch the
+/// joint-limit constraints of the multibody; the defaults are Rapier's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverTuning {
+    /// Projected Gauss-Seidel iterations per solver iteration.
+    pub internal_pgs_iterations: usize,
+    /// Unbiased (stabilization) passes per solver iteration.
+    pub internal_stabilization_iterations: usize,
+    /// Share of last step's constraint impulses the solver starts from, in `[0, 1]`.
+    pub warmstart_coefficient: f32,
+}
+
+impl Default for SolverTuning {
+    fn default() -> Self {
+        Self {
+            internal_pgs_iterations: 1,
+            internal_stabilization_iterations: 1,
+            warmstart_coefficient: 1.0,
+        }
+    }
+}
+
 /// Settings of an arm simulation.
 #[derive(Clone, Debug)]
 pub struct ArmOptions {
     /// Physics step [s].
     pub physics_dt_secs: f64,
-    /// Rapier solver iterations (also the number of multibody substeps).
+    /// Integration substeps per physics step, each of `physics_dt_secs / solver_iterations`
+    /// (error about proportional to that length). With [`TorqueRefresh::EverySubstep`] each
+    /// substep is its own Rapier step and recomputes the torques; with
+    /// [`TorqueRefresh::EveryPhysicsStep`] they are Rapier's solver iterations.
+    ///
+    /// Default 1 at 1 ms: 1.4e-3 rad from the closed-form two-link arm over 1 s, the accuracy
+    /// of MuJoCo's Euler at the same step, for 8.5 us of CPU per simulated ms. The error only
+    /// depends on the substep length (down to a floor of 1.2e-4 rad near 60 us) and the cost
+    /// grows with the number of Rapier steps, so 2 substeps halve the error for 1.9x the cost
+    /// (`results/physics/scara_accuracy_per_cost.csv`). Held torques cost less per substep
+    /// but with motors and friction they stop converging at the physics step (1.6e-3 rad at
+    /// 1 ms whatever the iterations, against 7.9e-4 at 2 refreshed substeps).
     pub solver_iterations: usize,
+    /// When the actuator and friction torques are recomputed.
+    pub torque_refresh: TorqueRefresh,
+    /// Rapier solver settings besides the iteration count.
+    pub solver_tuning: SolverTuning,
     /// Sample time of `Plant::step` [s]; an integer multiple of the physics step.
     pub sample_time_secs: f64,
     /// Gravity in the world frame [m/s^2].
@@ -60,6 +110,8 @@ impl Default for ArmOptions {
         Self {
             physics_dt_secs: 1e-3,
             solver_iterations: 1,
+            torque_refresh: TorqueRefresh::EverySubstep,
+            solver_tuning: SolverTuning::default(),
             sample_time_secs: 1e-2,
             gravity_m_s2: [0.0, 0.0, -9.81],
             drive: Drive::Actuators,
@@ -104,6 +156,9 @@ struct Actuated {
     gear: GearState,
     servo: ServoState,
     locked: bool,
+    /// Index into `ArmPlant::bodies` of the child and parent links.
+    child_index: usize,
+    parent_index: usize,
 }
 
 /// The arm plant.
@@ -122,6 +177,15 @@ pub struct ArmPlant {
     time_secs: f64,
     /// Encoder noise generator per entry of `joints`.
     noise: Vec<ChaCha8Rng>,
+    /// Rapier steps per physics step and their length [s].
+    rapier_steps: usize,
+    rapier_dt_secs: f64,
+    /// Joint positions and velocities of `joints`, refreshed before each torque update
+    /// (reused, so a step allocates nothing).
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    /// Which entries of `bodies` carry joint torques (their forces are reset every step).
+    driven: Vec<bool>,
 }
 
 fn pose_of(iso: &Isometry3<f64>) -> Pose {
@@ -180,13 +244,30 @@ fn start_positions(robot: &RobotDescription, options: &ArmOptions) -> Result<Vec
     Ok(q0)
 }
 
-/// A fresh world with the options' gravity, time step and solver iterations.
+/// Rapier steps per physics step, their length [s] and their solver iterations.
+fn rapier_stepping(options: &ArmOptions) -> (usize, f64, usize) {
+    let n = options.solver_iterations.max(1);
+    match options.torque_refresh {
+        TorqueRefresh::EverySubstep => (n, options.physics_dt_secs / n as f64, 1),
+        TorqueRefresh::EveryPhysicsStep => (1, options.physics_dt_secs, n),
+    }
+}
+
+/// A fresh world with the options' gravity, time step and solver settings. A colliderless
+/// multibody has nothing for CCD to sweep, so it is off (the same motion, less work).
 fn new_world(options: &ArmOptions) -> PhysicsWorld {
     let mut world = PhysicsWorld::new();
     let g = options.gravity_m_s2;
     world.gravity = Vector::new(g[0] as f32, g[1] as f32, g[2] as f32);
-    world.integration_parameters.dt = options.physics_dt_secs as f32;
-    world.integration_parameters.num_solver_iterations = options.solver_iterations.max(1);
+    let (_, dt, iterations) = rapier_stepping(options);
+    let p = &mut world.integration_parameters;
+    p.dt = dt as f32;
+    p.num_solver_iterations = iterations;
+    p.num_internal_pgs_iterations = options.solver_tuning.internal_pgs_iterations;
+    p.num_internal_stabilization_iterations =
+        options.solver_tuning.internal_stabilization_iterations;
+    p.warmstart_coefficient = options.solver_tuning.warmstart_coefficient;
+    p.max_ccd_substeps = 0;
     world
 }
 
@@ -281,9 +362,10 @@ fn join_links(
         path: robot.path.clone(),
         message: "the robot has no joints".into(),
     })?;
+    let dt = world.integration_parameters.dt;
     world.integration_parameters.dt = 0.0;
     world.step();
-    world.integration_parameters.dt = options.physics_dt_secs as f32;
+    world.integration_parameters.dt = dt;
     Ok(multibody_handle)
 }
 
@@ -339,6 +421,8 @@ fn actuate(
             link_id,
             child: bodies[joint.child],
             parent: bodies[joint.parent],
+            child_index: joint.child,
+            parent_index: joint.parent,
             axis_local: vec_of(&joint.axis),
             dof,
             gear: GearState::default(),
@@ -403,6 +487,13 @@ impl ArmPlant {
             .iter()
             .map(|j| streams.rng(&sensor_noise(&robot.file.joints[j.spec].output)))
             .collect();
+        let (rapier_steps, rapier_dt_secs, _) = rapier_stepping(&options);
+        let mut driven = vec![false; bodies.len()];
+        for j in joints.iter().filter(|j| !j.locked) {
+            driven[j.child_index] = true;
+            driven[j.parent_index] = true;
+        }
+        let n = joints.len();
         Ok(Self {
             robot,
             options,
@@ -415,6 +506,11 @@ impl ArmPlant {
             substeps: substeps.max(1),
             time_secs: 0.0,
             noise,
+            rapier_steps,
+            rapier_dt_secs,
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            driven,
         })
     }
 
@@ -430,31 +526,41 @@ impl ArmPlant {
 
     /// True positions and velocities of the actuated joints (locked ones read 0).
     pub fn joint_state(&self) -> (Vec<f64>, Vec<f64>) {
+        let mut q = vec![0.0; self.joints.len()];
+        let mut qd = vec![0.0; self.joints.len()];
+        self.read_state(&mut q, &mut qd);
+        (q, qd)
+    }
+
+    /// The joint state into `q` and `qd` (one entry per actuated joint).
+    fn read_state(&self, q: &mut [f64], qd: &mut [f64]) {
         let Some((mb, _)) = self.world.multibody_joints.get(self.multibody_handle) else {
-            return (
-                vec![f64::NAN; self.joints.len()],
-                vec![f64::NAN; self.joints.len()],
-            );
+            q.fill(f64::NAN);
+            qd.fill(f64::NAN);
+            return;
         };
-        self.joints
-            .iter()
-            .map(|j| {
-                if j.locked {
-                    return (0.0, 0.0);
-                }
-                let Some(link) = mb.link(j.link_id) else {
-                    return (f64::NAN, f64::NAN);
-                };
+        for ((j, q), qd) in self.joints.iter().zip(q).zip(qd) {
+            (*q, *qd) = if j.locked {
+                (0.0, 0.0)
+            } else if let Some(link) = mb.link(j.link_id) {
                 let coords = link.joint().coords();
-                let q = if j.kind == JointKind::Prismatic {
+                let pos = if j.kind == JointKind::Prismatic {
                     coords[0]
                 } else {
                     coords[3]
                 };
-                let qd = mb.joint_velocity(link)[0];
-                (q as f64, qd as f64)
-            })
-            .unzip()
+                (pos as f64, mb.joint_velocity(link)[0] as f64)
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+        }
+    }
+
+    /// Refresh the `q`, `qd` buffers from the multibody.
+    fn refresh_state(&mut self) {
+        let (mut q, mut qd) = (std::mem::take(&mut self.q), std::mem::take(&mut self.qd));
+        self.read_state(&mut q, &mut qd);
+        (self.q, self.qd) = (q, qd);
     }
 
     fn dynamic_bodies(&self) -> impl Iterator<Item = &RigidBody> {
@@ -481,11 +587,22 @@ impl ArmPlant {
         self.kinetic_energy() + potential
     }
 
-    /// Advance one physics step with inputs `u` held.
+    /// Advance one physics step with inputs `u` held: each Rapier step of it recomputes the
+    /// torques from the state it starts from.
     fn physics_step(&mut self, u: &[f64]) {
-        let dt = self.options.physics_dt_secs;
-        let (q, qd) = self.joint_state();
-        for &h in &self.bodies {
+        for _ in 0..self.rapier_steps {
+            self.refresh_state();
+            self.apply_torques(u, self.rapier_dt_secs);
+            self.world.step();
+        }
+        self.time_secs += self.options.physics_dt_secs;
+    }
+
+    /// Set every joint's actuator and friction torque for a step of `dt` [s] from the state
+    /// in the `q`, `qd` buffers.
+    fn apply_torques(&mut self, u: &[f64], dt: f64) {
+        let (q, qd) = (&self.q, &self.qd);
+        for (&h, _) in self.bodies.iter().zip(&self.driven).filter(|(_, &d)| d) {
             if let Some(b) = self.world.bodies.get_mut(h) {
                 b.reset_forces(false);
                 b.reset_torques(false);
@@ -542,13 +659,25 @@ impl ArmPlant {
                 }
             }
         }
-        self.world.step();
-        self.time_secs += dt;
+    }
+
+    /// The encoder readings (and true velocities when asked for) of the `q`, `qd` buffers.
+    fn measure(&mut self) -> Vec<f64> {
+        let mut y: Vec<f64> = self
+            .joints
+            .iter()
+            .zip(&self.q)
+            .zip(self.noise.iter_mut())
+            .map(|((j, &q), rng)| self.robot.file.joints[j.spec].sensor.measure(q, rng))
+            .collect();
+        if self.options.output_velocities {
+            y.extend_from_slice(&self.qd);
+        }
+        y
     }
 
     fn check_finite(&self) -> Result<()> {
-        let (q, qd) = self.joint_state();
-        for (i, (q, qd)) in q.iter().zip(&qd).enumerate() {
+        for (i, (q, qd)) in self.q.iter().zip(&self.qd).enumerate() {
             let name = &self.robot.file.joints[self.joints[i].spec].joint;
             if !q.is_finite() || !qd.is_finite() || qd.abs() > self.options.max_joint_speed {
                 return Err(Error::Diverged {
@@ -579,18 +708,8 @@ impl Plant for ArmPlant {
     }
 
     fn observe(&mut self) -> Vec<f64> {
-        let (q, qd) = self.joint_state();
-        let mut y: Vec<f64> = self
-            .joints
-            .iter()
-            .zip(&q)
-            .zip(self.noise.iter_mut())
-            .map(|((j, &q), rng)| self.robot.file.joints[j.spec].sensor.measure(q, rng))
-            .collect();
-        if self.options.output_velocities {
-            y.extend(qd);
-        }
-        y
+        self.refresh_state();
+        self.measure()
     }
 
     fn step(&mut self, u: &[f64]) -> Result<Vec<f64>> {
@@ -598,8 +717,9 @@ impl Plant for ArmPlant {
         for _ in 0..self.substeps {
             self.physics_step(u);
         }
+        self.refresh_state();
         self.check_finite()?;
-        Ok(self.observe())
+        Ok(self.measure())
     }
 
     fn set_payload_kg(&mut self, mass_kg: f64) -> Result<()> {

@@ -6,6 +6,6 @@ pub mod servomotor;
 pub mod tendon;
 pub mod tendon_disturbances;
 
-pub use arm::{ArmOptions, ArmPlant, Drive};
+pub use arm::{ArmOptions, ArmPlant, Drive, SolverTuning, TorqueRefresh};
 pub use servomotor::ServomotorPlant;
 pub use tendon::{TendonOptions, TendonPlant};
