@@ -73,7 +73,7 @@ pub struct ArmOptions {
     /// [`TorqueRefresh::EveryPhysicsStep`] they are Rapier's solver iterations.
     ///
     /// Default 1 at 1 ms: 1.4e-3 rad from the closed-form two-link arm over 1 s, the accuracy
-    /// of MuJoCo's Euler at the same step, for 8.5 us of CPU per simulated ms. The error only
+    /// of MuJoCo's Euler at the same step, for 8.4 us of CPU per simulated ms. The error only
     /// depends on the substep length (down to a floor of 1.2e-4 rad near 60 us) and the cost
     /// grows with the number of Rapier steps, so 2 substeps halve the error for 1.9x the cost
     /// (`results/physics/scara_accuracy_per_cost.csv`). Held torques cost less per substep
