@@ -7,7 +7,7 @@ pub mod tendon;
 pub mod tendon_disturbances;
 pub mod tendon_joints;
 
-pub use arm::{ArmOptions, ArmPlant, Drive};
+pub use arm::{ArmOptions, ArmPlant, Drive, SolverTuning, TorqueRefresh};
 pub use servomotor::ServomotorPlant;
 pub use tendon::{TendonOptions, TendonPlant};
 pub use tendon_joints::BendingJoint;
