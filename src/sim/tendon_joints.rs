@@ -105,8 +105,18 @@ fn axial_limits(spring: &SpringSpec) -> [f32; 2] {
     [-(ls - spring.solid_length_m()) as f32, ls as f32]
 }
 
-/// Bending point `j` (parent body j, child body j + 1) as one ball joint. Torsion: the m ball
-/// joints of a spring are m torsion springs in series, each m times stiffer and damped.
+/// Parent body j, child body j + 1 of bending point `j`, and the joint's frame on the parent.
+fn point_frame(
+    geo: &Geometry,
+    bodies: &[Body],
+    j: usize,
+) -> (RigidBodyHandle, RigidBodyHandle, Pose) {
+    let at = Pose::from_translation(v(0.0, 0.0, geo.z_joint(j) - geo.origin_z(j)));
+    (bodies[j].handle, bodies[j + 1].handle, at)
+}
+
+/// Bending point `j` as one ball joint. Torsion: the m ball joints of a spring are m torsion
+/// springs in series, each m times stiffer and damped.
 fn ball_point(
     spring: &SpringSpec,
     geo: &Geometry,
@@ -115,20 +125,20 @@ fn ball_point(
 ) -> (Joints, Vec<JointSpring>) {
     let s = PointSprings::new(spring, geo);
     let m = geo.links_per_spring as f32;
-    let (parent, child) = (bodies[j].handle, bodies[j + 1].handle);
-    let at = Pose::from_translation(v(0.0, 0.0, geo.z_joint(j) - geo.origin_z(j)));
+    let (parent, child, at) = point_frame(geo, bodies, j);
+    let axial = is_axial(geo, j);
     let mut free = JointAxesMask::ANG_AXES;
+    if axial {
+        free |= JointAxesMask::LIN_Z;
+    }
+    let mut joint = GenericJointBuilder::new(lock_all_but(free)).local_frame1(at);
     let mut springs = vec![
         JointSpring::new(child, 3, s.bend, s.angular_c),
         JointSpring::new(child, 4, s.bend, s.angular_c),
         JointSpring::new(child, 5, s.twist * m, s.angular_c * m),
     ];
-    let mut joint = GenericJointBuilder::new(lock_all_but(free)).local_frame1(at);
-    if is_axial(geo, j) {
-        free |= JointAxesMask::LIN_Z;
-        joint = GenericJointBuilder::new(lock_all_but(free))
-            .local_frame1(at)
-            .limits(JointAxis::LinZ, axial_limits(spring));
+    if axial {
+        joint = joint.limits(JointAxis::LinZ, axial_limits(spring));
         springs.push(JointSpring::new(child, 2, s.axial, s.axial_c));
     }
     (vec![(parent, child, joint.build())], springs)
@@ -145,8 +155,7 @@ fn revolute_pair_point(
     j: usize,
 ) -> (Joints, Vec<JointSpring>) {
     let s = PointSprings::new(spring, geo);
-    let (parent, child) = (bodies[j].handle, bodies[j + 1].handle);
-    let at = Pose::from_translation(v(0.0, 0.0, geo.z_joint(j) - geo.origin_z(j)));
+    let (parent, child, at) = point_frame(geo, bodies, j);
     let axial = is_axial(geo, j);
     let world_pose = Pose::from_translation(v(0.0, 0.0, geo.z_joint(j)));
     let mut springs = Vec::new();
