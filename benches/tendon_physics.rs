@@ -2,7 +2,8 @@
 //! springs at 2 and 4 links per spring, at dt = 1 ms with one solver iteration (the shipped
 //! setting), under a changing tendon pull so the cables switch between slack and taut, for the
 //! shipped ball-joint chain and the revolute-pair chain it replaced. The pair, measured in the
-//! same run, is the baseline: the ratio is machine-independent.
+//! same run, is the baseline: the ratio is machine-independent. The accuracy figure beside it
+//! is how far the two chains' tips are apart after the same 9 s of input, in % of the section.
 //!
 //!   cargo bench --bench tendon_physics
 
@@ -70,12 +71,15 @@ fn main() {
             let mut ball = plant(springs, links, BendingJoint::Ball);
             let mut pair = plant(springs, links, BendingJoint::RevolutePair);
             let (ball_rate, pair_rate) = (rate(&mut ball), rate(&mut pair));
+            let tip = |p: &TendonPlant| p.disk_pose(springs).translation.vector;
+            let section = ball.description().section_length_m();
             println!(
-                "{springs:>8} {links:>6} {:>10} {ball_rate:>12.0} {:>10} {pair_rate:>12.0} {:>16.1} {:>10.2}",
+                "{springs:>8} {links:>6} {:>10} {ball_rate:>12.0} {:>10} {pair_rate:>12.0} {:>16.1} {:>10.2} {:>14.3}",
                 ball.ndofs(),
                 pair.ndofs(),
                 ball_rate * 1e-3,
-                ball_rate / pair_rate
+                ball_rate / pair_rate,
+                100.0 * (tip(&ball) - tip(&pair)).norm() / section
             );
         }
     }
