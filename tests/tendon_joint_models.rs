@@ -120,8 +120,8 @@ fn rigid_link_sag(p: &TendonPlant, springs: usize, g: f64) -> f64 {
         .map(|a| {
             let moment: f64 = bodies
                 .iter()
-                .filter(|(_, com, _)| com.z > a + 1e-9)
-                .map(|(m, com, _)| m * g * (com.z - a))
+                .filter(|b| b.com_world_m.z > a + 1e-9)
+                .map(|b| b.mass_kg * g * (b.com_world_m.z - a))
                 .sum();
             moment / k * (tip - a)
         })
@@ -190,10 +190,12 @@ fn rigid_link_frequency_hz(p: &TendonPlant, springs: usize) -> f64 {
     // Body b >= 1 follows joint b - 1; body 0 is the fixed base.
     let bodies = p.link_inertias();
     let mut mass = DMatrix::<f64>::zeros(n, n);
-    for (b, (m, com, inertia)) in bodies.iter().enumerate().skip(1) {
+    for (b, body) in bodies.iter().enumerate().skip(1) {
+        let z = body.com_world_m.z;
         for j in 0..b {
             for l in 0..b {
-                mass[(j, l)] += m * (com.z - heights[j]) * (com.z - heights[l]) + inertia.x;
+                mass[(j, l)] += body.mass_kg * (z - heights[j]) * (z - heights[l])
+                    + body.principal_inertia_kg_m2.x;
             }
         }
     }

@@ -9,5 +9,5 @@ pub mod tendon_joints;
 
 pub use arm::{ArmOptions, ArmPlant, Drive, SolverTuning, TorqueRefresh};
 pub use servomotor::ServomotorPlant;
-pub use tendon::{TendonOptions, TendonPlant};
+pub use tendon::{LinkInertia, TendonOptions, TendonPlant};
 pub use tendon_joints::BendingJoint;

@@ -37,6 +37,17 @@ use crate::scenario::robot::tendon::{
 };
 use crate::scenario::units::deg_to_rad;
 
+/// Mass properties of one body of the chain, as Rapier simulates it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkInertia {
+    /// Mass [kg].
+    pub mass_kg: f64,
+    /// Centre of mass in the world frame [m].
+    pub com_world_m: Vector3<f64>,
+    /// Principal moments of inertia about the centre of mass [kg m^2].
+    pub principal_inertia_kg_m2: Vector3<f64>,
+}
+
 /// Settings of a tendon-chain simulation.
 #[derive(Clone, Debug)]
 pub struct TendonOptions {
@@ -481,9 +492,8 @@ impl TendonPlant {
     }
 
     /// Every body of the chain's multibody, the tiny links between revolute pairs included,
-    /// in the order Rapier holds them: mass [kg], centre of mass in the world [m] and
-    /// principal inertia about it [kg m^2].
-    pub fn link_inertias(&self) -> Vec<(f64, Vector3<f64>, Vector3<f64>)> {
+    /// in the order Rapier holds them (the fixed base first).
+    pub fn link_inertias(&self) -> Vec<LinkInertia> {
         let Some((mb, _)) = self.world.multibody_joints.get(self.multibody) else {
             return Vec::new();
         };
@@ -492,11 +502,11 @@ impl TendonPlant {
             .filter_map(|l| self.world.bodies.get(l.rigid_body_handle()))
             .map(|b| {
                 let m = b.mass_properties();
-                (
-                    m.local_mprops.mass() as f64,
-                    f(m.world_com),
-                    f(m.local_mprops.principal_inertia()),
-                )
+                LinkInertia {
+                    mass_kg: m.local_mprops.mass() as f64,
+                    com_world_m: f(m.world_com),
+                    principal_inertia_kg_m2: f(m.local_mprops.principal_inertia()),
+                }
             })
             .collect()
     }
