@@ -92,7 +92,7 @@ fn static_deflection_under_a_tendon_pull_agrees() {
         // spring holds a twist of zero in X-then-Y angles, which a bend about an oblique axis
         // is not; the ball's holds the rotation vector's.
         assert!(
-            dtheta < 5e-3 && tip < 5e-3 && dt < 5e-2,
+            dtheta < 5e-3 && tip < 5e-3 && dt < 3e-2,
             "{dtheta} {tip} {dt}"
         );
         assert!(dphi < 0.3, "phi {dphi} deg");
@@ -142,7 +142,8 @@ fn lateral_gravity_sag_agrees_with_the_rigid_link_closed_form_and_between_models
             println!("{springs} springs, {model:?}: sag {x:.4e} m, closed form {expected:.4e} m, {rel:.1e} rel");
             // Measured: ball 2.1e-6 / 9.7e-4, pair 3.3e-6 / 1.0e-3 (1 / 3 springs; the 3-spring
             // sag is 3.5 % of L, past small angles).
-            assert!(rel < 1e-2, "{model:?}: {rel}");
+            let bar = if springs == 1 { 2e-5 } else { 5e-3 };
+            assert!(rel < bar, "{model:?}: {rel}");
             sag.push(x);
         }
         let rel = (sag[0] / sag[1] - 1.0).abs();
@@ -246,7 +247,8 @@ fn pcc_tendon_lengths_agree() {
             .fold(0.0, f64::max);
         println!("{springs} springs: tendon lengths differ by {worst:.2e} of their change");
         // Measured: 1.2e-4 / 8.5e-4 (3 / 5 springs).
-        assert!(worst < 5e-3);
+        let bar = if springs == 3 { 1e-3 } else { 5e-3 };
+        assert!(worst < bar, "{worst}");
     }
 }
 
@@ -268,6 +270,6 @@ fn a_closed_bending_loop_leaves_no_torsion() {
     hold(&mut p, [rest + 0.01; 3], 4.0);
     let (_, _, twist) = p.disk_pose(3).rotation.euler_angles();
     println!("after three bending loops and release: tip twisted {twist:.2e} rad");
-    // Measured: 1.1e-7 rad; 3.4e-2 rad with the spring on the integrated angular velocity.
-    assert!(twist.abs() < 1e-6, "tip keeps {twist} rad of twist");
+    // Measured: 1.05e-8 rad; 3.4e-2 rad with the spring on the integrated angular velocity.
+    assert!(twist.abs() < 1e-7, "tip keeps {twist} rad of twist");
 }
