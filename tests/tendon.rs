@@ -220,8 +220,9 @@ fn steady_bend_follows_pcc_tendon_lengths_and_arc() {
         assert!(pcc.theta.to_degrees() > 20.0, "a real bend");
         // Measured: 2.6 / 1.8 % (plain arc), 0.003 / 0.214 % (straight chords), 3 / 5 springs.
         assert!(worst_plain < 0.05 * change);
-        assert!(worst_chord < 0.005 * change);
-        // Every disk lies on the arc fitted to the tip, within 2 % of the section length.
+        let chord_bar = if springs == 3 { 3e-4 } else { 5e-3 };
+        assert!(worst_chord < chord_bar * change, "{worst_chord}");
+        // Every disk lies on the arc fitted to the tip, within 0.1 / 2 % of the section length.
         let fit = Pcc {
             length: pcc.length,
             ..pcc
@@ -241,7 +242,7 @@ fn steady_bend_follows_pcc_tendon_lengths_and_arc() {
             100.0 * tip_err / section
         );
         // Measured: 0.017 % (3 springs), 0.83 % (5 springs) of L.
-        let bar = if springs == 3 { 0.002 } else { 0.02 };
+        let bar = if springs == 3 { 1e-3 } else { 0.02 };
         assert!(worst_disk < bar * section && tip_err < bar * section);
     }
 }
