@@ -9,6 +9,7 @@
 
 use std::ops::Range;
 
+use plotters::chart::MeshStyle;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -247,18 +248,30 @@ fn chart<'a, 'b>(
         .y_label_area_size(Y_LABEL_AREA_PX)
         .build_cartesian_2d(x, y)
         .map_err(|e| plot_err(title, e))?;
-    c.configure_mesh()
-        .x_label_formatter(&x_fmt)
-        .y_label_formatter(&y_fmt)
-        .x_desc(x_label)
+    house_mesh(
+        c.configure_mesh()
+            .x_label_formatter(&x_fmt)
+            .y_label_formatter(&y_fmt),
+        x_label,
+        y_label,
+    )
+    .draw()
+    .map_err(|e| plot_err(title, e))?;
+    Ok(c)
+}
+
+/// The house style of a mesh: axis descriptions, fonts and light grid lines.
+fn house_mesh<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+    x_label: &str,
+    y_label: &str,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB> {
+    mesh.x_desc(x_label)
         .y_desc(y_label)
         .axis_desc_style((FONT, LABEL_PX))
         .label_style((FONT, TICK_PX))
         .light_line_style(TRANSPARENT)
         .bold_line_style(RGBColor(222, 222, 222))
-        .draw()
-        .map_err(|e| plot_err(title, e))?;
-    Ok(c)
 }
 
 /// Draw the legend of `c` in its upper right corner.
@@ -696,17 +709,15 @@ pub fn log_scatter(title: &str, panels: &[LogPanel]) -> Result<String> {
                     String::new()
                 }
             };
-            c.configure_mesh()
-                .x_label_formatter(&fmt)
-                .y_label_formatter(&fmt)
-                .x_desc(panel.x_label.as_str())
-                .y_desc(panel.y_label.as_str())
-                .axis_desc_style((FONT, LABEL_PX))
-                .label_style((FONT, TICK_PX))
-                .light_line_style(TRANSPARENT)
-                .bold_line_style(RGBColor(222, 222, 222))
-                .draw()
-                .map_err(|e| plot_err(title, e))?;
+            house_mesh(
+                c.configure_mesh()
+                    .x_label_formatter(&fmt)
+                    .y_label_formatter(&fmt),
+                &panel.x_label,
+                &panel.y_label,
+            )
+            .draw()
+            .map_err(|e| plot_err(title, e))?;
             for s in &panel.series {
                 let col = colour(s.colour);
                 let points: Vec<&(f64, f64, String)> = s.points.iter().filter(shown).collect();

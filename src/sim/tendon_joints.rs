@@ -67,7 +67,8 @@ fn insert_speck(world: &mut PhysicsWorld, pose: Pose) -> RigidBodyHandle {
     )
 }
 
-/// Per-joint stiffnesses and damping of one spring cut into `links` bending points [SI].
+/// Per-joint stiffnesses and damping of a spring cut into `links_per_spring` bending points [SI],
+/// the same for every bending point of the chain.
 struct PointSprings {
     bend: f32,
     twist: f32,
@@ -119,11 +120,11 @@ fn point_frame(
 /// springs in series, each m times stiffer and damped.
 fn ball_point(
     spring: &SpringSpec,
+    s: &PointSprings,
     geo: &Geometry,
     bodies: &[Body],
     j: usize,
 ) -> (Joints, Vec<JointSpring>) {
-    let s = PointSprings::new(spring, geo);
     let m = geo.links_per_spring as f32;
     let (parent, child, at) = point_frame(geo, bodies, j);
     let axial = is_axial(geo, j);
@@ -150,11 +151,11 @@ fn ball_point(
 fn revolute_pair_point(
     world: &mut PhysicsWorld,
     spring: &SpringSpec,
+    s: &PointSprings,
     geo: &Geometry,
     bodies: &[Body],
     j: usize,
 ) -> (Joints, Vec<JointSpring>) {
-    let s = PointSprings::new(spring, geo);
     let (parent, child, at) = point_frame(geo, bodies, j);
     let axial = is_axial(geo, j);
     let world_pose = Pose::from_translation(v(0.0, 0.0, geo.z_joint(j)));
@@ -209,14 +210,17 @@ pub(super) fn join_bodies(
         message: message.into(),
     };
     let spring = &desc.file.spring;
+    let point_springs = PointSprings::new(spring, geo);
     let mut multibody = None;
     let mut springs = Vec::new();
     for j in 0..geo.joints {
-        let (chain, point_springs) = match model {
-            BendingJoint::Ball => ball_point(spring, geo, bodies, j),
-            BendingJoint::RevolutePair => revolute_pair_point(world, spring, geo, bodies, j),
+        let (chain, joint_springs) = match model {
+            BendingJoint::Ball => ball_point(spring, &point_springs, geo, bodies, j),
+            BendingJoint::RevolutePair => {
+                revolute_pair_point(world, spring, &point_springs, geo, bodies, j)
+            }
         };
-        springs.extend(point_springs);
+        springs.extend(joint_springs);
         for (p, c, joint) in chain {
             let handle = world
                 .multibody_joints
