@@ -8,6 +8,22 @@ use toml::de::{DeTable, DeValue};
 
 use crate::error::{Error, Result, TomlError};
 
+/// Default physics step [s] of a scenario's `[simulation]` and of the simulated plants.
+pub const DEFAULT_PHYSICS_DT_SECS: f64 = 1e-3;
+
+/// Default sample time [s] of a scenario's `[simulation]` and of the arm plant.
+pub const DEFAULT_SAMPLE_TIME_SECS: f64 = 1e-2;
+
+/// Default gravity [m/s^2]: standing on the earth, +z up.
+pub const DEFAULT_GRAVITY_M_S2: [f64; 3] = [0.0, 0.0, -9.81];
+
+/// Whether `s` can name a record, channel or file: letters, digits, `-` and `_`, not empty.
+pub fn valid_name(s: &str) -> bool {
+    !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+}
+
 /// Read and deserialize a TOML file; returns the value and the text (for locating keys).
 pub fn read_toml<T: DeserializeOwned>(path: &Path) -> Result<(T, String)> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;

@@ -54,12 +54,6 @@ impl DataFormat {
     }
 }
 
-fn valid_name(s: &str) -> bool {
-    !s.is_empty()
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-}
-
 impl DatasetFileSpec {
     /// The format used for the file: `format`, or the one its extension suggests.
     pub fn resolved_format(&self) -> DataFormat {
@@ -70,7 +64,7 @@ impl DatasetFileSpec {
     /// Check the spec without reading the file. `key` is the spec's place in the scenario
     /// file, such as `datasets[0]`.
     pub fn validate(&self, check: &Check, key: &str) -> Result<()> {
-        if !valid_name(&self.name) {
+        if !crate::config::valid_name(&self.name) {
             return Err(check.error(
                 &format!("{key}.name"),
                 format!(

@@ -58,12 +58,9 @@ pub const MAX_SIGNAL_OPERATIONS: u64 = 100_000_000_000;
 /// `scara_quickstart`, 2.3 MB for `tendon1_aprbs`); the largest shipped is 24 MiB.
 pub const MAX_RECORDING_BYTES: u64 = 4 * GIB;
 
-/// Default sample time [s]: a record that fits at it but not at the scenario's finer one is
-/// over the limit because of `simulation.sample_time_secs`, not its duration.
-const DEFAULT_SAMPLE_TIME_SECS: f64 = 0.01;
-
-/// Default physics step [s], used the same way for `simulation.physics_dt_secs`.
-const DEFAULT_PHYSICS_DT_SECS: f64 = 0.001;
+// A record that fits at the default sample time (or physics step) but not at the scenario's
+// finer one is over the limit because of that key, not its duration.
+use crate::config::{DEFAULT_PHYSICS_DT_SECS, DEFAULT_SAMPLE_TIME_SECS};
 
 /// Bytes of one value in a results CSV (a full-precision f64 and its separator).
 const CSV_BYTES_PER_VALUE: u64 = 24;

@@ -221,7 +221,7 @@ pub(super) fn resolve_controls(
 ) -> Result<Vec<ControlRun>> {
     for (i, s) in sets.iter().enumerate() {
         let key = format!("controllers[{i}]");
-        if !super::load::valid_name(&s.name) || sets[..i].iter().any(|o| o.name == s.name) {
+        if !crate::config::valid_name(&s.name) || sets[..i].iter().any(|o| o.name == s.name) {
             return Err(check.error(
                 &format!("{key}.name"),
                 "use a unique name of letters, digits, `-` and `_`",
@@ -249,7 +249,7 @@ pub(super) fn resolve_controls(
     let mut runs = Vec::new();
     for (ci, c) in controls.iter().enumerate() {
         let key = |k: &str| format!("control[{ci}].{k}");
-        if !super::load::valid_name(&c.name) || controls[..ci].iter().any(|o| o.name == c.name) {
+        if !crate::config::valid_name(&c.name) || controls[..ci].iter().any(|o| o.name == c.name) {
             return Err(check.error(
                 &key("name"),
                 "use a unique name of letters, digits, `-` and `_`",

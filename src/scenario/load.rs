@@ -11,7 +11,7 @@ use super::schema::{DriveSpec, ScenarioFile, ValueUnit};
 use super::sweep::{Overrides, Target};
 use super::units::{deg_to_rad, RAD_PER_DEG};
 use crate::channel::{Channel, Unit};
-use crate::config::{parse_toml, Check};
+use crate::config::{parse_toml, valid_name, Check};
 use crate::data::{load_dataset, Dataset};
 use crate::engine::streams::{RandomStreams, RecordStreams};
 use crate::error::{Error, Result};
@@ -70,12 +70,6 @@ pub struct InputDrive {
     pub signal: ValidSignal,
     /// Multiplier from the file's unit to SI (pi/180 for degrees).
     pub scale: f64,
-}
-
-pub(super) fn valid_name(s: &str) -> bool {
-    !s.is_empty()
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
 }
 
 impl Scenario {

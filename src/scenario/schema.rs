@@ -12,6 +12,7 @@ use super::controller::PidSpec;
 use super::dataset::DatasetFileSpec;
 use super::identify::IdentifySpec;
 use super::sweep::SweepSpec;
+use crate::config::{DEFAULT_GRAVITY_M_S2, DEFAULT_PHYSICS_DT_SECS, DEFAULT_SAMPLE_TIME_SECS};
 use crate::scenario::signal::SignalSpec;
 
 /// A scenario: one robot, its simulation settings and a list of experiments.
@@ -100,11 +101,11 @@ impl Default for SimulationSpec {
 }
 
 fn physics_dt() -> f64 {
-    1e-3
+    DEFAULT_PHYSICS_DT_SECS
 }
 
 fn sample_time() -> f64 {
-    1e-2
+    DEFAULT_SAMPLE_TIME_SECS
 }
 
 fn one() -> usize {
@@ -112,7 +113,7 @@ fn one() -> usize {
 }
 
 fn earth() -> [f64; 3] {
-    [0.0, 0.0, -9.81]
+    DEFAULT_GRAVITY_M_S2
 }
 
 /// How inputs reach the joints.

@@ -108,12 +108,12 @@ pub struct ArmOptions {
 impl Default for ArmOptions {
     fn default() -> Self {
         Self {
-            physics_dt_secs: 1e-3,
+            physics_dt_secs: crate::config::DEFAULT_PHYSICS_DT_SECS,
             solver_iterations: 1,
             torque_refresh: TorqueRefresh::EverySubstep,
             solver_tuning: SolverTuning::default(),
-            sample_time_secs: 1e-2,
-            gravity_m_s2: [0.0, 0.0, -9.81],
+            sample_time_secs: crate::config::DEFAULT_SAMPLE_TIME_SECS,
+            gravity_m_s2: crate::config::DEFAULT_GRAVITY_M_S2,
             drive: Drive::Actuators,
             locked_joints: Vec::new(),
             initial_positions: Vec::new(),

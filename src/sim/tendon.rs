@@ -73,10 +73,10 @@ pub struct TendonOptions {
 impl Default for TendonOptions {
     fn default() -> Self {
         Self {
-            physics_dt_secs: 1e-3,
+            physics_dt_secs: crate::config::DEFAULT_PHYSICS_DT_SECS,
             solver_iterations: 1,
             sample_time_secs: 0.04,
-            gravity_m_s2: [0.0, 0.0, -9.81],
+            gravity_m_s2: crate::config::DEFAULT_GRAVITY_M_S2,
             seed: 0,
             record: String::new(),
             bending_joint: BendingJoint::default(),
