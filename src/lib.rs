@@ -25,6 +25,7 @@ pub mod report;
 pub mod robot;
 pub mod run;
 pub mod scenario;
+pub mod shape;
 pub mod sim;
 pub mod sweep;
 

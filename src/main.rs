@@ -6,9 +6,10 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use plantbench::record::Sink;
+use plantbench::run::Scenario;
 use plantbench::run::{run_scenario, RunOptions};
 use plantbench::scenario::robot::Robot;
-use plantbench::scenario::{Scenario, ScenarioFile};
+use plantbench::scenario::ScenarioFile;
 
 /// Physics-simulation benchmark harness for robot system identification and control.
 #[derive(Parser)]
@@ -123,8 +124,8 @@ struct LimitArgs {
 }
 
 impl LimitArgs {
-    fn limits(&self, recording: bool) -> plantbench::scenario::Limits {
-        use plantbench::scenario::Limits;
+    fn limits(&self, recording: bool) -> plantbench::run::Limits {
+        use plantbench::run::Limits;
         let l = if self.no_limits {
             Limits::unlimited()
         } else {

@@ -3,6 +3,7 @@
 
 use crate::channel::Channel;
 use crate::error::{Error, Result};
+pub use crate::shape::Shape;
 
 /// A sampled plant. Sample `k` is taken at `t = k * sample_time_secs()`; `step` holds the
 /// input over one sample interval and returns the measurement at the next sample.
@@ -54,37 +55,6 @@ pub fn check_inputs(plant: &dyn Plant, u: &[f64], time_secs: f64) -> Result<()> 
         }),
         None => Ok(()),
     }
-}
-
-/// Shape of one visual element, in its link's frame [m].
-#[derive(Clone, Debug, PartialEq)]
-pub enum Shape {
-    /// Box centred on its origin.
-    Box {
-        /// Half side lengths along x, y, z [m].
-        half_extents: [f32; 3],
-    },
-    /// Cylinder along the local z axis.
-    Cylinder {
-        /// Radius [m].
-        radius: f32,
-        /// Full length along z [m].
-        length: f32,
-    },
-    /// Sphere centred on its origin.
-    Sphere {
-        /// Radius [m].
-        radius: f32,
-    },
-    /// A mesh file (STL, OBJ, glTF/GLB) drawn as is, scaled per axis.
-    Mesh {
-        /// The resolved file.
-        path: std::path::PathBuf,
-        /// Scale per axis (URDF `scale`, 1 by default).
-        scale: [f32; 3],
-        /// The visual's material colour, when it has one.
-        color_rgba: Option<[u8; 4]>,
-    },
 }
 
 /// A shape attached to a link, placed by `origin` (translation, rotation quaternion xyzw).

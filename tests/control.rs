@@ -7,8 +7,8 @@ mod common;
 use plantbench::ident::hw::HwModel;
 use plantbench::ident::{fit_percent, IdData};
 use plantbench::record::summary::Summary;
+use plantbench::run::Scenario;
 use plantbench::run::{run_scenario, RunOptions};
-use plantbench::scenario::Scenario;
 
 fn scara_path() -> String {
     common::root()

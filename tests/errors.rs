@@ -9,7 +9,7 @@ use std::path::Path;
 use std::process::Command;
 
 use plantbench::error::Error;
-use plantbench::scenario::Scenario;
+use plantbench::run::Scenario;
 
 const NOT_FOUND: &str = "No such file";
 

@@ -4,7 +4,7 @@ mod common;
 
 use plantbench::data::Role;
 use plantbench::run::run_experiment;
-use plantbench::scenario::Scenario;
+use plantbench::run::Scenario;
 
 /// Segments (spans between zero-velocity knots) and reversals of a sampled trajectory.
 fn segments_and_reversals(x: &[f64]) -> (usize, usize) {

@@ -5,8 +5,8 @@ mod common;
 
 use plantbench::ident::PolyModel;
 use plantbench::record::Sink;
+use plantbench::run::Scenario;
 use plantbench::run::{run_scenario, RunOptions};
-use plantbench::scenario::Scenario;
 
 /// The shipped hair-dryer record; its absence is a failure, never a skip.
 fn dryer() -> std::path::PathBuf {

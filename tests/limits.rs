@@ -9,8 +9,8 @@ use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
+use plantbench::run::{Limits, Scenario};
 use plantbench::scenario::sweep::Overrides;
-use plantbench::scenario::{Limits, Scenario};
 
 /// Each refusal must take well under a second (the binary's includes starting the process).
 const QUICK: Duration = Duration::from_millis(500);

@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 use plantbench::record::inspect::{inspect, RecordingInfo};
 use plantbench::record::stages::entity_name;
+use plantbench::run::Scenario;
 use plantbench::run::{run_scenario, RunOptions, RunOutcome};
-use plantbench::scenario::Scenario;
 
 fn run_recorded(path: &Path, out: &Path) -> (Scenario, RunOutcome) {
     let s = Scenario::load(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));

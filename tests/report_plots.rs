@@ -8,8 +8,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use plantbench::compare::Comparison;
+use plantbench::run::Scenario;
 use plantbench::run::{run_scenario, RunOptions};
-use plantbench::scenario::Scenario;
 
 /// The servomotor with a small ARX/ARMAX order search validated on a smooth record, and a
 /// step response of two controller sets on the robot.

@@ -4,8 +4,8 @@ mod common;
 
 use plantbench::data::Role;
 use plantbench::record::Sink;
+use plantbench::run::Scenario;
 use plantbench::run::{run_experiment, run_scenario, RunOptions};
-use plantbench::scenario::Scenario;
 
 fn quickstart() -> Scenario {
     Scenario::load(&common::root().join("scenarios/scara_quickstart.toml"))

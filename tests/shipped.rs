@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 
 use plantbench::compare::baseline::{check_baseline, Tolerances};
 use plantbench::record::Sink;
+use plantbench::run::Scenario;
 use plantbench::run::{run_scenario, RunOptions};
-use plantbench::scenario::Scenario;
 
 fn shipped() -> Vec<PathBuf> {
     scenarios_in("scenarios")

@@ -8,8 +8,8 @@ use std::path::Path;
 
 use plantbench::data::{Dataset, Role};
 use plantbench::record::Sink;
+use plantbench::run::Scenario;
 use plantbench::run::{run_experiment, run_scenario, RunOptions};
-use plantbench::scenario::Scenario;
 
 /// The shipped servomotor with Gaussian output noise of `noise_std_rad`.
 fn noisy_servomotor(dir: &Path, noise_std_rad: f64) -> String {

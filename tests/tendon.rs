@@ -290,7 +290,7 @@ fn too_large_a_time_step_for_the_stiffness_is_reported() {
 
 #[test]
 fn sixty_seconds_of_the_shipped_5_spring_aprbs_stay_finite_without_chatter() {
-    use plantbench::scenario::Scenario;
+    use plantbench::run::Scenario;
     let s = Scenario::load(&common::root().join("scenarios/tendon5_aprbs.toml")).expect("loads");
     let e = &s.experiments[0];
     assert!(e.samples as f64 * s.file.simulation.sample_time_secs >= 60.0);

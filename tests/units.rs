@@ -6,9 +6,9 @@ mod common;
 
 use std::f64::consts::PI;
 
+use plantbench::run::Scenario;
 use plantbench::scenario::robot::tendon::TendonDescription;
 use plantbench::scenario::units::deg_to_rad;
-use plantbench::scenario::Scenario;
 use plantbench::sim::{TendonOptions, TendonPlant};
 
 fn same_bits(got: f64, deg: f64) {

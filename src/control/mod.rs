@@ -1,6 +1,7 @@
 //! Controllers behind the `Controller` seam and the metrics that score them. Their scenario
 //! entries (`ControllerSpec` and the `*Spec` of each kind) are in `scenario::controller`.
 
+mod build;
 pub mod feed_forward;
 pub mod gain_schedule;
 pub mod lyapunov;
@@ -10,6 +11,7 @@ pub mod mrac;
 pub mod pid;
 pub mod reference_model;
 
+pub use build::ControllerBuild;
 pub use feed_forward::FeedForward;
 pub use gain_schedule::GainSchedule;
 pub use lyapunov::{lyapunov_2x2, LyapunovMrac};

@@ -4,7 +4,7 @@
 //! signal from the record's streams.
 
 use crate::channel::Channel;
-use crate::control::{Controller, SignalKind, SignalUnit};
+use crate::control::{Controller, ControllerBuild, SignalKind, SignalUnit};
 use crate::data::{Role, Series};
 use crate::error::{Error, Result};
 use crate::plant::Plant;

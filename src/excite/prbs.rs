@@ -2,14 +2,8 @@
 //! Their flat spectrum and two-valued autocorrelation make them the classic input for
 //! linear identification (MATLAB `idinput(..., 'prbs')`).
 
-use crate::config::Check;
-use crate::error::Result;
 use crate::scenario::signal::prbs::Prbs;
-
-/// Lowest supported register order (period 3 clocks).
-pub const MIN_ORDER: u32 = 2;
-/// Highest supported register order (period 2^24 - 1 clocks).
-pub const MAX_ORDER: u32 = 24;
+pub use crate::scenario::signal::prbs::{MAX_ORDER, MIN_ORDER};
 
 /// Feedback taps (exponents of a primitive polynomial x^n + ... + 1 over GF(2)) per order
 /// 2..=24, from the standard maximal-LFSR tables (e.g. Xilinx XAPP 052). Tap `t` feeds back
@@ -101,24 +95,6 @@ pub fn bits(order: u32, clock_samples: usize, shift_clocks: u64, n: usize) -> Ve
         out.push(bit);
     }
     out
-}
-
-pub(crate) fn validate_clocking(
-    check: &Check,
-    key: &str,
-    order: u32,
-    clock_samples: usize,
-) -> Result<()> {
-    if !(MIN_ORDER..=MAX_ORDER).contains(&order) {
-        return Err(check.error(
-            &format!("{key}.order"),
-            format!("{order} must lie in [{MIN_ORDER}, {MAX_ORDER}]"),
-        ));
-    }
-    if clock_samples == 0 {
-        return Err(check.error(&format!("{key}.clock_samples"), "must be >= 1"));
-    }
-    Ok(())
 }
 
 impl Prbs {

@@ -3,7 +3,7 @@
 //! actually logged replaces it when the stream closes.
 
 use crate::ident::Horizon;
-use crate::scenario::Scenario;
+use crate::run::Scenario;
 
 use super::layout::{ControlViews, IdentifyViews, Inventory, SeriesGroup};
 use super::stages::{

@@ -1,8 +1,8 @@
-//! Robot models at run time: the URDF kinematic tree, actuator physics and sensor readings.
-//! The robot files they come from are described under `scenario::robot`.
+//! Robot models at run time: actuator physics and sensor readings. The robot files they come
+//! from, the URDF kinematic tree among them, are read under `scenario::robot`.
 
 pub mod actuator;
 pub mod sensor;
-pub mod urdf;
 
+pub use crate::scenario::robot::urdf;
 pub use urdf::RobotModel;

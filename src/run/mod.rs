@@ -1,8 +1,10 @@
 //! The experiment runner: scenario -> plant (+ controllers) -> datasets -> recording + results.
 
+pub mod budget;
 mod control;
 mod hammerstein_wiener;
 mod identify;
+pub mod prepare;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -20,9 +22,11 @@ use crate::record::{ExperimentSummary, Recorder, ResultsDir, Sink, Summary};
 use crate::report::traces::ControlTraces;
 use crate::report::StudyTraces;
 use crate::scenario::control::ControlPlantSpec;
-use crate::scenario::{Experiment, Scenario};
+use crate::scenario::Experiment;
+pub use budget::{IdentifyEstimate, Limits, RecordEstimate, ResourceEstimate};
 use control::{model_plant, run_control, FinalGains, IdentifiedModel};
 use identify::run_identify;
+pub use prepare::Scenario;
 
 /// How a run reports and where it writes.
 #[derive(Clone, Debug)]

@@ -9,8 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::controller::{ControllerSpec, PidSpec};
 use super::schema::ValueUnit;
-use super::units::RAD_PER_DEG;
-use crate::channel::{Channel, Unit};
+use crate::channel::Channel;
 use crate::config::Check;
 use crate::error::Result;
 use crate::scenario::signal::{SignalSpec, ValidSignal};
@@ -211,7 +210,7 @@ pub struct ControlRun {
 
 /// Check the controller sets and resolve every control run against the channels of its
 /// plant (`robot` or `model`: inputs, outputs).
-pub(super) fn resolve_controls(
+pub fn resolve_controls(
     check: &Check,
     sets: &[ControllerSetSpec],
     controls: &[ControlSpec],
@@ -365,15 +364,11 @@ pub(super) fn resolve_controls(
                     ));
                 };
                 let r = &c.references[ri];
-                let scale = match r.unit {
-                    ValueUnit::Si => 1.0,
-                    ValueUnit::Deg if outputs[output].unit == Unit::Rad => RAD_PER_DEG,
-                    ValueUnit::Deg => {
-                        return Err(check.error(
-                            &key("references"),
-                            format!("`{}` is not an angle: write it in SI", r.output),
-                        ))
-                    }
+                let Some(scale) = r.unit.to_si(outputs[output].unit) else {
+                    return Err(check.error(
+                        &key("references"),
+                        format!("`{}` is not an angle: write it in SI", r.output),
+                    ));
                 };
                 loops.push(ControlLoop {
                     input,

@@ -1,20 +1,22 @@
-//! Scenario files: schema, loading and validation into typed configuration.
+//! Scenario files: the schema every scenario and robot file deserialises into, and its
+//! validation into types that cannot be invalid. This is the spec layer: it imports only the
+//! leaves (units, channel, error, config, shape) and the model-family types of `ident` and
+//! `linsys` it deserialises into, never the runtime (`tests/layering.rs` keeps it so).
+//! `run::prepare` turns a validated file into a runnable `run::Scenario`.
 
-pub mod budget;
 pub mod control;
 pub mod controller;
 pub mod dataset;
-mod excitation;
+pub mod experiment;
 pub mod hammerstein_wiener;
 pub mod identify;
-pub mod load;
 pub mod preprocess;
 pub mod robot;
 pub mod schema;
 pub mod signal;
 pub mod sweep;
 pub mod units;
+pub mod validate;
 
-pub use budget::{IdentifyEstimate, Limits, RecordEstimate, ResourceEstimate};
-pub use load::{Experiment, InputDrive, Scenario};
+pub use experiment::{Experiment, InputDrive};
 pub use schema::ScenarioFile;

@@ -12,6 +12,8 @@ use super::controller::PidSpec;
 use super::dataset::DatasetFileSpec;
 use super::identify::IdentifySpec;
 use super::sweep::SweepSpec;
+use super::units::RAD_PER_DEG;
+use crate::channel::Unit;
 use crate::config::{DEFAULT_GRAVITY_M_S2, DEFAULT_PHYSICS_DT_SECS, DEFAULT_SAMPLE_TIME_SECS};
 use crate::scenario::signal::SignalSpec;
 
@@ -158,6 +160,18 @@ pub enum ValueUnit {
     Si,
     /// Degrees, for angle channels; converted to radians at load.
     Deg,
+}
+
+impl ValueUnit {
+    /// The factor from this unit to the SI unit of a channel in `unit`, or `None` where the
+    /// two do not go together (degrees on a channel that is not an angle).
+    pub fn to_si(self, unit: Unit) -> Option<f64> {
+        match self {
+            Self::Si => Some(1.0),
+            Self::Deg if unit == Unit::Rad => Some(RAD_PER_DEG),
+            Self::Deg => None,
+        }
+    }
 }
 
 /// Drive of one input: open loop (`signal` is the input) or closed loop (`signal` is the

@@ -13,8 +13,8 @@ use super::plan::{Case, SweepPlan};
 use super::table::{merge, CaseRecord, CaseStatus, SweepTable, CASE_FILE};
 use crate::error::{Error, Result};
 use crate::record::{write_atomic, Sink};
+use crate::run::Scenario;
 use crate::run::{run_scenario, RunOptions};
-use crate::scenario::Scenario;
 
 /// Shard `index` of `count` (0-based): the cases whose index is `index` modulo `count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

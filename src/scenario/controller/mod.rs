@@ -1,7 +1,5 @@
-//! The controller entry of a scenario: one tagged enum over all controllers, with validation
-//! and construction.
-
-use std::path::Path;
+//! The controller entry of a scenario: one tagged enum over all controllers, with its
+//! validation. Building the running controller is `control::ControllerBuild`.
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -19,7 +17,6 @@ pub use mrac::{AdaptiveGainSpec, MitMracSpec};
 pub use pid::PidSpec;
 
 use crate::config::Check;
-use crate::control::{Controller, FeedForward, GainSchedule, LyapunovMrac, MitMrac, Pid};
 use crate::error::Result;
 
 /// A controller, selected by `kind`.
@@ -59,25 +56,6 @@ impl ControllerSpec {
             Self::MracLyapunov(s) => s.validate(check, key),
             Self::FeedForward(s) => s.validate(check, key),
         }
-    }
-
-    /// A running controller at sample time `ts_secs`. Validates first (errors name the key
-    /// `controller`), so a spec that did not come through a scenario cannot build a
-    /// controller that divides by zero.
-    pub fn build(&self, ts_secs: f64) -> Result<Box<dyn Controller + Send>> {
-        let check = Check {
-            path: Path::new("controller"),
-            text: None,
-        };
-        check.positive("ts_secs", ts_secs)?;
-        self.validate(&check, "controller")?;
-        Ok(match self {
-            Self::Pid(s) => Box::new(Pid::new(s.clone(), ts_secs)),
-            Self::GainScheduled(s) => Box::new(GainSchedule::new(s.clone(), ts_secs)),
-            Self::MracMit(s) => Box::new(MitMrac::new(s.clone(), ts_secs)?),
-            Self::MracLyapunov(s) => Box::new(LyapunovMrac::new(s.clone(), ts_secs)?),
-            Self::FeedForward(s) => Box::new(FeedForward::new(s.clone(), ts_secs)),
-        })
     }
 
     /// The gains the running controller reports (its signals of kind `Gain`), in order.
@@ -135,10 +113,12 @@ const PID_GAINS: [&str; 3] = ["kp", "ki", "kd"];
 const LYAPUNOV_GAINS: [&str; 3] = ["k_x1", "k_x2", "k_r"];
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
+    use std::path::Path;
+
     use super::*;
 
-    const PID: &str = r#"
+    pub(crate) const PID: &str = r#"
 kind = "pid"
 kp = 2.0
 ki = 1.0
@@ -146,7 +126,7 @@ kd = 0.1
 output_limit = 12.0
 "#;
 
-    const GAIN_SCHEDULED: &str = r#"
+    pub(crate) const GAIN_SCHEDULED: &str = r#"
 kind = "gain_scheduled"
 variable = "direction"
 output_limit = 5.0
@@ -156,7 +136,7 @@ points = [
 ]
 "#;
 
-    const MRAC_MIT: &str = r#"
+    pub(crate) const MRAC_MIT: &str = r#"
 kind = "mrac_mit"
 wn_rad_s = 4.0
 zeta = 0.8
@@ -168,7 +148,7 @@ ki = { initial = 0.5, gamma = 1.0, min = 0.0, max = 10.0 }
 kd = { initial = 2.2, gamma = 2.0, min = 0.0, max = inf }
 "#;
 
-    const MRAC_LYAPUNOV: &str = r#"
+    pub(crate) const MRAC_LYAPUNOV: &str = r#"
 kind = "mrac_lyapunov"
 wn_rad_s = 4.0
 zeta = 0.8
@@ -179,48 +159,18 @@ k_x2 = { initial = -2.2, gamma = 100.0, min = -100.0, max = 100.0 }
 k_r = { initial = 8.0, gamma = 100.0, min = 0.0, max = 100.0 }
 "#;
 
-    const FEED_FORWARD: &str = r#"
+    pub(crate) const FEED_FORWARD: &str = r#"
 kind = "feed_forward"
 kv = 2.0
 kc = 0.5
 pid = { kp = 20.0, output_limit = 12.0, anti_windup = false }
 "#;
 
-    fn check() -> Check<'static> {
+    pub(crate) fn check() -> Check<'static> {
         Check {
             path: Path::new("s.toml"),
             text: None,
         }
-    }
-
-    #[test]
-    fn every_kind_round_trips_through_toml_and_builds() {
-        for (text, label) in [
-            (PID, "pid"),
-            (GAIN_SCHEDULED, "gain_scheduled"),
-            (MRAC_MIT, "mrac_mit"),
-            (MRAC_LYAPUNOV, "mrac_lyapunov"),
-            (FEED_FORWARD, "feed_forward"),
-        ] {
-            let spec: ControllerSpec = toml::from_str(text).unwrap();
-            assert_eq!(spec.label(), label);
-            let again: ControllerSpec = toml::from_str(&toml::to_string(&spec).unwrap()).unwrap();
-            assert_eq!(again, spec, "{label}");
-            spec.validate(&check(), "controller").unwrap();
-            let mut c = spec.build(0.01).unwrap();
-            let u = c.update(0.1, 0.0);
-            assert!(u.is_finite() && u.abs() <= c.output_limit(), "{label}: {u}");
-        }
-        let ControllerSpec::FeedForward(ff) =
-            toml::from_str::<ControllerSpec>(FEED_FORWARD).unwrap()
-        else {
-            panic!("feed_forward")
-        };
-        assert!(!ff.pid.anti_windup);
-        let ControllerSpec::Pid(pid) = toml::from_str::<ControllerSpec>(PID).unwrap() else {
-            panic!("pid")
-        };
-        assert!(pid.anti_windup, "anti-windup defaults to on");
     }
 
     #[test]
@@ -276,50 +226,6 @@ pid = { kp = 20.0, output_limit = 12.0, anti_windup = false }
 
         let m = message(&MRAC_MIT.replace("zeta = 0.8", "zeta = -0.8"));
         assert!(m.contains("controller.zeta"), "{m}");
-    }
-
-    #[test]
-    fn build_rejects_bad_specs_and_sample_times_without_panicking() {
-        let spec: ControllerSpec = toml::from_str(&PID.replace("kp = 2.0", "kp = nan")).unwrap();
-        assert!(spec.build(0.01).is_err());
-        let spec: ControllerSpec = toml::from_str(PID).unwrap();
-        assert!(spec.build(0.0).is_err());
-        assert!(spec.build(f64::NAN).is_err());
-    }
-
-    #[test]
-    fn gain_names_are_the_gains_the_controllers_report_and_start_from() {
-        for text in [PID, GAIN_SCHEDULED, MRAC_MIT, MRAC_LYAPUNOV, FEED_FORWARD] {
-            let spec: ControllerSpec = toml::from_str(text).unwrap();
-            let mut c = spec.build(0.01).unwrap();
-            c.update(0.1, 0.0);
-            let reported: Vec<&str> = c
-                .signals()
-                .iter()
-                .filter(|s| s.kind == crate::control::SignalKind::Gain)
-                .map(|s| s.name)
-                .collect();
-            assert_eq!(reported, spec.gain_names(), "{}", spec.label());
-            let start: Vec<(String, f64)> = spec
-                .startable_gain_names()
-                .iter()
-                .map(|n| (n.to_string(), 0.0))
-                .collect();
-            let mut c = spec.with_initial_gains(&start).build(0.01).unwrap();
-            c.update(0.0, 0.0);
-            for s in c.signals() {
-                if spec.startable_gain_names().contains(&s.name) {
-                    // 0 lies in every fixture's bounds and is no fixture's start value.
-                    assert_eq!(s.value, 0.0, "{} {}", spec.label(), s.name);
-                }
-            }
-        }
-        // Adapted gains stay in their bounds: kp's lower bound is 0.
-        let spec: ControllerSpec = toml::from_str(MRAC_MIT).unwrap();
-        let ControllerSpec::MracMit(m) = spec.with_initial_gains(&[("kp".into(), -3.0)]) else {
-            panic!("mrac_mit")
-        };
-        assert_eq!((m.kp.initial, m.ki.initial), (0.0, 0.5));
     }
 
     #[test]

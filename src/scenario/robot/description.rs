@@ -9,9 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use super::actuator::{ActuatorSpec, Friction};
 use super::sensor::SensorSpec;
+use super::urdf::RobotModel;
 use crate::config::{parse_toml, Check};
 use crate::error::{Error, Result};
-use crate::robot::urdf::RobotModel;
 
 /// The sidecar file (`robots/<name>/<name>.toml`).
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]

@@ -7,6 +7,7 @@ pub mod sensor;
 pub mod servomotor;
 pub mod tendon;
 pub mod tendon_disturbances;
+pub mod urdf;
 
 use std::path::Path;
 

@@ -4,9 +4,9 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::prbs::one;
+use super::prbs::validate_clocking;
 use crate::config::Check;
 use crate::error::Result;
-use crate::excite::prbs::validate_clocking;
 
 /// A new level, uniform in `[low, high]`, at the first sample and at every sample where the
 /// PRBS of the same `order`, `clock_samples` and `shift_clocks` switches; held in between.

@@ -1,11 +1,11 @@
-//! The `prbs` signal entry. The shift register and generation are in `excite::prbs`.
+//! The `prbs` signal entry and the register checks it shares with `aprbs`. The shift
+//! register and generation are in `excite::prbs`.
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::config::Check;
 use crate::error::Result;
-use crate::excite::prbs::validate_clocking;
 
 /// PRBS: `high` where the register outputs 1, `low` where it outputs 0. One period is
 /// `(2^order - 1) * clock_samples` samples with one more `high` clock than `low` clocks.
@@ -26,6 +26,11 @@ pub struct Prbs {
     pub high: f64,
 }
 
+/// Lowest supported register order (period 3 clocks).
+pub const MIN_ORDER: u32 = 2;
+/// Highest supported register order (period 2^24 - 1 clocks).
+pub const MAX_ORDER: u32 = 24;
+
 pub(crate) fn one() -> usize {
     1
 }
@@ -38,4 +43,23 @@ impl Prbs {
         check.finite(&format!("{key}.low"), self.low)?;
         check.finite(&format!("{key}.high"), self.high)
     }
+}
+
+/// The register order and clock of a `prbs` or `aprbs` entry.
+pub(crate) fn validate_clocking(
+    check: &Check,
+    key: &str,
+    order: u32,
+    clock_samples: usize,
+) -> Result<()> {
+    if !(MIN_ORDER..=MAX_ORDER).contains(&order) {
+        return Err(check.error(
+            &format!("{key}.order"),
+            format!("{order} must lie in [{MIN_ORDER}, {MAX_ORDER}]"),
+        ));
+    }
+    if clock_samples == 0 {
+        return Err(check.error(&format!("{key}.clock_samples"), "must be >= 1"));
+    }
+    Ok(())
 }

@@ -14,13 +14,13 @@
 use std::fmt;
 use std::path::Path;
 
-use super::hammerstein_wiener::{HwStageSpec, NonlinearitySpec};
-use super::identify::IdentifySpec;
-use super::schema::ScenarioFile;
 use crate::config::Check;
 use crate::data::{Dataset, Window};
 use crate::error::Result;
 use crate::ident::{LmOptions, Structure};
+use crate::scenario::hammerstein_wiener::{HwStageSpec, NonlinearitySpec};
+use crate::scenario::identify::IdentifySpec;
+use crate::scenario::schema::ScenarioFile;
 use crate::scenario::signal::Multisine;
 use crate::scenario::signal::SignalSpec;
 
@@ -660,7 +660,7 @@ impl ResourceEstimate {
                     let k = format!("{key}.disturbances[{j}].signal");
                     signals.push(signal_cost(&d.signal, n, ts, &k, &duration));
                 }
-                let robot = c.plant == super::control::ControlPlantSpec::Robot;
+                let robot = c.plant == crate::scenario::control::ControlPlantSpec::Robot;
                 let buffers = sum([
                     channels,
                     p.inputs,

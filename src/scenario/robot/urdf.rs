@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
 use crate::error::{Error, Result};
-use crate::plant::Shape;
+use crate::shape::Shape;
 
 /// Kind of a joint we can simulate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

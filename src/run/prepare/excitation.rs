@@ -1,9 +1,10 @@
 //! The excitation an experiment applies, generated from its random streams, and the
 //! scenario warnings that compare it between estimation and validation records.
 
-use super::load::{Experiment, Scenario};
+use super::Scenario;
 use crate::channel::Channel;
 use crate::engine::streams::{excitation, RecordStreams};
+use crate::scenario::Experiment;
 
 impl Experiment {
     /// The signal of each drive (the open-loop input, or the reference of a closed loop),
@@ -102,7 +103,7 @@ impl Scenario {
 
 #[cfg(test)]
 mod tests {
-    use crate::scenario::Scenario;
+    use crate::run::Scenario;
 
     /// A servomotor scenario: estimation record `est` (2 s) and validation record `val`
     /// (1 s) driven by the given signals, and an identification on them.
