@@ -8,7 +8,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::controller::{ControllerSpec, PidSpec};
-use super::schema::ValueUnit;
+use super::units::ValueUnit;
 use crate::channel::Channel;
 use crate::config::Check;
 use crate::error::Result;

@@ -12,8 +12,7 @@ use super::controller::PidSpec;
 use super::dataset::DatasetFileSpec;
 use super::identify::IdentifySpec;
 use super::sweep::SweepSpec;
-use super::units::RAD_PER_DEG;
-use crate::channel::Unit;
+pub use super::units::ValueUnit;
 use crate::config::{DEFAULT_GRAVITY_M_S2, DEFAULT_PHYSICS_DT_SECS, DEFAULT_SAMPLE_TIME_SECS};
 use crate::scenario::signal::SignalSpec;
 
@@ -149,29 +148,6 @@ pub struct ExperimentSpec {
     /// What drives each input; inputs not named here are held at 0.
     #[serde(default)]
     pub channels: Vec<ChannelSpec>,
-}
-
-/// The unit a signal's values are written in.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum ValueUnit {
-    /// The channel's own SI unit.
-    #[default]
-    Si,
-    /// Degrees, for angle channels; converted to radians at load.
-    Deg,
-}
-
-impl ValueUnit {
-    /// The factor from this unit to the SI unit of a channel in `unit`, or `None` where the
-    /// two do not go together (degrees on a channel that is not an angle).
-    pub fn to_si(self, unit: Unit) -> Option<f64> {
-        match self {
-            Self::Si => Some(1.0),
-            Self::Deg if unit == Unit::Rad => Some(RAD_PER_DEG),
-            Self::Deg => None,
-        }
-    }
 }
 
 /// Drive of one input: open loop (`signal` is the input) or closed loop (`signal` is the

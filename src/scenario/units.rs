@@ -5,12 +5,40 @@
 //! conversion is kept as a factor applied later, [`RAD_PER_DEG`], so the two can never
 //! disagree by a rounding.
 
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use crate::channel::Unit;
+
 /// Radians per degree, `PI / 180`.
 pub const RAD_PER_DEG: f64 = std::f64::consts::PI / 180.0;
 
 /// An angle in degrees as radians: `deg * (PI / 180)`, bit for bit `f64::to_radians`.
 pub fn deg_to_rad(deg: f64) -> f64 {
     deg * RAD_PER_DEG
+}
+
+/// The unit a signal's values are written in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ValueUnit {
+    /// The channel's own SI unit.
+    #[default]
+    Si,
+    /// Degrees, for angle channels; converted to radians at load.
+    Deg,
+}
+
+impl ValueUnit {
+    /// The factor from this unit to the SI unit of a channel in `unit`, or `None` where the
+    /// two do not go together (degrees on a channel that is not an angle).
+    pub fn to_si(self, unit: Unit) -> Option<f64> {
+        match self {
+            Self::Si => Some(1.0),
+            Self::Deg if unit == Unit::Rad => Some(RAD_PER_DEG),
+            Self::Deg => None,
+        }
+    }
 }
 
 #[cfg(test)]
