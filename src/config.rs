@@ -35,9 +35,8 @@ pub fn read_toml<T: DeserializeOwned>(path: &Path) -> Result<(T, String)> {
 pub fn parse_toml<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T> {
     toml::from_str(text).map_err(|e| Error::Toml {
         path: path.to_path_buf(),
-        // toml's message already reads "TOML parse error at line L, column C" with the
-        // offending line and the key or the expected values.
-        error: TomlError(e),
+        // Line, column, the parser's message and the offending cell, on one line.
+        error: TomlError::new(e, text),
     })
 }
 

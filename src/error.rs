@@ -269,20 +269,59 @@ impl Error {
     }
 }
 
-/// The TOML parser's error (in `.0`), displayed without its trailing newline; its `source`
-/// is the parser error's own.
+/// The TOML parser's error, displayed on one line as where, what and the offending cell
+/// (at most 40 characters of it): never the file's whole line, which could be anything (a
+/// scenario may name a file it should not read). Its `source` is the parser error's own.
 #[derive(Debug)]
-pub struct TomlError(pub toml::de::Error);
+pub struct TomlError {
+    /// The parser's error (boxed: it is large, and every `Result` of the crate carries it).
+    pub error: Box<toml::de::Error>,
+    /// `TOML parse error at line L, column C: message (at `cell`)`.
+    shown: String,
+}
+
+/// The most of an offending cell an error quotes [characters].
+const MAX_CELL_CHARS: usize = 40;
+
+impl TomlError {
+    /// The parser's `error` on `text` (the text it parsed, for the offending cell).
+    pub fn new(error: toml::de::Error, text: &str) -> Self {
+        let full = error.to_string();
+        let at = full
+            .lines()
+            .next()
+            .filter(|l| l.starts_with("TOML parse error at"))
+            .unwrap_or("TOML parse error");
+        let mut bare = error.clone();
+        bare.set_input(None);
+        let what = bare.to_string().trim_end().replace('\n', ", ");
+        let cell = error
+            .span()
+            .and_then(|s| text.get(s))
+            .and_then(|c| c.lines().next())
+            .map(str::trim)
+            .filter(|c| !c.is_empty())
+            .map_or(String::new(), |c| {
+                let short: String = c.chars().take(MAX_CELL_CHARS).collect();
+                let more = if short.len() < c.len() { "..." } else { "" };
+                format!(" (at `{short}{more}`)")
+            });
+        Self {
+            error: Box::new(error),
+            shown: format!("{at}: {what}{cell}"),
+        }
+    }
+}
 
 impl std::fmt::Display for TomlError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.0.to_string().trim_end())
+        f.write_str(&self.shown)
     }
 }
 
 impl std::error::Error for TomlError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        std::error::Error::source(&self.0)
+        std::error::Error::source(self.error.as_ref())
     }
 }
 

@@ -622,9 +622,10 @@ fn bad_gains_from_names_its_key() {
             "does not run the controller set `mrac` (whose gains `mrac_fixed` starts from)",
         ),
         (
+            // The key and the offending cell are named, never the file's whole line.
             base.replacen("gains_from = \"mrac\"", "gains_from = 3", 1),
-            "gains_from = 3",
-            "expected a string",
+            "controllers.gains_from",
+            "expected a string, in `controllers.gains_from` (at `3`)",
         ),
     ] {
         let msg = load_error(&broken);

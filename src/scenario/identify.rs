@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::hammerstein_wiener::HwStageSpec;
 use super::preprocess::PreprocessSpec;
-use crate::config::Check;
+use crate::config::{valid_name, Check};
 use crate::error::Result;
 use crate::ident::search::{SearchSpace, Selection};
 use crate::ident::Horizon;
@@ -94,12 +94,7 @@ impl IdentifySpec {
     /// datasets.
     pub fn validate(&self, check: &Check, key: &str, records: &[&str]) -> Result<()> {
         let k = |f: &str| format!("{key}.{f}");
-        if self.name.is_empty()
-            || !self
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
-        {
+        if !valid_name(&self.name) {
             return Err(check.error(
                 &k("name"),
                 "use letters, digits, `-` and `_` only (it names a file)",
@@ -127,6 +122,24 @@ impl IdentifySpec {
         if let Some(p) = &self.preprocess {
             p.validate(check, &k("preprocess"))?;
         }
+        self.validate_search(check, &k)?;
+        if self.integrating_output {
+            self.validate_integrating(check, &k)?;
+        }
+        if let Some(hw) = &self.hammerstein_wiener {
+            hw.validate(
+                check,
+                &k("hammerstein_wiener"),
+                self.inputs.len(),
+                &self.validation_names(),
+            )?;
+        }
+        // The candidate count is bounded with the scenario's resources (`run::budget`).
+        Ok(())
+    }
+
+    /// Inputs, structures, order ranges and the selection rule of the search.
+    fn validate_search(&self, check: &Check, k: &dyn Fn(&str) -> String) -> Result<()> {
         if self.inputs.is_empty() {
             return Err(check.error(&k("inputs"), "name at least one input channel"));
         }
@@ -163,37 +176,31 @@ impl IdentifySpec {
         {
             return Err(check.error(&k("select"), "selection by validation fit needs `validation = [\"<record>\"]` or `estimation_fraction`, or choose select = \"aic\", \"bic\" or \"fpe\""));
         }
-        if self.integrating_output {
-            if self.structures.contains(&Structure::Fir) {
-                return Err(check.error(
-                    &k("integrating_output"),
-                    "a FIR model has no A or F to carry the integrator; search arx, armax or oe",
-                ));
-            }
-            if self.prediction_steps.is_some() {
-                return Err(check.error(
-                    &k("integrating_output"),
-                    "integrating outputs are scored on free-run simulation; drop prediction_steps",
-                ));
-            }
-            if let Some(hw) = &self.hammerstein_wiener {
-                if hw.output_nonlinearity != super::hammerstein_wiener::NonlinearitySpec::Identity {
-                    return Err(check.error(
-                        &k("hammerstein_wiener.output_nonlinearity"),
-                        "with integrating_output the output nonlinearity must be identity (it would act before the integrator)",
-                    ));
-                }
-            }
+        Ok(())
+    }
+
+    /// What an integrating output rules out: FIR, k-step scoring, an output nonlinearity.
+    fn validate_integrating(&self, check: &Check, k: &dyn Fn(&str) -> String) -> Result<()> {
+        if self.structures.contains(&Structure::Fir) {
+            return Err(check.error(
+                &k("integrating_output"),
+                "a FIR model has no A or F to carry the integrator; search arx, armax or oe",
+            ));
+        }
+        if self.prediction_steps.is_some() {
+            return Err(check.error(
+                &k("integrating_output"),
+                "integrating outputs are scored on free-run simulation; drop prediction_steps",
+            ));
         }
         if let Some(hw) = &self.hammerstein_wiener {
-            hw.validate(
-                check,
-                &k("hammerstein_wiener"),
-                self.inputs.len(),
-                &self.validation_names(),
-            )?;
+            if hw.output_nonlinearity != super::hammerstein_wiener::NonlinearitySpec::Identity {
+                return Err(check.error(
+                    &k("hammerstein_wiener.output_nonlinearity"),
+                    "with integrating_output the output nonlinearity must be identity (it would act before the integrator)",
+                ));
+            }
         }
-        // The candidate count is bounded with the scenario's resources (`super::budget`).
         Ok(())
     }
 

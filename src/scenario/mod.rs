@@ -4,6 +4,7 @@
 //! `linsys` it deserialises into, never the runtime (`tests/layering.rs` keeps it so).
 //! `run::prepare` turns a validated file into a runnable `run::Scenario`.
 
+pub mod access;
 pub mod control;
 pub mod controller;
 pub mod dataset;

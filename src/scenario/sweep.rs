@@ -233,81 +233,109 @@ pub fn apply_override(
 ) -> Result<String, String> {
     let mut doc: DocumentMut = text.parse().map_err(|e| format!("{e}"))?;
     let value = toml_value(value)?;
+    let Some((last, parents)) = path.segments.split_last() else {
+        return Err("the key path is empty".into());
+    };
     let mut node: &mut Item = doc.as_item_mut();
     let mut walked = String::new();
-    let n = path.segments.len();
-    for (i, seg) in path.segments.iter().enumerate() {
-        let last = i + 1 == n;
-        let here = if walked.is_empty() {
-            "the file".to_string()
-        } else {
-            format!("`{walked}`")
-        };
-        match seg {
-            Segment::Key(k) => {
-                if !node.is_table_like() {
-                    return Err(format!("{here} is a {}, not a table", node.type_name()));
-                }
-                if last {
-                    set_key(node, k, value)?;
-                    return Ok(doc.to_string());
-                }
-                if node.get(k.as_str()).is_none() {
-                    // A table omitted in the file (all defaults) is created.
-                    match node {
-                        Item::Table(t) => {
-                            let mut sub = Table::new();
-                            sub.set_implicit(true);
-                            t.insert(k, Item::Table(sub));
-                        }
-                        _ => set_key(node, k, toml_edit::Value::InlineTable(Default::default()))?,
-                    }
-                }
-                walked = join(&walked, k);
-                node = node
-                    .get_mut(k.as_str())
-                    .ok_or_else(|| format!("`{walked}` cannot be reached"))?;
+    for seg in parents {
+        node = descend(node, seg, &mut walked)?;
+    }
+    let here = describe(&walked);
+    match last {
+        Segment::Key(k) => {
+            if !node.is_table_like() {
+                return Err(format!("{here} is a {}, not a table", node.type_name()));
             }
-            Segment::Index(idx) => {
-                let len = array_len(node).ok_or_else(|| format!("{here} is not an array"))?;
-                if *idx >= len {
-                    return Err(format!("{here} has {len} elements, no [{idx}]"));
-                }
-                walked = format!("{walked}[{idx}]");
-                if last {
-                    *node
-                        .get_mut(*idx)
-                        .ok_or_else(|| format!("`{walked}` cannot be reached"))? =
-                        Item::Value(value);
-                    return Ok(doc.to_string());
-                }
-                node = node
-                    .get_mut(*idx)
-                    .ok_or_else(|| format!("`{walked}` cannot be reached"))?;
+            set_key(node, k, value)?;
+        }
+        Segment::Index(idx) => {
+            let len = array_len(node).ok_or_else(|| format!("{here} is not an array"))?;
+            if *idx >= len {
+                return Err(format!("{here} has {len} elements, no [{idx}]"));
             }
-            Segment::Named(name) => {
-                let len = array_len(node).ok_or_else(|| format!("{here} is not an array"))?;
-                let found = (0..len).find(|j| {
-                    node.get(*j).is_some_and(|e| {
-                        ["name", "joint"]
-                            .iter()
-                            .any(|f| e.get(*f).and_then(Item::as_str) == Some(name.as_str()))
-                    })
-                });
-                let Some(j) = found else {
-                    return Err(format!("{here} has no element with name `{name}`"));
-                };
-                walked = format!("{walked}[{name}]");
-                if last {
-                    return Err(format!("`{walked}` is a whole table: name one of its keys"));
-                }
-                node = node
-                    .get_mut(j)
-                    .ok_or_else(|| format!("`{walked}` cannot be reached"))?;
-            }
+            let at = format!("{walked}[{idx}]");
+            *node
+                .get_mut(*idx)
+                .ok_or_else(|| format!("`{at}` cannot be reached"))? = Item::Value(value);
+        }
+        Segment::Named(name) => {
+            element_named(node, name, &here)?;
+            return Err(format!(
+                "`{walked}[{name}]` is a whole table: name one of its keys"
+            ));
         }
     }
-    Err("the key path is empty".into())
+    Ok(doc.to_string())
+}
+
+/// How a message names the node reached so far: "the file" or `` `a.b[0]` ``.
+fn describe(walked: &str) -> String {
+    if walked.is_empty() {
+        "the file".to_string()
+    } else {
+        format!("`{walked}`")
+    }
+}
+
+/// One step down the key path from `node` (not the last step); `walked` grows by the step.
+/// A table omitted in the file (all defaults) is created on the way.
+fn descend<'a>(
+    node: &'a mut Item,
+    seg: &Segment,
+    walked: &mut String,
+) -> Result<&'a mut Item, String> {
+    let here = describe(walked);
+    let index = match seg {
+        Segment::Key(k) => {
+            if !node.is_table_like() {
+                return Err(format!("{here} is a {}, not a table", node.type_name()));
+            }
+            if node.get(k.as_str()).is_none() {
+                match node {
+                    Item::Table(t) => {
+                        let mut sub = Table::new();
+                        sub.set_implicit(true);
+                        t.insert(k, Item::Table(sub));
+                    }
+                    _ => set_key(node, k, toml_edit::Value::InlineTable(Default::default()))?,
+                }
+            }
+            *walked = join(walked, k);
+            return node
+                .get_mut(k.as_str())
+                .ok_or_else(|| format!("`{walked}` cannot be reached"));
+        }
+        Segment::Index(idx) => {
+            let len = array_len(node).ok_or_else(|| format!("{here} is not an array"))?;
+            if *idx >= len {
+                return Err(format!("{here} has {len} elements, no [{idx}]"));
+            }
+            *walked = format!("{walked}[{idx}]");
+            *idx
+        }
+        Segment::Named(name) => {
+            let j = element_named(node, name, &here)?;
+            *walked = format!("{walked}[{name}]");
+            j
+        }
+    };
+    node.get_mut(index)
+        .ok_or_else(|| format!("`{walked}` cannot be reached"))
+}
+
+/// The index of the array element whose `name` (or `joint`) is `name`.
+fn element_named(node: &Item, name: &str, here: &str) -> Result<usize, String> {
+    let len = array_len(node).ok_or_else(|| format!("{here} is not an array"))?;
+    (0..len)
+        .find(|j| {
+            node.get(*j).is_some_and(|e| {
+                ["name", "joint"]
+                    .iter()
+                    .any(|f| e.get(*f).and_then(Item::as_str) == Some(name))
+            })
+        })
+        .ok_or_else(|| format!("{here} has no element with name `{name}`"))
 }
 
 fn join(walked: &str, k: &str) -> String {

@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use super::access::Access;
 use super::robot::Robot;
 use super::schema::{DriveSpec, ScenarioFile};
 use super::sweep::{Overrides, Target};
@@ -92,7 +93,13 @@ pub fn check_without_robot(check: &Check, file: &ScenarioFile) -> Result<()> {
 
 /// The robot file at `robot_path` (the scenario's `robot` key, resolved), with `overrides`
 /// applied to its text.
-pub fn read_robot(check: &Check, robot_path: &Path, overrides: &Overrides) -> Result<Robot> {
+pub fn read_robot(
+    check: &Check,
+    robot_path: &Path,
+    overrides: &Overrides,
+    access: &Access,
+) -> Result<Robot> {
+    confine(check, "robot", robot_path, access)?;
     let robot_text = std::fs::read_to_string(robot_path).map_err(|e| {
         check.unreadable(
             "robot",
@@ -103,7 +110,16 @@ pub fn read_robot(check: &Check, robot_path: &Path, overrides: &Overrides) -> Re
         )
     })?;
     let robot_text = overrides.apply(Target::Robot, &robot_text, check.path)?;
-    Robot::from_text(robot_path, robot_text)
+    Robot::from_text_within(robot_path, robot_text, access)
+}
+
+/// `path` (named by `key`) if `access` allows it: else an error naming the key, the resolved
+/// path and the rule.
+pub fn confine(check: &Check, key: &str, path: &Path, access: &Access) -> Result<()> {
+    access
+        .confine(path)
+        .map(|_| ())
+        .map_err(|o| check.error(key, format!("`{}` {o}", path.display())))
 }
 
 /// `[simulation]`: steps, sample time, iterations, gravity, and the keys that apply to arms.

@@ -14,6 +14,7 @@ use crate::data::{load_dataset, Dataset};
 use crate::engine::streams::{RandomStreams, RecordStreams};
 use crate::error::{Error, Result};
 use crate::plant::Plant;
+use crate::scenario::access::Access;
 use crate::scenario::control::{resolve_controls, ControlPlantSpec, ControlRun};
 use crate::scenario::experiment::{
     model_channels, resolve_experiment, resolve_initial_positions, Experiment,
@@ -21,7 +22,7 @@ use crate::scenario::experiment::{
 use crate::scenario::robot::Robot;
 use crate::scenario::sweep::Overrides;
 use crate::scenario::validate::{
-    check_dataset_entry, check_identify, check_simulation, check_top, check_without_robot,
+    check_dataset_entry, check_identify, check_simulation, check_top, check_without_robot, confine,
     read_robot, read_scenario,
 };
 use crate::scenario::ScenarioFile;
@@ -66,6 +67,18 @@ impl Scenario {
     /// [`Scenario::load_with`] refusing what would exceed `limits` (estimated from the file
     /// before anything per sample is allocated), with an error naming the key at fault.
     pub fn load_with_limits(path: &Path, overrides: &Overrides, limits: &Limits) -> Result<Self> {
+        Self::load_with_access(path, overrides, limits, &[])
+    }
+
+    /// [`Scenario::load_with_limits`] also reading files in the `allowed` folders (as
+    /// `--allow-path` gives them); see `scenario::access` for the rule.
+    pub fn load_with_access(
+        path: &Path,
+        overrides: &Overrides,
+        limits: &Limits,
+        allowed: &[PathBuf],
+    ) -> Result<Self> {
+        let access = Access::around(path, allowed);
         let (text, file) = read_scenario(path, overrides)?;
         let check = Check {
             path,
@@ -77,6 +90,7 @@ impl Scenario {
         for (i, spec) in file.datasets.iter().enumerate() {
             check_dataset_entry(&check, &file, i)?;
             let key = format!("datasets[{i}].file");
+            confine(&check, &key, &base.join(&spec.file), &access)?;
             check_data_file(&check, &key, &base.join(&spec.file), limits)?;
             datasets.push(load_dataset(spec, base)?);
         }
@@ -98,7 +112,7 @@ impl Scenario {
                 resources,
             });
         };
-        let robot = read_robot(&check, &base.join(robot_file), overrides)?;
+        let robot = read_robot(&check, &base.join(robot_file), overrides, &access)?;
         check_simulation(&check, &file, &robot)?;
         // The channels come from the plant itself, so scenarios and plants cannot disagree.
         let probe = plant::build(&robot, &file, &[], &RecordStreams::default())?;

@@ -12,6 +12,7 @@ use super::sensor::SensorSpec;
 use super::urdf::RobotModel;
 use crate::config::{parse_toml, Check};
 use crate::error::{Error, Result};
+use crate::scenario::access::Access;
 
 /// The sidecar file (`robots/<name>/<name>.toml`).
 #[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
@@ -73,6 +74,11 @@ impl RobotDescription {
 
     /// Validate a robot file's text; `path` names it in errors and anchors relative paths.
     pub fn from_text(path: &Path, text: String) -> Result<Self> {
+        Self::from_text_within(path, text, &Access::around(path, &[]))
+    }
+
+    /// [`RobotDescription::from_text`] reading only the URDF and meshes `access` allows.
+    pub fn from_text_within(path: &Path, text: String, access: &Access) -> Result<Self> {
         let file: RobotFile = parse_toml(&text, path)?;
         let check = Check {
             path,
@@ -80,9 +86,12 @@ impl RobotDescription {
         };
         let base = path.parent().unwrap_or(Path::new("."));
         let urdf_path = base.join(&file.urdf);
+        access
+            .confine(&urdf_path)
+            .map_err(|o| check.error("urdf", format!("`{}` {o}", file.urdf.display())))?;
         let urdf_text = std::fs::read_to_string(&urdf_path)
             .map_err(|e| check.unreadable("urdf", "URDF file", &urdf_path, "", e))?;
-        let model = RobotModel::from_urdf_str(&urdf_text, &urdf_path)?;
+        let model = RobotModel::from_urdf_str_within(&urdf_text, &urdf_path, access)?;
         let mut joint_index = Vec::with_capacity(file.joints.len());
         let mut names = HashSet::new();
         for (i, j) in file.joints.iter().enumerate() {

@@ -15,6 +15,7 @@ pub use description::{JointSpec, RobotDescription, RobotFile};
 pub use servomotor::ServomotorDescription;
 pub use tendon::TendonDescription;
 
+use super::access::Access;
 use crate::config::parse_toml;
 use crate::error::{Error, Result};
 
@@ -48,16 +49,23 @@ impl Robot {
     /// Load a robot file's text (e.g. with sweep overrides applied); `path` names it in
     /// errors and anchors the paths it holds.
     pub fn from_text(path: &Path, text: String) -> Result<Self> {
+        Self::from_text_within(path, text, &Access::around(path, &[]))
+    }
+
+    /// [`Robot::from_text`] reading only files (a URDF, its meshes) that `access` allows.
+    pub fn from_text_within(path: &Path, text: String, access: &Access) -> Result<Self> {
         let table: toml::Table = parse_toml(&text, path)?;
         let kind: KindOnly =
             toml::Value::Table(table)
                 .try_into()
                 .map_err(|e: toml::de::Error| Error::Toml {
                     path: path.to_path_buf(),
-                    error: crate::error::TomlError(e),
+                    error: crate::error::TomlError::new(e, &text),
                 })?;
         match kind.kind.as_deref() {
-            None | Some("arm") => Ok(Self::Arm(RobotDescription::from_text(path, text)?)),
+            None | Some("arm") => Ok(Self::Arm(RobotDescription::from_text_within(
+                path, text, access,
+            )?)),
             Some("tendon") => Ok(Self::Tendon(TendonDescription::from_text(path, text)?)),
             Some("servomotor") => Ok(Self::Servomotor(ServomotorDescription::from_text(
                 path, text,

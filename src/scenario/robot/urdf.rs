@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
 use crate::error::{Error, Result};
+use crate::scenario::access::{Access, PACKAGE_PATH_ENVS};
 use crate::shape::Shape;
 
 /// Kind of a joint we can simulate.
@@ -104,6 +105,12 @@ impl RobotModel {
 
     /// Parse and validate URDF text; `path` is only used in messages.
     pub fn from_urdf_str(text: &str, path: &Path) -> Result<Self> {
+        Self::from_urdf_str_within(text, path, &Access::around(path, &[]))
+    }
+
+    /// [`RobotModel::from_urdf_str`] drawing only meshes that `access` allows (any other is
+    /// an error naming the link and the file).
+    pub fn from_urdf_str_within(text: &str, path: &Path, access: &Access) -> Result<Self> {
         let bad = |message: String| Error::Urdf {
             path: path.to_path_buf(),
             message,
@@ -128,7 +135,7 @@ impl RobotModel {
         };
         let mut links = Vec::with_capacity(robot.links.len());
         let mut warnings = Vec::new();
-        let meshes = MeshResolver::new(path);
+        let meshes = MeshResolver::new(path).within(access.clone());
         for l in &robot.links {
             let (link, w) = convert_link(l, &robot.materials, &meshes)
                 .map_err(|m| bad(format!("link `{}`: {m}", l.name)))?;
@@ -226,12 +233,14 @@ pub struct MeshResolver {
     urdf: PathBuf,
     folder: PathBuf,
     package_path: Vec<PathBuf>,
+    /// Where a found mesh may lie; `None` reads any.
+    access: Option<Access>,
 }
 
 impl MeshResolver {
     /// Resolver for meshes of the URDF at `urdf`, with the package path from the environment.
     pub fn new(urdf: &Path) -> Self {
-        let package_path = ["PLANTBENCH_PACKAGE_PATH", "ROS_PACKAGE_PATH"]
+        let package_path = PACKAGE_PATH_ENVS
             .iter()
             .filter_map(std::env::var_os)
             .flat_map(|v| std::env::split_paths(&v).collect::<Vec<_>>())
@@ -251,7 +260,31 @@ impl MeshResolver {
             urdf: urdf.to_path_buf(),
             folder,
             package_path,
+            access: None,
         }
+    }
+
+    /// This resolver refusing meshes outside what `access` allows.
+    pub fn within(self, access: Access) -> Self {
+        Self {
+            access: Some(access),
+            ..self
+        }
+    }
+
+    /// A found mesh checked against the allowed roots: an error naming the file and the rule.
+    fn confine(&self, filename: &str, found: &Path) -> std::result::Result<(), String> {
+        let Some(access) = &self.access else {
+            return Ok(());
+        };
+        let judged = if filename.starts_with("package://") {
+            access.confine_package(found)
+        } else {
+            access.confine(found)
+        };
+        judged
+            .map(|_| ())
+            .map_err(|o| format!("mesh file `{filename}` {o}"))
     }
 
     /// The candidate files for a URDF `filename`, in search order.
@@ -308,7 +341,10 @@ fn mesh_shape(
         None => Vector3::new(1.0, 1.0, 1.0),
     };
     let path = match meshes.resolve(filename, link) {
-        Ok(p) => p,
+        Ok(p) => {
+            meshes.confine(filename, &p)?;
+            p
+        }
         Err(w) => return Ok(Err(w)),
     };
     let ext = path
@@ -352,7 +388,58 @@ fn convert_link(
     materials: &[urdf_rs::Material],
     meshes: &MeshResolver,
 ) -> Result<(Link, Vec<String>), String> {
-    let i = &l.inertial;
+    let inertial = convert_inertial(&l.inertial)?;
+    // What a link looks like is its <visual>; collisions are a coarse stand-in, drawn only
+    // for a link without visuals.
+    let drawn: Vec<Drawn> = if l.visual.is_empty() {
+        l.collision
+            .iter()
+            .map(|c| (&c.origin, &c.geometry, None, "collision"))
+            .collect()
+    } else {
+        l.visual
+            .iter()
+            .map(|v| (&v.origin, &v.geometry, v.material.as_ref(), "visual"))
+            .collect()
+    };
+    let mut shapes = Vec::new();
+    let mut warnings = Vec::new();
+    for (origin, geometry, material, what) in drawn {
+        let origin = pose(origin, &format!("{what} origin"))?;
+        let shape = match geometry {
+            urdf_rs::Geometry::Mesh { filename, scale } => {
+                let rgba = material_rgba(material, materials);
+                match mesh_shape(filename, scale.as_ref(), rgba, &l.name, meshes)? {
+                    Ok(shape) => shape,
+                    Err(warning) => {
+                        warnings.push(warning);
+                        continue;
+                    }
+                }
+            }
+            primitive => primitive_shape(primitive)?,
+        };
+        shapes.push(LinkShape { origin, shape });
+    }
+    let link = Link {
+        name: l.name.clone(),
+        inertial,
+        shapes,
+    };
+    Ok((link, warnings))
+}
+
+/// A drawn element of a link: origin, geometry, material and which element it is.
+type Drawn<'a> = (
+    &'a urdf_rs::Pose,
+    &'a urdf_rs::Geometry,
+    Option<&'a urdf_rs::Material>,
+    &'static str,
+);
+
+/// A link's `<inertial>` in its own frame: a finite mass >= 0 and, for a massive link, an
+/// inertia that is positive definite and obeys the triangle inequality.
+fn convert_inertial(i: &urdf_rs::Inertial) -> Result<Inertial, String> {
     let mass_kg = i.mass.value;
     if !(mass_kg.is_finite() && mass_kg >= 0.0) {
         return Err(format!("mass {mass_kg} must be a finite number >= 0"));
@@ -377,66 +464,34 @@ fn convert_link(
             ));
         }
     }
-    // What a link looks like is its <visual>; collisions are a coarse stand-in, drawn only
-    // for a link without visuals.
-    let drawn: Vec<(
-        &urdf_rs::Pose,
-        &urdf_rs::Geometry,
-        Option<&urdf_rs::Material>,
-        &str,
-    )> = if l.visual.is_empty() {
-        l.collision
-            .iter()
-            .map(|c| (&c.origin, &c.geometry, None, "collision"))
-            .collect()
-    } else {
-        l.visual
-            .iter()
-            .map(|v| (&v.origin, &v.geometry, v.material.as_ref(), "visual"))
-            .collect()
-    };
-    let mut shapes = Vec::new();
-    let mut warnings = Vec::new();
-    for (origin, geometry, material, what) in drawn {
-        let origin = pose(origin, &format!("{what} origin"))?;
-        let shape = match geometry {
-            urdf_rs::Geometry::Box { size } => {
-                let s = finite3(&size.0, "box size")?;
-                Shape::Box {
-                    half_extents: [(s.x / 2.0) as f32, (s.y / 2.0) as f32, (s.z / 2.0) as f32],
-                }
+    Ok(Inertial {
+        mass_kg,
+        com_m: origin.translation.vector,
+        inertia_kg_m2,
+    })
+}
+
+/// A box, cylinder (or capsule, drawn as its cylinder) or sphere.
+fn primitive_shape(geometry: &urdf_rs::Geometry) -> Result<Shape, String> {
+    Ok(match geometry {
+        urdf_rs::Geometry::Box { size } => {
+            let s = finite3(&size.0, "box size")?;
+            Shape::Box {
+                half_extents: [(s.x / 2.0) as f32, (s.y / 2.0) as f32, (s.z / 2.0) as f32],
             }
-            urdf_rs::Geometry::Cylinder { radius, length }
-            | urdf_rs::Geometry::Capsule { radius, length } => Shape::Cylinder {
-                radius: *radius as f32,
-                length: *length as f32,
-            },
-            urdf_rs::Geometry::Sphere { radius } => Shape::Sphere {
-                radius: *radius as f32,
-            },
-            urdf_rs::Geometry::Mesh { filename, scale } => {
-                let rgba = material_rgba(material, materials);
-                match mesh_shape(filename, scale.as_ref(), rgba, &l.name, meshes)? {
-                    Ok(shape) => shape,
-                    Err(warning) => {
-                        warnings.push(warning);
-                        continue;
-                    }
-                }
-            }
-        };
-        shapes.push(LinkShape { origin, shape });
-    }
-    let link = Link {
-        name: l.name.clone(),
-        inertial: Inertial {
-            mass_kg,
-            com_m: origin.translation.vector,
-            inertia_kg_m2,
+        }
+        urdf_rs::Geometry::Cylinder { radius, length }
+        | urdf_rs::Geometry::Capsule { radius, length } => Shape::Cylinder {
+            radius: *radius as f32,
+            length: *length as f32,
         },
-        shapes,
-    };
-    Ok((link, warnings))
+        urdf_rs::Geometry::Sphere { radius } => Shape::Sphere {
+            radius: *radius as f32,
+        },
+        urdf_rs::Geometry::Mesh { .. } => {
+            return Err("a mesh is not a primitive shape".into());
+        }
+    })
 }
 
 fn convert_joint(j: &urdf_rs::Joint, parent: usize, child: usize) -> Result<Joint, String> {
