@@ -11,6 +11,7 @@
 //!   cargo bench --bench ident -- hw      only the sections whose key contains `hw`
 //!
 //! Section keys: `arx-grid`, `armax-pem`, `tendon-grid`, `hw-silverbox`, `hw-scara`.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 use std::time::Instant;
 

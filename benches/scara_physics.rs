@@ -8,6 +8,7 @@
 //!   cargo bench --bench scara_physics
 //!   cargo bench --bench scara_physics -- --table-only   (no criterion group)
 //!   cargo bench --bench scara_physics -- --profile SECS (step the shipped default only)
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 use std::fmt::Write as _;
 use std::hint::black_box;

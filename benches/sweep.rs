@@ -4,6 +4,7 @@
 //! - `compare` over 1000 case folders (target: under 1 s).
 //!
 //! `cargo bench --bench sweep` (about 4 minutes here); `SWEEP_BENCH_CASES=4` for a quick look.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 use std::path::Path;
 use std::time::Instant;

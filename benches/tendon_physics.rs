@@ -6,6 +6,7 @@
 //! is how far the two chains' tips are apart after the same 9 s of input, in % of the section.
 //!
 //!   cargo bench --bench tendon_physics
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 use std::hint::black_box;
 use std::time::Instant;

@@ -1,5 +1,6 @@
 //! The binary on bad input: every case exits non-zero with a clear message, never a panic,
 //! and never damages results already written.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,5 +1,6 @@
 //! `plantbench compare` on hand-made result folders with known fits (means, t intervals and
 //! paired differences computed here independently), and `--baseline` regression checks.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! The `[[control]]` and Hammerstein-Wiener stages of scenarios: metrics recomputed from the
 //! recorded data by their definitions, payload changes, the HW stage's files, and bad input
 //! that names its key.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! Errors keep their causes as `source` and say each once: a missing scenario, robot file,
 //! URDF or data file names the file and the OS error exactly once, through the library's
 //! report and the binary's message.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

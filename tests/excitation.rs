@@ -1,4 +1,5 @@
 //! The shipped excitation experiments do what the studies prescribe.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

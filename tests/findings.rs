@@ -3,6 +3,7 @@
 //! 100..109 (the scenarios were tuned on their own `seed`, none of these), compares the
 //! cases, and asserts where the paired 95 % intervals lie, as README and
 //! `results/COMPARISON.md` state them.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

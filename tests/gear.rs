@@ -5,6 +5,7 @@
 //! - motoring: `J qdd = eta (tau_0 - c qd) - b qd - Fc sgn qd`;
 //! - back-driven: `J qdd = (tau_0 - c qd) / eta_b - b qd - Fc sgn qd + load`;
 //! - so each stretch is first order, with `T = J / (eta c + b)` or `J / (c / eta_b + b)`.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

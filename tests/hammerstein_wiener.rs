@@ -3,6 +3,7 @@
 //! the held-out records better than that linear model, scored the same way (free run from
 //! zero initial conditions). The margin is small: the Duffing stiffness sits inside a feedback
 //! loop, which static nonlinearities around a linear block can only approximate.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,5 +1,6 @@
 //! The identify stage end to end, through scenario files: measured data with its golden ARX
 //! value, ARMAX never worse than ARX, failing candidates kept in the table, bad requests.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! The spec layer imports nothing above it: every module under `src/scenario/` may name only
 //! the leaves and the model-family types it deserialises into, by `use` or by an inline
 //! `crate::...` path. A new upward import fails here with the file, line and module.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -2,6 +2,7 @@
 //! search grid or network fails when it loads (library, `plantbench check` and `run`), fast,
 //! with an error naming the key, and without allocating what it asks for; the shipped
 //! scenarios' estimates are printed and within the limits.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,5 +1,6 @@
 //! The inputs that used to panic (empty levels, a probability of 1.5, NaN bounds, min > max)
 //! are errors or bounded values through the public API, never panics.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 use std::panic::catch_unwind;
 use std::path::Path;

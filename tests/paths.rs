@@ -2,6 +2,7 @@
 //! folders allowed with `--allow-path` / `PLANTBENCH_ALLOW_PATH`, judged on the resolved
 //! path (absolute, `..`, symlinks), with errors naming the key, the resolved path and the
 //! rule; and errors about a file's content quote at most the offending cell.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,5 +1,6 @@
 //! The simulated SCARA against independent references: closed-form two-link dynamics
 //! integrated by RK4, energy conservation, and the steady states of the motor models.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! Recordings decoded back: every stage of every shipped scenario holds its documented
 //! entities with the right sample counts, `inspect` agrees with a decoder walk, URDF meshes are
 //! logged once beneath their links, a failed run leaves a valid file, same seed same content.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! The SVG plots of `report.md` and `COMPARISON.md`: every plot parses as XML, every plot the
 //! report links exists (and every written plot is linked), the figures the report's tables
 //! show equal those in `summary.json`, and equal runs write byte-identical plots.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

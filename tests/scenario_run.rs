@@ -1,4 +1,5 @@
 //! Scenarios end to end: closed-loop step, the recording decoded back, determinism.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,5 +1,6 @@
 //! The exactly discretised servomotor against its own continuous-time transfer function (9),
 //! integrated independently from the polynomial coefficients by RK4.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

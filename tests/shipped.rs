@@ -3,6 +3,7 @@
 //! control metrics, tracking errors) lies within the tolerances of `compare --baseline`, so
 //! the guard holds on another CPU or libm too. Bit-for-bit determinism is its own test, on
 //! one machine. After changing physics, re-run `plantbench run` on the scenario.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

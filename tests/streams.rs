@@ -1,6 +1,7 @@
 //! Random streams per (seed, record, purpose): records never share a realisation, adding a
 //! record changes nobody else's numbers, control runs give every controller set the same
 //! noise, and a validation record that repeats its estimation excitation is flagged.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

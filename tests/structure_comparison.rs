@@ -1,5 +1,6 @@
 //! ARX against ARMAX inside one search: the best of each structure and the equal-order
 //! differences agree with the search table they are taken from.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 use plantbench::ident::search::{search, SearchSpace, Selection};
 use plantbench::ident::{Horizon, IdData, Structure};

@@ -1,6 +1,7 @@
 //! Sweeps end to end: shards cover every case once and merge to the unsharded table, resume
 //! after a killed job, failed cases are kept with their reasons, overrides reach what they
 //! name, and bad input fails cleanly.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,4 +1,5 @@
 //! The tendon chain against beam theory, PCC geometry and cable physics.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,5 +1,6 @@
 //! The tendon chain's disturbance sources: off they change nothing, on they have their
 //! documented size, and they are reproducible by seed.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! The ball-joint chain (one link per bending point, the shipped model) against the
 //! revolute-pair chain it replaced (two links per bending point): the same static deflections,
 //! cantilever sag, first natural frequency and PCC tendon lengths.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! Degrees in files become radians through one conversion: `scenario::units::deg_to_rad`.
 //! A `_deg` key of a scenario and of a robot file must arrive in the built experiment and
 //! plant as exactly `value * (PI / 180)`, the same bits as `f64::to_radians`.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! Closed-form planar two-link dynamics `M(q) qdd + C(q, qd) qd = tau`, with parameters taken
 //! from the URDF (not from Rapier): link 1 alone, and link 2 lumped with every distal link at
 //! its locked zero position (composite mass, planar centre of mass, inertia about z).
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 #![allow(dead_code)]
 
 use plantbench::robot::RobotModel;
