@@ -86,14 +86,7 @@ impl Scenario {
         };
         check_top(&check, &file)?;
         let base = path.parent().unwrap_or(Path::new("."));
-        let mut datasets: Vec<Dataset> = Vec::with_capacity(file.datasets.len());
-        for (i, spec) in file.datasets.iter().enumerate() {
-            check_dataset_entry(&check, &file, i)?;
-            let key = format!("datasets[{i}].file");
-            confine(&check, &key, &base.join(&spec.file), &access)?;
-            check_data_file(&check, &key, &base.join(&spec.file), limits)?;
-            datasets.push(load_dataset(spec, base)?);
-        }
+        let datasets = load_datasets(&check, &file, base, limits, &access)?;
         check_identify(&check, &file)?;
         let Some(robot_file) = &file.robot else {
             check_without_robot(&check, &file)?;
@@ -183,6 +176,25 @@ impl Scenario {
             .ok_or_else(|| Error::invalid(&self.path, "robot", "the scenario names no robot"))?;
         plant::build(robot, &self.file, initial_positions, streams)
     }
+}
+
+/// Every `[[datasets]]` entry checked, its file confined and within the limits, and loaded.
+fn load_datasets(
+    check: &Check,
+    file: &ScenarioFile,
+    base: &Path,
+    limits: &Limits,
+    access: &Access,
+) -> Result<Vec<Dataset>> {
+    let mut datasets: Vec<Dataset> = Vec::with_capacity(file.datasets.len());
+    for (i, spec) in file.datasets.iter().enumerate() {
+        check_dataset_entry(check, file, i)?;
+        let key = format!("datasets[{i}].file");
+        confine(check, &key, &base.join(&spec.file), access)?;
+        check_data_file(check, &key, &base.join(&spec.file), limits)?;
+        datasets.push(load_dataset(spec, base)?);
+    }
+    Ok(datasets)
 }
 
 /// Every experiment of `file`, resolved against the plant's channels; no name used twice.
