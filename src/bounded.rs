@@ -47,7 +47,10 @@ pub fn clamp(x: f64, min: f64, max: f64) -> f64 {
 }
 
 /// `x` limited to `[-limit, limit]`: [`clamp`] with a symmetric bound, so a negative or NaN
-/// limit never panics.
+/// limit never panics. A value at or beyond a limit gives exactly that limit (`+inf` gives
+/// `+limit`, `-inf` gives `-limit`). A NaN `x` stays NaN rather than becoming a full negative
+/// command, so a non-finite controller output stays visible to the closed loop's divergence
+/// check.
 pub fn saturate(x: f64, limit: f64) -> f64 {
     clamp(x, -limit, limit)
 }
@@ -56,6 +59,20 @@ pub fn saturate(x: f64, limit: f64) -> f64 {
 mod tests {
     use super::*;
     use rand::SeedableRng;
+
+    #[test]
+    fn saturate_keeps_nan_and_gives_exactly_the_limit_at_or_beyond_it() {
+        assert!(saturate(f64::NAN, 2.0).is_nan());
+        assert_eq!(saturate(f64::INFINITY, 2.0), 2.0);
+        assert_eq!(saturate(f64::NEG_INFINITY, 2.0), -2.0);
+        assert_eq!(saturate(2.0, 2.0), 2.0);
+        assert_eq!(saturate(-2.0, 2.0), -2.0);
+        assert_eq!(saturate(2.5, 2.0), 2.0);
+        assert_eq!(saturate(-2.5, 2.0), -2.0);
+        let inside = 2.0f64.next_down();
+        assert_eq!(saturate(inside, 2.0), inside);
+        assert_eq!(saturate(-inside, 2.0), -inside);
+    }
 
     #[test]
     fn probability_rejects_everything_outside_the_unit_interval() {

@@ -11,7 +11,8 @@
 
 use super::measured_rate::MeasuredRate;
 use super::reference_model::ReferenceModel;
-use super::{saturate, Controller, ControllerSignal, SignalKind, SignalUnit};
+use super::{Controller, ControllerSignal, SignalKind, SignalUnit};
+use crate::bounded::saturate;
 use crate::error::{Error, Result};
 use crate::scenario::controller::lyapunov::{LyapunovMracSpec, PlantSign};
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};

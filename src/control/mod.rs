@@ -91,9 +91,3 @@ pub trait Controller {
         f64::INFINITY
     }
 }
-
-/// `v` clamped to `+-limit`; unlike `f64::clamp` it does not panic on a NaN or negative
-/// limit from an unvalidated spec.
-pub(crate) fn saturate(v: f64, limit: f64) -> f64 {
-    v.max(-limit).min(limit)
-}

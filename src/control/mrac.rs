@@ -19,7 +19,8 @@
 
 use super::measured_rate::MeasuredRate;
 use super::reference_model::ReferenceModel;
-use super::{saturate, Controller, ControllerSignal, SignalKind, SignalUnit};
+use super::{Controller, ControllerSignal, SignalKind, SignalUnit};
+use crate::bounded::saturate;
 use crate::error::Result;
 use crate::scenario::controller::mrac::{AdaptiveGainSpec, MitMracSpec};
 

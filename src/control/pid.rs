@@ -1,7 +1,8 @@
 //! Discrete PID: derivative on the measurement through a first-order filter, clamping
 //! anti-windup, output limits, bumpless gain changes.
 
-use super::{saturate, Controller, ControllerSignal};
+use super::{Controller, ControllerSignal};
+use crate::bounded::saturate;
 use crate::scenario::controller::pid::PidSpec;
 
 /// A running PID.

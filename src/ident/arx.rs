@@ -10,6 +10,7 @@ use super::data::IdData;
 use super::estimate::{Estimate, Estimator, MethodInfo};
 use super::lsq::{self, LsFailure, LsSolution};
 use super::model::{PolyModel, PolyParts};
+use super::scores;
 use super::structure::{Orders, Structure};
 use crate::error::{Error, Result};
 use crate::linsys::regressor::{self, Column};
@@ -233,8 +234,7 @@ pub(crate) fn finish(
 ) -> Result<Estimate> {
     let d = orders.n_params();
     let v = sol.rss / n_rows as f64;
-    let ratio = d as f64 / n_rows as f64;
-    let fpe = v * (1.0 + ratio) / (1.0 - ratio);
+    let fpe = scores::fpe(v, n_rows, d);
     let cov = sol.covariance(v);
     let std_devs = (0..d).map(|j| cov[(j, j)].max(0.0).sqrt()).collect();
     let model = model_from_theta(structure, data, orders, sol.theta.as_slice(), v)?;

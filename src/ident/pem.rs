@@ -28,6 +28,7 @@ use super::lm::{self, LmOptions, LsProblem};
 use super::lsq;
 use super::model::{PolyModel, PolyParts};
 use super::pem_init::{self, Polys};
+use super::scores;
 use super::stability::reflect_into_unit_circle;
 use super::structure::{Orders, Structure};
 use crate::error::{Error, Result};
@@ -389,12 +390,11 @@ fn fit(
             (None, None)
         }
     };
-    let ratio = d as f64 / n_rows as f64;
     Ok(Estimate {
         model,
         orders: orders.clone(),
         loss_v: v,
-        fpe: v * (1.0 + ratio) / (1.0 - ratio),
+        fpe: scores::fpe(v, n_rows, d),
         first_row: t0,
         n_rows,
         n_params: d,

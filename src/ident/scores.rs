@@ -58,16 +58,23 @@ pub struct Criteria {
     pub bic: f64,
 }
 
+/// Akaike's final prediction error `V (1 + d/N) / (1 - d/N)` of loss `v` over `n` rows with
+/// `d` parameters; infinite when `n <= d`.
+pub fn fpe(v: f64, n: usize, d: usize) -> f64 {
+    if n > d {
+        let ratio = d as f64 / n as f64;
+        v * (1.0 + ratio) / (1.0 - ratio)
+    } else {
+        f64::INFINITY
+    }
+}
+
 impl Criteria {
     /// All criteria from loss `v` over `n` rows with `d` parameters (formulas in the module
     /// notes).
     pub fn from_loss(v: f64, n: usize, d: usize) -> Self {
         let (nf, df) = (n as f64, d as f64);
-        let fpe = if n > d {
-            v * (1.0 + df / nf) / (1.0 - df / nf)
-        } else {
-            f64::INFINITY
-        };
+        let fpe = fpe(v, n, d);
         let aic = nf * v.ln() + 2.0 * df;
         let aicc = if n > d + 1 {
             aic + 2.0 * df * (df + 1.0) / (nf - df - 1.0)

@@ -28,7 +28,6 @@ use super::tendon_joints::{
 };
 use crate::bounded::{saturate, Probability};
 use crate::channel::{Channel, Unit};
-use crate::config::Check;
 use crate::engine::streams::{RandomStreams, RecordStreams, CAMERA_DROPPED_FRAMES, CAMERA_NOISE};
 use crate::error::{Error, Result};
 use crate::plant::{check_inputs, LinkPose, Overlay, Plant, Scene, Shape, VisualShape};
@@ -404,14 +403,11 @@ fn disk_shapes(f: &TendonFile, geo: &Geometry) -> Vec<VisualShape> {
 
 impl TendonPlant {
     /// Build the plant: the multibody of springs and disks, the cables and motors, the camera
-    /// and the scene. Output names are parsed here, once (an unknown one is an error).
+    /// and the scene, with the outputs validation parsed (see
+    /// [`TendonDescription::current_outputs`]).
     pub fn new(desc: TendonDescription, options: TendonOptions) -> Result<Self> {
         let f = &desc.file;
-        let check = Check {
-            path: &desc.path,
-            text: None,
-        };
-        let output_kinds = TendonOutput::parse_all(&check, &f.outputs, f.springs)?;
+        let output_kinds = desc.current_outputs()?;
         let geo = Geometry::new(f);
         let mut world = new_world(&options);
         let (bodies, disks) = insert_bodies(&mut world, f, &geo);

@@ -253,11 +253,13 @@ pub struct TendonDescription {
     pub path: PathBuf,
     /// The file as read and validated.
     pub file: TendonFile,
+    /// `file.outputs` as validation parsed them, in order.
+    pub outputs: Vec<TendonOutput>,
 }
 
 /// One output channel of the tendon plant, parsed from its name in the robot file once, when
-/// the file is validated and again when the plant is built (so per-sample code matches on
-/// this, never on strings). Spring indices are 0-based here, 1-based in names.
+/// the file is validated (so per-sample code matches on this, never on strings). Spring
+/// indices are 0-based here, 1-based in names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TendonOutput {
     /// `theta`: bending angle of the section as the camera reads it [rad].
@@ -335,6 +337,34 @@ impl TendonOutput {
                 })
             })
             .collect()
+    }
+
+    /// The output's name in a robot file (the inverse of [`Self::from_name`]).
+    pub fn name(self) -> String {
+        match self {
+            Self::Theta => "theta".into(),
+            Self::Phi => "phi".into(),
+            Self::Curvature => "curvature".into(),
+            Self::ArcLength => "arc_length".into(),
+            Self::ThetaTrue => "theta_true".into(),
+            Self::PhiTrue => "phi_true".into(),
+            Self::TipX => "tip_x".into(),
+            Self::TipY => "tip_y".into(),
+            Self::TipZ => "tip_z".into(),
+            Self::Length(i) => format!("length{}", i + 1),
+            Self::Tension(i) => format!("tension{}", i + 1),
+            Self::SpringTheta(i) => format!("theta_s{}", i + 1),
+            Self::SpringPhi(i) => format!("phi_s{}", i + 1),
+        }
+    }
+
+    /// Whether the output exists on a chain of `springs` springs.
+    fn fits(self, springs: usize) -> bool {
+        match self {
+            Self::Length(i) | Self::Tension(i) => i < 3,
+            Self::SpringTheta(i) | Self::SpringPhi(i) => i < springs,
+            _ => true,
+        }
     }
 
     /// The output's unit.
@@ -433,11 +463,32 @@ impl TendonDescription {
         c.non_negative("camera.orientation_noise_rad", cam.orientation_noise_rad)?;
         c.in_range("camera.drop_probability", cam.drop_probability, 0.0, 1.0)?;
         file.disturbances.validate(&c, "disturbances")?;
-        TendonOutput::parse_all(&c, &file.outputs, file.springs)?;
+        let outputs = TendonOutput::parse_all(&c, &file.outputs, file.springs)?;
         Ok(Self {
             path: path.to_path_buf(),
             file,
+            outputs,
         })
+    }
+
+    /// The parsed outputs for building a plant: the validated [`Self::outputs`] while
+    /// `file.outputs` and `file.springs` still say what they said at validation; parsed afresh
+    /// (an unknown name is an error) when the file was edited since, as tests do.
+    pub fn current_outputs(&self) -> Result<Vec<TendonOutput>> {
+        let unchanged = self.outputs.len() == self.file.outputs.len()
+            && self
+                .outputs
+                .iter()
+                .zip(&self.file.outputs)
+                .all(|(o, name)| o.fits(self.file.springs) && o.name() == *name);
+        if unchanged {
+            return Ok(self.outputs.clone());
+        }
+        let check = Check {
+            path: &self.path,
+            text: None,
+        };
+        TendonOutput::parse_all(&check, &self.file.outputs, self.file.springs)
     }
 
     /// Section length at rest [m].
@@ -473,6 +524,41 @@ mod tests {
         assert!((s.axial_stiffness() - 1525.64).abs() < 0.01);
         assert!((s.bending_stiffness() - 0.10908).abs() < 1e-4);
         assert!((s.torsional_stiffness() - 0.12358).abs() < 1e-4);
+    }
+
+    /// `name` inverts `from_name`, and an edited file's outputs are parsed afresh.
+    #[test]
+    fn output_names_round_trip_and_edits_are_reparsed() {
+        for springs in [1, 3, 12] {
+            for name in [
+                "theta",
+                "phi",
+                "curvature",
+                "arc_length",
+                "theta_true",
+                "phi_true",
+            ]
+            .into_iter()
+            .map(String::from)
+            .chain(["tip_x", "tip_y", "tip_z"].map(String::from))
+            .chain((1..=3).flat_map(|i| [format!("length{i}"), format!("tension{i}")]))
+            .chain((1..=springs).flat_map(|i| [format!("theta_s{i}"), format!("phi_s{i}")]))
+            {
+                let o = TendonOutput::from_name(&name, springs).expect("a name");
+                assert_eq!(o.name(), name);
+            }
+        }
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut d = TendonDescription::load(&root.join("robots/tendon/tendon3.toml"))
+            .expect("shipped robot validates");
+        assert_eq!(d.current_outputs().expect("validated"), d.outputs);
+        d.file.outputs = vec!["phi_s3".into()];
+        assert_eq!(
+            d.current_outputs().expect("parses"),
+            [TendonOutput::SpringPhi(2)]
+        );
+        d.file.springs = 2;
+        assert!(d.current_outputs().is_err());
     }
 
     /// Every output name the shipped tendon robots use parses (checked through the files
