@@ -19,7 +19,7 @@
 use rapier3d::math::{Pose, Vector};
 use rapier3d::prelude::*;
 
-use super::tendon::{Body, Geometry};
+use super::geometry::{Body, Geometry};
 use crate::error::{Error, Result};
 use crate::scenario::robot::tendon::{SpringSpec, TendonDescription};
 
