@@ -142,106 +142,27 @@ impl ArxGrid {
     /// Fits every candidate from one QR of the largest regressor (see the module notes).
     pub fn run(&self, data: &IdData) -> Result<GridResult> {
         let ranges = self.nb_ranges();
-        let big_na = *self.na.end();
         let big_nb: Vec<usize> = ranges.iter().map(|r| *r.end()).collect();
-        let largest = Orders::arx(big_na, &big_nb, &self.nk);
-        let label = format!("ARX grid up to {}", largest.label(Structure::Arx));
-        if ranges.len() != self.nk.len()
-            || self.na.is_empty()
-            || ranges.iter().any(|r| r.is_empty())
-        {
-            return Err(Error::ident(
-                label,
-                format!(
-                    "give non-empty na and nb ranges and one nb range per nk entry ({} nk entries)",
-                    self.nk.len()
-                ),
-            ));
-        }
+        let largest = Orders::arx(*self.na.end(), &big_nb, &self.nk);
+        self.check_ranges(&ranges, &largest)?;
         check_data(Structure::Arx, data, &largest)?;
         let t_full = arx::rows_for(Structure::Arx, data, &largest, None)?;
-
-        // Lag-ordered columns of the largest regressor: col_y[j-1] is -y(t-j), col_u[i][j] is
-        // u_i(t-nk_i-j).
-        let lags = big_na.max(big_nb.iter().copied().max().unwrap_or(0));
-        let mut col_y = Vec::new();
-        let mut col_u: Vec<Vec<usize>> = vec![Vec::new(); big_nb.len()];
-        let mut columns = Vec::new();
-        for j in 0..lags {
-            if j < big_na {
-                col_y.push(columns.len());
-                columns.push(Column {
-                    signal: &data.output,
-                    sign: -1.0,
-                    lag: j + 1,
-                });
-            }
-            for (i, nb) in big_nb.iter().enumerate() {
-                if j < *nb {
-                    col_u[i].push(columns.len());
-                    columns.push(Column {
-                        signal: &data.inputs[i],
-                        sign: 1.0,
-                        lag: self.nk[i] + j,
-                    });
-                }
-            }
-        }
-        let p = columns.len();
-        // The output itself is the last column of [Phi y].
-        columns.push(Column {
-            signal: &data.output,
-            sign: 1.0,
-            lag: 0,
-        });
-        let n_full = data.len() - t_full;
-        let m = regressor::matrix(&columns, t_full, data.len());
-        // Only R is needed: [R_S r_y] replaces [Phi_S y] for every candidate.
-        let rf = QR::new(m).r();
-        let rr = rf.nrows();
-
+        let big = LargestR::new(data, &largest, t_full);
         let mut candidates = Vec::new();
         let mut failed = Vec::new();
         let mut row = Vec::new();
         for c in self.candidates() {
-            let own = arx::columns(data, &c);
-            let cols: Vec<usize> = col_y[..c.na]
-                .iter()
-                .chain(
-                    c.nb.iter()
-                        .enumerate()
-                        .flat_map(|(i, nb)| col_u[i][..*nb].iter()),
-                )
-                .copied()
-                .collect();
             let t0 = match self.rows {
                 RowPolicy::PerCandidate => c.max_arx_lag(),
                 RowPolicy::Common => t_full,
             };
-            let extra = t_full - t0;
-            let d = cols.len();
-            let mut k = DMatrix::zeros(rr + extra, d);
-            let mut ky = DVector::zeros(rr + extra);
-            for r in 0..rr {
-                for (jj, col) in cols.iter().enumerate() {
-                    k[(r, jj)] = rf[(r, *col)];
-                }
-                ky[r] = rf[(r, p)];
-            }
-            for e in 0..extra {
-                let t = t0 + e;
-                regressor::row(&own, t, &mut row);
-                for (jj, v) in row.iter().enumerate() {
-                    k[(rr + e, jj)] = *v;
-                }
-                ky[rr + e] = data.output[t];
-            }
             let n_rows = data.len() - t0;
-            match lsq::solve(k, ky, n_rows) {
+            match big.solve(data, &c, t0, &mut row) {
                 Ok(sol) => {
                     let note = format!(
-                        "from one QR of the {n_full} x {} regressor of {}",
-                        p + 1,
+                        "from one QR of the {} x {} regressor of {}",
+                        data.len() - t_full,
+                        big.p + 1,
                         largest.label(Structure::Arx)
                     );
                     candidates.push(arx::finish(
@@ -278,6 +199,125 @@ impl ArxGrid {
                 },
             ],
         })
+    }
+
+    /// Non-empty na and nb ranges, one nb range per nk entry.
+    fn check_ranges(&self, ranges: &[RangeInclusive<usize>], largest: &Orders) -> Result<()> {
+        if ranges.len() != self.nk.len()
+            || self.na.is_empty()
+            || ranges.iter().any(|r| r.is_empty())
+        {
+            return Err(Error::ident(
+                format!("ARX grid up to {}", largest.label(Structure::Arx)),
+                format!(
+                    "give non-empty na and nb ranges and one nb range per nk entry ({} nk entries)",
+                    self.nk.len()
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The R factor of the largest candidate's lag-ordered `[Phi y]` over rows `t_full..`, and
+/// where each lag's column sits in it.
+struct LargestR {
+    /// Upper-triangular R; column `p` is the output's.
+    r: DMatrix<f64>,
+    /// Regressor columns (the output's column index).
+    p: usize,
+    /// `col_y[j-1]` is the column of -y(t-j).
+    col_y: Vec<usize>,
+    /// `col_u[i][j]` is the column of u_i(t-nk_i-j).
+    col_u: Vec<Vec<usize>>,
+    /// First row of the largest regressor.
+    t_full: usize,
+}
+
+impl LargestR {
+    fn new(data: &IdData, largest: &Orders, t_full: usize) -> Self {
+        let (big_na, big_nb) = (largest.na, &largest.nb);
+        let lags = big_na.max(big_nb.iter().copied().max().unwrap_or(0));
+        let mut col_y = Vec::new();
+        let mut col_u: Vec<Vec<usize>> = vec![Vec::new(); big_nb.len()];
+        let mut columns = Vec::new();
+        for j in 0..lags {
+            if j < big_na {
+                col_y.push(columns.len());
+                columns.push(Column {
+                    signal: &data.output,
+                    sign: -1.0,
+                    lag: j + 1,
+                });
+            }
+            for (i, nb) in big_nb.iter().enumerate() {
+                if j < *nb {
+                    col_u[i].push(columns.len());
+                    columns.push(Column {
+                        signal: &data.inputs[i],
+                        sign: 1.0,
+                        lag: largest.nk[i] + j,
+                    });
+                }
+            }
+        }
+        let p = columns.len();
+        // The output itself is the last column of [Phi y].
+        columns.push(Column {
+            signal: &data.output,
+            sign: 1.0,
+            lag: 0,
+        });
+        let m = regressor::matrix(&columns, t_full, data.len());
+        // Only R is needed: [R_S r_y] replaces [Phi_S y] for every candidate.
+        Self {
+            r: QR::new(m).r(),
+            p,
+            col_y,
+            col_u,
+            t_full,
+        }
+    }
+
+    /// Least squares for candidate `c` over rows `t0..`: its columns of R, with the rows
+    /// before `t_full` stacked under them. `row` is scratch space.
+    fn solve(
+        &self,
+        data: &IdData,
+        c: &Orders,
+        t0: usize,
+        row: &mut Vec<f64>,
+    ) -> std::result::Result<lsq::LsSolution, lsq::LsFailure> {
+        let own = arx::columns(data, c);
+        let cols: Vec<usize> = self.col_y[..c.na]
+            .iter()
+            .chain(
+                c.nb.iter()
+                    .enumerate()
+                    .flat_map(|(i, nb)| self.col_u[i][..*nb].iter()),
+            )
+            .copied()
+            .collect();
+        let rr = self.r.nrows();
+        let extra = self.t_full - t0;
+        let d = cols.len();
+        let mut k = DMatrix::zeros(rr + extra, d);
+        let mut ky = DVector::zeros(rr + extra);
+        for r in 0..rr {
+            for (jj, col) in cols.iter().enumerate() {
+                k[(r, jj)] = self.r[(r, *col)];
+            }
+            ky[r] = self.r[(r, self.p)];
+        }
+        for e in 0..extra {
+            let t = t0 + e;
+            regressor::row(&own, t, row);
+            for (jj, v) in row.iter().enumerate() {
+                k[(rr + e, jj)] = *v;
+            }
+            ky[rr + e] = data.output[t];
+        }
+        lsq::solve(k, ky, data.len() - t0)
     }
 }
 

@@ -132,6 +132,40 @@ impl Linearised {
     }
 }
 
+/// Raise the damping `lambda` from its current value until a step from `theta` lowers
+/// `cost`; the step goes to `trial` and its cost is returned (`None` past `LAMBDA_MAX`). On
+/// success `lambda` is lowered for the next iteration.
+fn damped_step<P: LsProblem>(
+    p: &mut P,
+    lin: &Linearised,
+    theta: &[f64],
+    trial: &mut [f64],
+    lambda: &mut f64,
+    cost: f64,
+) -> Option<f64> {
+    let (n, d) = (p.n_rows(), p.n_params());
+    while *lambda <= LAMBDA_MAX {
+        let Some(delta) = lin.step(*lambda, 1e-12 * (1.0 + cost), n) else {
+            *lambda *= 10.0;
+            continue;
+        };
+        for k in 0..d {
+            trial[k] = theta[k] - delta[k];
+        }
+        let c = if p.project(trial) {
+            p.cost(trial)
+        } else {
+            f64::INFINITY
+        };
+        if c < cost {
+            *lambda = (*lambda / 10.0).max(1e-12);
+            return Some(c);
+        }
+        *lambda *= 10.0;
+    }
+    None
+}
+
 pub(crate) fn minimise<P: LsProblem>(p: &mut P, theta0: &[f64], opt: &LmOptions) -> LmResult {
     let (n, d) = (p.n_rows(), p.n_params());
     let mut theta = theta0.to_vec();
@@ -164,28 +198,7 @@ pub(crate) fn minimise<P: LsProblem>(p: &mut P, theta0: &[f64], opt: &LmOptions)
                 ),
             );
         }
-        let mut accepted = None;
-        while lambda <= LAMBDA_MAX {
-            let Some(delta) = lin.step(lambda, 1e-12 * (1.0 + cost), n) else {
-                lambda *= 10.0;
-                continue;
-            };
-            for k in 0..d {
-                trial[k] = theta[k] - delta[k];
-            }
-            let c = if p.project(&mut trial) {
-                p.cost(&trial)
-            } else {
-                f64::INFINITY
-            };
-            if c < cost {
-                accepted = Some(c);
-                lambda = (lambda / 10.0).max(1e-12);
-                break;
-            }
-            lambda *= 10.0;
-        }
-        let Some(new_cost) = accepted else {
+        let Some(new_cost) = damped_step(p, &lin, &theta, &mut trial, &mut lambda, cost) else {
             break (
                 true,
                 "no damped step lowers the cost (local minimum to machine precision)".to_string(),

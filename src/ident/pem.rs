@@ -302,6 +302,65 @@ fn high_order(options: &PemOptions, data: &IdData, orders: &Orders) -> usize {
         .unwrap_or_else(|| (largest + 2).max(20.min(data.len() / (10 * (data.n_inputs() + 1)))))
 }
 
+/// The model of the polynomials `p` found for `structure`, the ones it does not use set to 1.
+fn model_of(
+    structure: Structure,
+    data: &IdData,
+    orders: &Orders,
+    p: Polys,
+    v: f64,
+) -> Result<PolyModel> {
+    let uses = |s: bool, poly: Vec<f64>| if s { poly } else { vec![1.0] };
+    let parts = PolyParts {
+        structure,
+        a: uses(structure.uses_a(), p.a),
+        b: p.b,
+        c: uses(structure.uses_c(), p.c),
+        d: uses(structure.uses_d(), p.d),
+        f: if structure.uses_f() {
+            p.f
+        } else {
+            vec![vec![1.0]; data.n_inputs()]
+        },
+        nk: orders.nk.clone(),
+        sample_time_secs: data.sample_time_secs,
+        input_names: data.input_names.clone(),
+        output_name: data.output_name.clone(),
+        noise_variance: v,
+    };
+    PolyModel::new(parts)
+}
+
+/// Parameter covariance `V (J^T J)^-1` and standard deviations at the optimum, from the
+/// Jacobian `j` and errors `e` over `n_rows` rows and `d` parameters; `None` when J is rank deficient. Notes
+/// which it was.
+fn covariance_at_optimum(
+    j: DMatrix<f64>,
+    e: DVector<f64>,
+    n_rows: usize,
+    d: usize,
+    v: f64,
+    notes: &mut Vec<String>,
+) -> (Option<DMatrix<f64>>, Option<Vec<f64>>) {
+    match lsq::solve_pivoted(j, e, n_rows) {
+        Ok(sol) => {
+            let cov = sol.covariance(v);
+            let sd = (0..d).map(|k| cov[(k, k)].max(0.0).sqrt()).collect();
+            notes.push(
+                "covariance V (J^T J)^-1 at the optimum, from the column-pivoted QR factor of J"
+                    .into(),
+            );
+            (Some(cov), Some(sd))
+        }
+        Err(_) => {
+            notes.push(
+                "J is rank deficient at the optimum (over-parameterised?); no covariance".into(),
+            );
+            (None, None)
+        }
+    }
+}
+
 fn fit(
     structure: Structure,
     options: &PemOptions,
@@ -344,26 +403,7 @@ fn fit(
     }
     let v = r.cost;
     unpack(orders, &r.theta, &mut problem.p);
-    let p = problem.p.clone();
-    let uses = |s: bool, poly: Vec<f64>| if s { poly } else { vec![1.0] };
-    let parts = PolyParts {
-        structure,
-        a: uses(structure.uses_a(), p.a),
-        b: p.b,
-        c: uses(structure.uses_c(), p.c),
-        d: uses(structure.uses_d(), p.d),
-        f: if structure.uses_f() {
-            p.f
-        } else {
-            vec![vec![1.0]; data.n_inputs()]
-        },
-        nk: orders.nk.clone(),
-        sample_time_secs: data.sample_time_secs,
-        input_names: data.input_names.clone(),
-        output_name: data.output_name.clone(),
-        noise_variance: v,
-    };
-    let model = PolyModel::new(parts)?;
+    let model = model_of(structure, data, orders, problem.p.clone(), v)?;
     let mut notes = vec![
         init_note,
         format!(
@@ -373,23 +413,7 @@ fn fit(
         format!("Levenberg-Marquardt stopped: {}", r.reason),
         format!("cost history (accepted steps): {:?}", r.history),
     ];
-    let (covariance, std_devs) = match lsq::solve_pivoted(r.j, r.e, n_rows) {
-        Ok(sol) => {
-            let cov = sol.covariance(v);
-            let sd = (0..d).map(|k| cov[(k, k)].max(0.0).sqrt()).collect();
-            notes.push(
-                "covariance V (J^T J)^-1 at the optimum, from the column-pivoted QR factor of J"
-                    .into(),
-            );
-            (Some(cov), Some(sd))
-        }
-        Err(_) => {
-            notes.push(
-                "J is rank deficient at the optimum (over-parameterised?); no covariance".into(),
-            );
-            (None, None)
-        }
-    };
+    let (covariance, std_devs) = covariance_at_optimum(r.j, r.e, n_rows, d, v, &mut notes);
     Ok(Estimate {
         model,
         orders: orders.clone(),

@@ -178,114 +178,126 @@ pub(crate) fn initial(
     orders: &Orders,
     nh: usize,
 ) -> Option<(Polys, String)> {
-    let m = data.n_inputs();
-    let ones = vec![vec![1.0]; m];
     match structure {
-        Structure::Armax | Structure::Arma => {
-            let (_, _, e) = high_order_arx(data, &orders.nk, nh)?;
-            let mut regs = regressor::arx_lags(
-                &data.output,
-                &data.inputs,
-                orders.na,
-                &orders.nb,
-                &orders.nk,
-            );
-            regs.push(Lags {
-                signal: &e,
-                sign: 1.0,
-                first: 1,
-                count: orders.nc,
-            });
-            let theta = ls(&data.output, &regs)?;
-            let (a, b, rest) = split_ab(&theta, orders.na, &orders.nb, &orders.nk);
-            let c = stable(monic(rest, orders.nc).0)?;
-            let p = Polys {
-                a,
-                b,
-                c,
-                d: vec![1.0],
-                f: ones,
-            };
-            Some((
-                p,
-                format!("start: Hannan-Rissanen pseudo-linear regression on ARX({nh}) innovations"),
-            ))
-        }
-        Structure::Ararx | Structure::Ararmax => {
-            let regs = regressor::arx_lags(
-                &data.output,
-                &data.inputs,
-                orders.na,
-                &orders.nb,
-                &orders.nk,
-            );
-            let theta = ls(&data.output, &regs)?;
-            // Noise-free output of the ARX model (denominator kept stable for the simulation).
-            let (a0, b0, _) = split_ab(&theta, orders.na, &orders.nb, &orders.nk);
-            let a0 = stable(a0)?;
-            let mut x = vec![0.0; data.len()];
-            for (bi, u) in b0.iter().zip(&data.inputs) {
-                for (xt, v) in x.iter_mut().zip(BfFilter::filter(bi, &a0, u)) {
-                    *xt += v;
-                }
-            }
-            let inst = regressor::arx_lags(&x, &data.inputs, orders.na, &orders.nb, &orders.nk);
-            let theta = iv(&data.output, &regs, &inst)?;
-            let v = residual(&data.output, &regs, &theta);
-            let (a, b, _) = split_ab(&theta, orders.na, &orders.nb, &orders.nk);
-            let (c, d) = arma(&v, orders.nc, orders.nd, nh)?;
-            let p = Polys {
-                a,
-                b,
-                c,
-                d,
-                f: ones,
-            };
-            Some((p, "start: instrumental variables (ARX-simulated instruments) for A, B; ARMA fit of A y - B u for C, D".into()))
-        }
-        Structure::Oe | Structure::Bj => {
-            let (ah, bh, _) = high_order_arx(data, &orders.nk, nh)?;
-            let ah = stable(ah)?;
-            let mut b = Vec::new();
-            let mut f = Vec::new();
-            let mut v = data.output.clone();
-            for (i, u) in data.inputs.iter().enumerate() {
-                let x = BfFilter::filter(&bh[i], &ah, u);
-                let nf = orders.nf_of(i);
-                let regs = [
-                    Lags {
-                        signal: &x,
-                        sign: -1.0,
-                        first: 1,
-                        count: nf,
-                    },
-                    Lags {
-                        signal: u,
-                        sign: 1.0,
-                        first: orders.nk[i],
-                        count: orders.nb[i],
-                    },
-                ];
-                let theta = ls(&x, &regs)?;
-                let (fi, rest) = monic(&theta, nf);
-                let fi = stable(fi)?;
-                let bi = with_delay(rest, orders.nk[i]);
-                for (vt, w) in v.iter_mut().zip(BfFilter::filter(&bi, &fi, u)) {
-                    *vt -= w;
-                }
-                b.push(bi);
-                f.push(fi);
-            }
-            let (c, d) = arma(&v, orders.nc, orders.nd, nh)?;
-            let p = Polys {
-                a: vec![1.0],
-                b,
-                c,
-                d,
-                f,
-            };
-            Some((p, format!("start: per-input least squares F_i x_i = B_i u_i on the ARX({nh}) simulated contributions; ARMA fit of the output error for C, D")))
-        }
+        Structure::Armax | Structure::Arma => hannan_rissanen(data, orders, nh),
+        Structure::Ararx | Structure::Ararmax => instrumental_variables(data, orders, nh),
+        Structure::Oe | Structure::Bj => per_input_output_error(data, orders, nh),
         Structure::Arx | Structure::Fir => None,
     }
+}
+
+/// ARMAX/ARMA start: pseudo-linear regression of y on its lags, the inputs' and the
+/// innovations of a high-order ARX model.
+fn hannan_rissanen(data: &IdData, orders: &Orders, nh: usize) -> Option<(Polys, String)> {
+    let ones = vec![vec![1.0]; data.n_inputs()];
+    let (_, _, e) = high_order_arx(data, &orders.nk, nh)?;
+    let mut regs = regressor::arx_lags(
+        &data.output,
+        &data.inputs,
+        orders.na,
+        &orders.nb,
+        &orders.nk,
+    );
+    regs.push(Lags {
+        signal: &e,
+        sign: 1.0,
+        first: 1,
+        count: orders.nc,
+    });
+    let theta = ls(&data.output, &regs)?;
+    let (a, b, rest) = split_ab(&theta, orders.na, &orders.nb, &orders.nk);
+    let c = stable(monic(rest, orders.nc).0)?;
+    let p = Polys {
+        a,
+        b,
+        c,
+        d: vec![1.0],
+        f: ones,
+    };
+    Some((
+        p,
+        format!("start: Hannan-Rissanen pseudo-linear regression on ARX({nh}) innovations"),
+    ))
+}
+
+/// ARARX/ARARMAX start: A, B by instrumental variables with ARX-simulated instruments, then
+/// C, D by an ARMA fit of `A y - B u`.
+fn instrumental_variables(data: &IdData, orders: &Orders, nh: usize) -> Option<(Polys, String)> {
+    let ones = vec![vec![1.0]; data.n_inputs()];
+    let regs = regressor::arx_lags(
+        &data.output,
+        &data.inputs,
+        orders.na,
+        &orders.nb,
+        &orders.nk,
+    );
+    let theta = ls(&data.output, &regs)?;
+    // Noise-free output of the ARX model (denominator kept stable for the simulation).
+    let (a0, b0, _) = split_ab(&theta, orders.na, &orders.nb, &orders.nk);
+    let a0 = stable(a0)?;
+    let mut x = vec![0.0; data.len()];
+    for (bi, u) in b0.iter().zip(&data.inputs) {
+        for (xt, v) in x.iter_mut().zip(BfFilter::filter(bi, &a0, u)) {
+            *xt += v;
+        }
+    }
+    let inst = regressor::arx_lags(&x, &data.inputs, orders.na, &orders.nb, &orders.nk);
+    let theta = iv(&data.output, &regs, &inst)?;
+    let v = residual(&data.output, &regs, &theta);
+    let (a, b, _) = split_ab(&theta, orders.na, &orders.nb, &orders.nk);
+    let (c, d) = arma(&v, orders.nc, orders.nd, nh)?;
+    let p = Polys {
+        a,
+        b,
+        c,
+        d,
+        f: ones,
+    };
+    Some((p, "start: instrumental variables (ARX-simulated instruments) for A, B; ARMA fit of A y - B u for C, D".into()))
+}
+
+/// OE/BJ start: per-input least squares on the high-order ARX model's simulated
+/// contributions, then C, D by an ARMA fit of the output error.
+fn per_input_output_error(data: &IdData, orders: &Orders, nh: usize) -> Option<(Polys, String)> {
+    let (ah, bh, _) = high_order_arx(data, &orders.nk, nh)?;
+    let ah = stable(ah)?;
+    let mut b = Vec::new();
+    let mut f = Vec::new();
+    let mut v = data.output.clone();
+    for (i, u) in data.inputs.iter().enumerate() {
+        let x = BfFilter::filter(&bh[i], &ah, u);
+        let nf = orders.nf_of(i);
+        let regs = [
+            Lags {
+                signal: &x,
+                sign: -1.0,
+                first: 1,
+                count: nf,
+            },
+            Lags {
+                signal: u,
+                sign: 1.0,
+                first: orders.nk[i],
+                count: orders.nb[i],
+            },
+        ];
+        let theta = ls(&x, &regs)?;
+        let (fi, rest) = monic(&theta, nf);
+        let fi = stable(fi)?;
+        let bi = with_delay(rest, orders.nk[i]);
+        for (vt, w) in v.iter_mut().zip(BfFilter::filter(&bi, &fi, u)) {
+            *vt -= w;
+        }
+        b.push(bi);
+        f.push(fi);
+    }
+    let (c, d) = arma(&v, orders.nc, orders.nd, nh)?;
+    let p = Polys {
+        a: vec![1.0],
+        b,
+        c,
+        d,
+        f,
+    };
+    Some((p, format!("start: per-input least squares F_i x_i = B_i u_i on the ARX({nh}) simulated contributions; ARMA fit of the output error for C, D")))
 }
