@@ -270,6 +270,79 @@ fn folder_key(c: &CaseResult) -> String {
     format!("{}/{}", c.scenario, c.case)
 }
 
+/// A check per figure of the baseline summary `bs` (missing, passing or moved in the fresh
+/// `fs`), then one per figure only `fs` has (new).
+fn figure_checks(
+    key: &str,
+    fs: &Summary,
+    bs: &Summary,
+    tolerances: &Tolerances,
+    checks: &mut Vec<Check>,
+) {
+    let ff = figures(fs);
+    let bf = figures(bs);
+    for b_fig in &bf {
+        let f_fig = ff.iter().find(|x| x.name == b_fig.name);
+        checks.push(Check {
+            folder: key.to_string(),
+            figure: b_fig.name.clone(),
+            kind: b_fig.kind.to_string(),
+            baseline: b_fig.value,
+            fresh: f_fig.and_then(|x| x.value),
+            status: figure_status(b_fig, f_fig, tolerances),
+        });
+    }
+    for f_fig in ff.iter().filter(|x| !bf.iter().any(|b| b.name == x.name)) {
+        checks.push(Check {
+            folder: key.to_string(),
+            figure: f_fig.name.clone(),
+            kind: f_fig.kind.to_string(),
+            baseline: None,
+            fresh: f_fig.value,
+            status: CheckStatus::New,
+        });
+    }
+}
+
+/// Whether the fresh figure `f_fig` (if any) matches the baseline's `b_fig` within the
+/// tolerance of its kind.
+fn figure_status(
+    b_fig: &FigureValue,
+    f_fig: Option<&FigureValue>,
+    tolerances: &Tolerances,
+) -> CheckStatus {
+    match f_fig {
+        None => CheckStatus::Missing,
+        Some(x) => match (b_fig.value, x.value) {
+            (None, None) => CheckStatus::Pass,
+            (Some(bv), Some(fv)) => {
+                let t = tolerances.of(b_fig.kind);
+                let d = (fv - bv).abs();
+                if d <= t.abs || d <= t.rel * bv.abs() || fv.to_bits() == bv.to_bits() {
+                    CheckStatus::Pass
+                } else {
+                    CheckStatus::Moved
+                }
+            }
+            _ => CheckStatus::Moved,
+        },
+    }
+}
+
+/// Selected-model labels of `bs` that `fs` changed: (folder/figure, baseline, fresh).
+fn changed_labels(key: &str, fs: &Summary, bs: &Summary) -> Vec<(String, String, String)> {
+    let fl = labels(fs);
+    let mut changes = Vec::new();
+    for (name, bl) in labels(bs) {
+        if let Some((_, fl)) = fl.iter().find(|(n, _)| *n == name) {
+            if *fl != bl {
+                changes.push((format!("{key}/{name}"), bl, fl.clone()));
+            }
+        }
+    }
+    changes
+}
+
 /// Check every fresh result folder below `fresh` against the one of the same scenario and
 /// case below `baseline`.
 pub fn check_baseline(
@@ -314,53 +387,8 @@ pub fn check_baseline(
             });
             continue;
         };
-        let ff = figures(fs);
-        let bf = figures(bs);
-        for b_fig in &bf {
-            let f_fig = ff.iter().find(|x| x.name == b_fig.name);
-            let status = match f_fig {
-                None => CheckStatus::Missing,
-                Some(x) => match (b_fig.value, x.value) {
-                    (None, None) => CheckStatus::Pass,
-                    (Some(bv), Some(fv)) => {
-                        let t = tolerances.of(b_fig.kind);
-                        let d = (fv - bv).abs();
-                        if d <= t.abs || d <= t.rel * bv.abs() || fv.to_bits() == bv.to_bits() {
-                            CheckStatus::Pass
-                        } else {
-                            CheckStatus::Moved
-                        }
-                    }
-                    _ => CheckStatus::Moved,
-                },
-            };
-            checks.push(Check {
-                folder: key.clone(),
-                figure: b_fig.name.clone(),
-                kind: b_fig.kind.to_string(),
-                baseline: b_fig.value,
-                fresh: f_fig.and_then(|x| x.value),
-                status,
-            });
-        }
-        for f_fig in ff.iter().filter(|x| !bf.iter().any(|b| b.name == x.name)) {
-            checks.push(Check {
-                folder: key.clone(),
-                figure: f_fig.name.clone(),
-                kind: f_fig.kind.to_string(),
-                baseline: None,
-                fresh: f_fig.value,
-                status: CheckStatus::New,
-            });
-        }
-        let fl = labels(fs);
-        for (name, bl) in labels(bs) {
-            if let Some((_, fl)) = fl.iter().find(|(n, _)| *n == name) {
-                if *fl != bl {
-                    label_changes.push((format!("{key}/{name}"), bl, fl.clone()));
-                }
-            }
-        }
+        figure_checks(&key, fs, bs, tolerances, &mut checks);
+        label_changes.extend(changed_labels(&key, fs, bs));
     }
     let unmatched_baseline = base_by_key
         .keys()

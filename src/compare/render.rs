@@ -163,12 +163,8 @@ pub fn write_markdown(c: &Comparison, md_path: &Path) -> Result<Option<PathBuf>>
     Ok(chart)
 }
 
-/// The comparison as Markdown, embedding the fit chart `chart` (a path relative to it).
-fn markdown_with_chart(c: &Comparison, chart: Option<&str>) -> String {
-    let mut md = format!(
-        "# Model structures and controllers across robots\n\n{} result folders. Cells give the mean over cases, the Student-t 95 % interval of the mean in brackets and the number of cases n; then the orders chosen most often (in how many cases) and how often the column was its row's best. A case's figure is the mean over its validation records. Paired differences are taken case by case between models fitted to the same records (one result folder), so the spread between cases cancels.\n\n",
-        c.cases
-    );
+/// The table of scenarios compared: result folders, failures and seeds.
+fn sources_md(c: &Comparison, md: &mut String) {
     md.push_str("| scenario | result folders | failed | seeds |\n|---|---|---|---|\n");
     for src in &c.sources {
         let mut seeds = src.seeds.clone();
@@ -188,6 +184,62 @@ fn markdown_with_chart(c: &Comparison, chart: Option<&str>) -> String {
             src.scenario, src.cases, src.failed
         ));
     }
+}
+
+/// The controllers table and the paired differences between controllers on one run.
+fn controllers_md(c: &Comparison, md: &mut String) {
+    md.push_str("## Controllers (lower is better for every metric)\n\n| scenario | run | output | controller | n |");
+    for (_, head) in super::controllers::METRICS {
+        md.push_str(&format!(" {head} |"));
+    }
+    md.push_str(&format!(
+        "\n|---|---|---|---|---|{}\n",
+        "---|".repeat(super::controllers::METRICS.len())
+    ));
+    for r in &c.controllers {
+        let n = r.metrics.values().map(|s| s.n).max().unwrap_or(0);
+        md.push_str(&format!(
+            "| {} | {} | {} | {} ({}) | {n} |",
+            md_escape(&r.scenario),
+            r.control,
+            r.output,
+            r.set,
+            r.controller
+        ));
+        for (name, _) in super::controllers::METRICS {
+            md.push_str(&format!(
+                " {} |",
+                r.metrics.get(name).map_or(String::new(), interval)
+            ));
+        }
+        md.push('\n');
+    }
+    md.push_str("\n### Paired differences between controllers on the same run\n\n| scenario | run | output | metric | difference | n | mean | 95 % interval | verdict |\n|---|---|---|---|---|---|---|---|---|\n");
+    for p in &c.controller_pairs {
+        md.push_str(&format!(
+            "| {} | {} | {} | {} | {} − {} | {} | {:.4} | {} | {} |\n",
+            md_escape(&p.scenario),
+            p.control,
+            p.output,
+            p.metric,
+            p.minuend,
+            p.subtrahend,
+            p.stats.n,
+            p.stats.mean,
+            bracket(&p.stats, 4),
+            p.verdict.text()
+        ));
+    }
+    md.push('\n');
+}
+
+/// The comparison as Markdown, embedding the fit chart `chart` (a path relative to it).
+fn markdown_with_chart(c: &Comparison, chart: Option<&str>) -> String {
+    let mut md = format!(
+        "# Model structures and controllers across robots\n\n{} result folders. Cells give the mean over cases, the Student-t 95 % interval of the mean in brackets and the number of cases n; then the orders chosen most often (in how many cases) and how often the column was its row's best. A case's figure is the mean over its validation records. Paired differences are taken case by case between models fitted to the same records (one result folder), so the spread between cases cancels.\n\n",
+        c.cases
+    );
+    sources_md(c, &mut md);
     md.push('\n');
     md.push_str("## Validation fit % (free-run simulation; higher is better)\n\n");
     if let Some(file) = chart {
@@ -205,49 +257,7 @@ fn markdown_with_chart(c: &Comparison, chart: Option<&str>) -> String {
         pairs_md(&c.error, &mut md);
     }
     if !c.controllers.is_empty() {
-        md.push_str("## Controllers (lower is better for every metric)\n\n| scenario | run | output | controller | n |");
-        for (_, head) in super::controllers::METRICS {
-            md.push_str(&format!(" {head} |"));
-        }
-        md.push_str(&format!(
-            "\n|---|---|---|---|---|{}\n",
-            "---|".repeat(super::controllers::METRICS.len())
-        ));
-        for r in &c.controllers {
-            let n = r.metrics.values().map(|s| s.n).max().unwrap_or(0);
-            md.push_str(&format!(
-                "| {} | {} | {} | {} ({}) | {n} |",
-                md_escape(&r.scenario),
-                r.control,
-                r.output,
-                r.set,
-                r.controller
-            ));
-            for (name, _) in super::controllers::METRICS {
-                md.push_str(&format!(
-                    " {} |",
-                    r.metrics.get(name).map_or(String::new(), interval)
-                ));
-            }
-            md.push('\n');
-        }
-        md.push_str("\n### Paired differences between controllers on the same run\n\n| scenario | run | output | metric | difference | n | mean | 95 % interval | verdict |\n|---|---|---|---|---|---|---|---|---|\n");
-        for p in &c.controller_pairs {
-            md.push_str(&format!(
-                "| {} | {} | {} | {} | {} − {} | {} | {:.4} | {} | {} |\n",
-                md_escape(&p.scenario),
-                p.control,
-                p.output,
-                p.metric,
-                p.minuend,
-                p.subtrahend,
-                p.stats.n,
-                p.stats.mean,
-                bracket(&p.stats, 4),
-                p.verdict.text()
-            ));
-        }
-        md.push('\n');
+        controllers_md(c, &mut md);
     }
     if !c.failed.is_empty() {
         md.push_str("## Failed cases\n\n| scenario | case | error |\n|---|---|---|\n");

@@ -217,24 +217,36 @@ fn entries(cases: &[CaseResult], figure: Figure) -> Vec<Entry> {
     out
 }
 
-/// Build the table of `figure` over `cases`.
-pub fn structure_table(cases: &[CaseResult], figure: Figure) -> StructureTable {
-    let better = |a: f64, b: f64| match figure {
+/// Whether `a` is a better `figure` than `b`.
+fn better(figure: Figure, a: f64, b: f64) -> bool {
+    match figure {
         Figure::FitPercent => a > b,
         Figure::ErrorPercent => a < b,
-    };
-    // (row, column, case) -> best entry of that case (two searches of one structure: the
-    // better one counts).
+    }
+}
+
+/// (row, column, case) -> best entry of that case (two searches of one structure: the
+/// better one counts).
+fn best_per_case(
+    cases: &[CaseResult],
+    figure: Figure,
+) -> BTreeMap<(String, String, String), Entry> {
     let mut best: BTreeMap<(String, String, String), Entry> = BTreeMap::new();
     for e in entries(cases, figure) {
         let key = (e.row.clone(), e.column.clone(), e.case.clone());
         match best.get(&key) {
-            Some(old) if !better(e.value, old.value) => {}
+            Some(old) if !better(figure, e.value, old.value) => {}
             _ => {
                 best.insert(key, e);
             }
         }
     }
+    best
+}
+
+/// Build the table of `figure` over `cases`.
+pub fn structure_table(cases: &[CaseResult], figure: Figure) -> StructureTable {
+    let best = best_per_case(cases, figure);
     let mut rows: Vec<String> = best.keys().map(|(r, _, _)| r.clone()).collect();
     rows.dedup();
     let mut columns: Vec<String> = best.keys().map(|(_, c, _)| c.clone()).collect();
@@ -244,69 +256,12 @@ pub fn structure_table(cases: &[CaseResult], figure: Figure) -> StructureTable {
     let mut pairs = Vec::new();
     for row in &rows {
         let in_row: Vec<&Entry> = best.values().filter(|e| &e.row == row).collect();
-        let mut row_cases: Vec<&str> = in_row.iter().map(|e| e.case.as_str()).collect();
-        row_cases.sort_unstable();
-        row_cases.dedup();
-        // The best column of each case, first in column order on ties.
-        let mut winners: BTreeMap<&str, (&str, f64)> = BTreeMap::new();
-        for col in &columns {
-            for e in in_row.iter().filter(|e| &e.column == col) {
-                let w = winners.entry(&e.case).or_insert((col, e.value));
-                if better(e.value, w.1) {
-                    *w = (col, e.value);
-                }
-            }
-        }
-        let series = |col: &str| -> Vec<(String, f64)> {
-            in_row
-                .iter()
-                .filter(|e| e.column == col)
-                .map(|e| (e.case.clone(), e.value))
-                .collect()
-        };
         let present: Vec<&String> = columns
             .iter()
             .filter(|c| in_row.iter().any(|e| &e.column == *c))
             .collect();
-        for col in &present {
-            let es: Vec<&&Entry> = in_row.iter().filter(|e| &e.column == *col).collect();
-            let values: Vec<f64> = es.iter().map(|e| e.value).collect();
-            let Some(stats) = Stats::of(&values) else {
-                continue;
-            };
-            let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
-            for e in &es {
-                *counts.entry(&e.orders).or_default() += 1;
-            }
-            let (orders, orders_count) = counts
-                .iter()
-                .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
-                .map_or((String::new(), 0), |(o, c)| (o.to_string(), *c));
-            cells.push(Cell {
-                row: row.clone(),
-                column: (*col).clone(),
-                figure,
-                stats,
-                orders,
-                orders_count,
-                best_count: winners.values().filter(|(c, _)| c == col).count(),
-                row_cases: row_cases.len(),
-            });
-        }
-        for (i, a) in present.iter().enumerate() {
-            for b in &present[i + 1..] {
-                if let Some(stats) = paired(&series(a), &series(b)) {
-                    pairs.push(Pair {
-                        row: row.clone(),
-                        minuend: (*b).clone(),
-                        subtrahend: (*a).clone(),
-                        figure,
-                        verdict: stats.verdict(),
-                        stats,
-                    });
-                }
-            }
-        }
+        cells.extend(row_cells(row, &in_row, &columns, &present, figure));
+        pairs.extend(row_pairs(row, &in_row, &present, figure));
     }
     StructureTable {
         figure,
@@ -315,6 +270,84 @@ pub fn structure_table(cases: &[CaseResult], figure: Figure) -> StructureTable {
         cells,
         pairs,
     }
+}
+
+/// The cells of `row`, one per column `present` in it: statistics over cases, the orders
+/// chosen most often and how often the column was the row's best.
+fn row_cells(
+    row: &str,
+    in_row: &[&Entry],
+    columns: &[String],
+    present: &[&String],
+    figure: Figure,
+) -> Vec<Cell> {
+    let mut row_cases: Vec<&str> = in_row.iter().map(|e| e.case.as_str()).collect();
+    row_cases.sort_unstable();
+    row_cases.dedup();
+    // The best column of each case, first in column order on ties.
+    let mut winners: BTreeMap<&str, (&str, f64)> = BTreeMap::new();
+    for col in columns {
+        for e in in_row.iter().filter(|e| &e.column == col) {
+            let w = winners.entry(&e.case).or_insert((col, e.value));
+            if better(figure, e.value, w.1) {
+                *w = (col, e.value);
+            }
+        }
+    }
+    let mut cells = Vec::new();
+    for col in present {
+        let es: Vec<&&Entry> = in_row.iter().filter(|e| &e.column == *col).collect();
+        let values: Vec<f64> = es.iter().map(|e| e.value).collect();
+        let Some(stats) = Stats::of(&values) else {
+            continue;
+        };
+        let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+        for e in &es {
+            *counts.entry(&e.orders).or_default() += 1;
+        }
+        let (orders, orders_count) = counts
+            .iter()
+            .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
+            .map_or((String::new(), 0), |(o, c)| (o.to_string(), *c));
+        cells.push(Cell {
+            row: row.to_string(),
+            column: (*col).clone(),
+            figure,
+            stats,
+            orders,
+            orders_count,
+            best_count: winners.values().filter(|(c, _)| c == col).count(),
+            row_cases: row_cases.len(),
+        });
+    }
+    cells
+}
+
+/// Paired differences between every two columns `present` in `row`, case by case.
+fn row_pairs(row: &str, in_row: &[&Entry], present: &[&String], figure: Figure) -> Vec<Pair> {
+    let series = |col: &str| -> Vec<(String, f64)> {
+        in_row
+            .iter()
+            .filter(|e| e.column == col)
+            .map(|e| (e.case.clone(), e.value))
+            .collect()
+    };
+    let mut pairs = Vec::new();
+    for (i, a) in present.iter().enumerate() {
+        for b in &present[i + 1..] {
+            if let Some(stats) = paired(&series(a), &series(b)) {
+                pairs.push(Pair {
+                    row: row.to_string(),
+                    minuend: (*b).clone(),
+                    subtrahend: (*a).clone(),
+                    figure,
+                    verdict: stats.verdict(),
+                    stats,
+                });
+            }
+        }
+    }
+    pairs
 }
 
 #[cfg(test)]

@@ -50,17 +50,9 @@ fn check_series(step: &'static str, name: &str, v: &[f64], n: usize) -> Result<(
     Ok(())
 }
 
-/// Step-response characteristics of `y` sampled at `t_secs`, relative to `y_initial` (the
-/// value before the step) and `y_final` (the steady state). Errors on fewer than two samples,
-/// mismatched lengths, non-finite values, times not strictly increasing, or a zero step
-/// (`y_final == y_initial`), for which no characteristic is defined.
-pub fn step_info(
-    t_secs: &[f64],
-    y: &[f64],
-    y_initial: f64,
-    y_final: f64,
-    reference_step: Option<f64>,
-) -> Result<StepInfo> {
+/// The checks of [`step_info`]: two or more finite samples of equal count, strictly
+/// increasing times, and a finite, non-zero step.
+fn check_step_series(t_secs: &[f64], y: &[f64], y_initial: f64, y_final: f64) -> Result<()> {
     let n = t_secs.len();
     if n < 2 {
         return Err(Error::signal(STEP, "needs at least two samples"));
@@ -77,6 +69,38 @@ pub fn step_info(
             format!("step from {y_initial} to {y_final} is empty or not finite"),
         ));
     }
+    Ok(())
+}
+
+/// Time from the first sample after which `y` stays within `band` of `y_final`,
+/// interpolated between samples; `None` if it never settles by the last sample.
+fn settling_time(t_secs: &[f64], y: &[f64], y_final: f64, band: f64) -> Option<f64> {
+    let n = t_secs.len();
+    let t0 = t_secs[0];
+    let err: Vec<f64> = y.iter().map(|v| (v - y_final).abs()).collect();
+    match err.iter().rposition(|&e| e > band) {
+        None => Some(0.0),
+        Some(j) if j + 1 == n => None,
+        Some(j) => {
+            let w = (err[j] - band) / (err[j] - err[j + 1]);
+            Some(t_secs[j] + w * (t_secs[j + 1] - t_secs[j]) - t0)
+        }
+    }
+}
+
+/// Step-response characteristics of `y` sampled at `t_secs`, relative to `y_initial` (the
+/// value before the step) and `y_final` (the steady state). Errors on fewer than two samples,
+/// mismatched lengths, non-finite values, times not strictly increasing, or a zero step
+/// (`y_final == y_initial`), for which no characteristic is defined.
+pub fn step_info(
+    t_secs: &[f64],
+    y: &[f64],
+    y_initial: f64,
+    y_final: f64,
+    reference_step: Option<f64>,
+) -> Result<StepInfo> {
+    check_step_series(t_secs, y, y_initial, y_final)?;
+    let step = y_final - y_initial;
     let t0 = t_secs[0];
     // Fraction of the way from the initial to the final value.
     let z: Vec<f64> = y.iter().map(|v| (v - y_initial) / step).collect();
@@ -104,16 +128,7 @@ pub fn step_info(
         }
         None => (None, None),
     };
-    let band = 0.02 * step.abs();
-    let err: Vec<f64> = y.iter().map(|v| (v - y_final).abs()).collect();
-    let settling_time_secs = match err.iter().rposition(|&e| e > band) {
-        None => Some(0.0),
-        Some(j) if j + 1 == n => None,
-        Some(j) => {
-            let w = (err[j] - band) / (err[j] - err[j + 1]);
-            Some(t_secs[j] + w * (t_secs[j + 1] - t_secs[j]) - t0)
-        }
-    };
+    let settling_time_secs = settling_time(t_secs, y, y_final, 0.02 * step.abs());
     let z_max = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let z_min = z.iter().copied().fold(f64::INFINITY, f64::min);
     let (mut peak, mut peak_at) = (0.0_f64, 0usize);

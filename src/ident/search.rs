@@ -282,15 +282,8 @@ fn fit_each(
         .collect()
 }
 
-/// Run the search. `progress` is called once per candidate (from worker threads).
-pub fn search(
-    space: &SearchSpace,
-    estimation: &IdData,
-    validation: &[IdData],
-    selection: Selection,
-    horizon: Horizon,
-    progress: &(dyn Fn() + Sync),
-) -> Result<SearchResult> {
+/// Every candidate of `space` fitted on `estimation`, in search order.
+fn fit_all(space: &SearchSpace, estimation: &IdData, progress: &(dyn Fn() + Sync)) -> Vec<Fitted> {
     let m = estimation.n_inputs();
     let mut fitted: Vec<Fitted> = Vec::new();
     for &structure in &space.structures {
@@ -325,8 +318,18 @@ pub fn search(
             ));
         }
     }
+    fitted
+}
+
+/// The fitted candidates scored on the estimation data and every validation set.
+fn score_all(
+    fitted: Vec<Fitted>,
+    estimation: &IdData,
+    validation: &[IdData],
+    horizon: Horizon,
+) -> Vec<Candidate> {
     let n_val = validation.len();
-    let candidates: Vec<Candidate> = fitted
+    fitted
         .into_par_iter()
         .map(|(structure, orders, estimate)| match estimate {
             Err(why) => Candidate::failed(structure, orders, why, n_val),
@@ -352,7 +355,20 @@ pub fn search(
                 }
             }
         })
-        .collect();
+        .collect()
+}
+
+/// Run the search. `progress` is called once per candidate (from worker threads).
+pub fn search(
+    space: &SearchSpace,
+    estimation: &IdData,
+    validation: &[IdData],
+    selection: Selection,
+    horizon: Horizon,
+    progress: &(dyn Fn() + Sync),
+) -> Result<SearchResult> {
+    let fitted = fit_all(space, estimation, progress);
+    let candidates = score_all(fitted, estimation, validation, horizon);
     let best = (0..candidates.len())
         .filter(|&i| candidates[i].key(selection).is_finite())
         .min_by(|&a, &b| {

@@ -203,6 +203,113 @@ pub struct EyeletFriction {
     tendons: [TendonFriction; 3],
 }
 
+/// Lengths and unit directions of the pieces between consecutive eyelets (+z for a piece
+/// of zero length).
+fn pieces_of(eyelets: &[Vector3<f64>]) -> (Vec<f64>, Vec<Vector3<f64>>) {
+    let lengths: Vec<f64> = eyelets.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
+    let dirs: Vec<Vector3<f64>> = eyelets
+        .windows(2)
+        .zip(&lengths)
+        .map(|(w, l)| {
+            if *l > 0.0 {
+                (w[1] - w[0]) / *l
+            } else {
+                Vector3::z()
+            }
+        })
+        .collect();
+    (lengths, dirs)
+}
+
+/// The wrap angle at each eyelet [rad]: between the pieces meeting there, and at the base
+/// between the motor side `base_axis` and the first piece, plus `base_wrap`.
+fn wrap_angles(base_axis: &Vector3<f64>, dirs: &[Vector3<f64>], base_wrap: f64) -> Vec<f64> {
+    let angle = |a: &Vector3<f64>, b: &Vector3<f64>| a.dot(b).clamp(-1.0, 1.0).acos();
+    (0..dirs.len())
+        .map(|j| match j {
+            0 => angle(base_axis, &dirs[0]) + base_wrap,
+            _ => angle(&dirs[j - 1], &dirs[j]),
+        })
+        .collect()
+}
+
+impl TendonFriction {
+    /// Material beyond each eyelet: piece lengths less their stretch at the last tensions
+    /// (strain T_j / (k path), so that uniform tension stretches the path by T / k).
+    fn material_beyond(&self, lengths: &[f64], strain_scale: f64) -> Vec<f64> {
+        let pieces = lengths.len();
+        let mut material = vec![0.0; pieces];
+        let mut beyond = 0.0;
+        for j in (0..pieces).rev() {
+            let strain = if strain_scale > 0.0 {
+                self.segments_n[j] / strain_scale
+            } else {
+                0.0
+            };
+            beyond += lengths[j] * (1.0 - strain);
+            material[j] = beyond;
+        }
+        material
+    }
+
+    /// Move the Dahl states and friction coefficients by the slide of `material` since the
+    /// previous update (none at an unchanged time).
+    fn slide(&mut self, spec: &EyeletFrictionSpec, material: Vec<f64>, time_secs: f64) {
+        let pieces = material.len();
+        let elapsed = self
+            .last_time_secs
+            .map(|last| time_secs - last)
+            .filter(|dt| *dt > 0.0);
+        match (elapsed, self.material_m.len() == pieces) {
+            (Some(dt), true) => {
+                let s0 = spec.presliding_displacement_m;
+                for (j, m) in material.iter().enumerate().take(pieces) {
+                    // Positive while the cable slides toward the base (pulled in).
+                    let slide = self.material_m[j] - m;
+                    if slide != 0.0 {
+                        let target = slide.signum();
+                        self.state[j] =
+                            target + (self.state[j] - target) * (-slide.abs() / s0).exp();
+                    }
+                    self.mu[j] = coefficient(spec, slide.abs() / dt);
+                }
+                self.material_m = material;
+                self.last_time_secs = Some(time_secs);
+            }
+            (None, true) => {}
+            (_, false) => {
+                self.material_m = material;
+                self.last_time_secs = Some(time_secs);
+            }
+        }
+    }
+
+    /// Piece tensions from the base piece outwards (their level from the stretch), and the
+    /// motor-side tension returned.
+    fn tensions(
+        &mut self,
+        lengths: &[f64],
+        wraps: Vec<f64>,
+        mean_tension_n: f64,
+        path_m: f64,
+    ) -> f64 {
+        let pieces = lengths.len();
+        let mut ratio = vec![1.0; pieces];
+        for j in 1..pieces {
+            ratio[j] = ratio[j - 1] * (-self.mu[j] * self.state[j] * wraps[j]).exp();
+        }
+        let weighted: f64 = ratio.iter().zip(lengths).map(|(c, l)| c * l).sum();
+        let t0 = if weighted > 0.0 {
+            mean_tension_n * path_m / weighted
+        } else {
+            mean_tension_n
+        };
+        self.segments_n = ratio.iter().map(|c| t0 * c).collect();
+        self.wraps_rad = wraps;
+        t0 * (self.mu[0] * self.state[0] * self.wraps_rad[0]).exp()
+    }
+}
+
 /// The Stribeck curve `mu_k + (mu_s - mu_k) exp(-(v / v_s)^2)`.
 fn coefficient(spec: &EyeletFrictionSpec, speed_m_s: f64) -> f64 {
     let mu_k = spec.coefficient;
@@ -245,26 +352,8 @@ impl EyeletFriction {
         if pieces == 0 {
             return mean_tension_n;
         }
-        let lengths: Vec<f64> = eyelets.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
-        let dirs: Vec<Vector3<f64>> = eyelets
-            .windows(2)
-            .zip(&lengths)
-            .map(|(w, l)| {
-                if *l > 0.0 {
-                    (w[1] - w[0]) / *l
-                } else {
-                    Vector3::z()
-                }
-            })
-            .collect();
-        let angle = |a: &Vector3<f64>, b: &Vector3<f64>| a.dot(b).clamp(-1.0, 1.0).acos();
-        let base_wrap = deg_to_rad(spec.base_wrap_angle_deg);
-        let wraps: Vec<f64> = (0..pieces)
-            .map(|j| match j {
-                0 => angle(base_axis, &dirs[0]) + base_wrap,
-                _ => angle(&dirs[j - 1], &dirs[j]),
-            })
-            .collect();
+        let (lengths, dirs) = pieces_of(eyelets);
+        let wraps = wrap_angles(base_axis, &dirs, deg_to_rad(spec.base_wrap_angle_deg));
         if t.state.len() != pieces {
             *t = TendonFriction {
                 state: vec![0.0; pieces],
@@ -273,59 +362,9 @@ impl EyeletFriction {
                 ..TendonFriction::default()
             };
         }
-        // Material beyond each eyelet: piece lengths less their stretch at the last tensions
-        // (strain T_j / (k path), so that uniform tension stretches the path by T / k).
-        let strain_scale = stiffness_n_per_m * path_m;
-        let mut material = vec![0.0; pieces];
-        let mut beyond = 0.0;
-        for j in (0..pieces).rev() {
-            let strain = if strain_scale > 0.0 {
-                t.segments_n[j] / strain_scale
-            } else {
-                0.0
-            };
-            beyond += lengths[j] * (1.0 - strain);
-            material[j] = beyond;
-        }
-        let elapsed = t
-            .last_time_secs
-            .map(|last| time_secs - last)
-            .filter(|dt| *dt > 0.0);
-        match (elapsed, t.material_m.len() == pieces) {
-            (Some(dt), true) => {
-                let s0 = spec.presliding_displacement_m;
-                for (j, m) in material.iter().enumerate().take(pieces) {
-                    // Positive while the cable slides toward the base (pulled in).
-                    let slide = t.material_m[j] - m;
-                    if slide != 0.0 {
-                        let target = slide.signum();
-                        t.state[j] = target + (t.state[j] - target) * (-slide.abs() / s0).exp();
-                    }
-                    t.mu[j] = coefficient(spec, slide.abs() / dt);
-                }
-                t.material_m = material;
-                t.last_time_secs = Some(time_secs);
-            }
-            (None, true) => {}
-            (_, false) => {
-                t.material_m = material;
-                t.last_time_secs = Some(time_secs);
-            }
-        }
-        // Tension ratios from the base piece outwards, then the level from the stretch.
-        let mut ratio = vec![1.0; pieces];
-        for j in 1..pieces {
-            ratio[j] = ratio[j - 1] * (-t.mu[j] * t.state[j] * wraps[j]).exp();
-        }
-        let weighted: f64 = ratio.iter().zip(&lengths).map(|(c, l)| c * l).sum();
-        let t0 = if weighted > 0.0 {
-            mean_tension_n * path_m / weighted
-        } else {
-            mean_tension_n
-        };
-        t.segments_n = ratio.iter().map(|c| t0 * c).collect();
-        t.wraps_rad = wraps;
-        t0 * (t.mu[0] * t.state[0] * t.wraps_rad[0]).exp()
+        let material = t.material_beyond(&lengths, stiffness_n_per_m * path_m);
+        t.slide(spec, material, time_secs);
+        t.tensions(&lengths, wraps, mean_tension_n, path_m)
     }
 
     /// Tension of each piece of tendon `i`, base piece first [N] (empty before the first

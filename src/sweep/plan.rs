@@ -9,7 +9,7 @@ use sha2::{Digest, Sha256};
 use crate::config::parse_toml;
 use crate::error::{Error, Result};
 use crate::scenario::robot::Robot;
-use crate::scenario::sweep::{KeyPath, Overrides, SweepMode, Target};
+use crate::scenario::sweep::{KeyPath, Overrides, SweepMode, SweepSpec, Target};
 use crate::scenario::ScenarioFile;
 
 /// At most this many cases per sweep (a typo such as `count = 1e9` fails at load).
@@ -66,98 +66,16 @@ impl SweepPlan {
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
         let file: ScenarioFile = parse_toml(&text, path)?;
-        let err = |key: &str, message: String| Error::Invalid {
-            path: path.to_path_buf(),
-            at: crate::config::locate(&text, key)
-                .map(|(l, c)| format!(":{l}:{c}"))
-                .unwrap_or_default(),
-            key: key.to_string(),
-            message,
-        };
+        let at = SweepKeys { path, text: &text };
         let spec = file.sweep.clone().unwrap_or_default();
-        let mut axes = Vec::with_capacity(spec.overrides.len());
-        for (key, values) in &spec.overrides {
-            let k = format!("sweep.overrides.\"{key}\"");
-            let kp =
-                KeyPath::parse(key).map_err(|m| err("sweep.overrides", format!("{k}: {m}")))?;
-            if values.is_empty() {
-                return Err(err(
-                    "sweep.overrides",
-                    format!("{k}: the axis has no values"),
-                ));
-            }
-            if matches!(kp.target, Target::Scenario)
-                && matches!(kp.segments.first(), Some(crate::scenario::sweep::Segment::Key(s)) if s == "name" || s == "sweep")
-            {
-                return Err(err(
-                    "sweep.overrides",
-                    format!("{k}: a sweep cannot change the scenario's name or its sweep"),
-                ));
-            }
-            if key == "seed" && spec.seeds.is_some() {
-                return Err(err(
-                    "sweep.overrides",
-                    format!("{k}: seeds are set by `sweep.seeds`; drop one of them"),
-                ));
-            }
-            check_names_something(path, &text, &file, &kp, &values[0])
-                .map_err(|m| err("sweep.overrides", format!("{k}: {m}")))?;
-            axes.push(Axis {
-                path: kp,
-                values: values.clone(),
-                label: String::new(),
-            });
-        }
-        for i in 0..axes.len() {
-            let leaf = axes[i].path.leaf().to_string();
-            let shared = axes.iter().filter(|a| a.path.leaf() == leaf).count() > 1;
-            axes[i].label = if shared {
-                axes[i].path.text.clone()
-            } else {
-                leaf
-            };
-        }
-        let seeds = match &spec.seeds {
-            None => None,
-            Some(s) => {
-                let v = s.seeds();
-                if v.is_empty() {
-                    return Err(err("sweep.seeds", "no seeds: give a count >= 1".into()));
-                }
-                let mut sorted = v.clone();
-                sorted.sort_unstable();
-                sorted.dedup();
-                if sorted.len() != v.len() {
-                    return Err(err("sweep.seeds", "a seed is listed twice".into()));
-                }
-                Some(v)
-            }
-        };
-        if spec.mode == SweepMode::Zip {
-            if let Some(a) = axes.iter().find(|a| a.values.len() != axes[0].values.len()) {
-                return Err(err(
-                    "sweep.mode",
-                    format!(
-                        "`zip` needs axes of equal length: `{}` has {} values, `{}` has {}",
-                        axes[0].path.text,
-                        axes[0].values.len(),
-                        a.path.text,
-                        a.values.len()
-                    ),
-                ));
-            }
-        }
-        let combos: usize = match spec.mode {
-            SweepMode::Product => axes.iter().map(|a| a.values.len()).product(),
-            SweepMode::Zip => axes.first().map_or(1, |a| a.values.len()),
-        };
-        let total = combos.saturating_mul(seeds.as_ref().map_or(1, Vec::len));
-        if total > MAX_CASES {
-            return Err(err(
-                "sweep",
-                format!("{total} cases exceed the limit of {MAX_CASES}"),
-            ));
-        }
+        let mut axes = spec
+            .overrides
+            .iter()
+            .map(|(key, values)| axis(&at, &file, &spec, key, values))
+            .collect::<Result<Vec<Axis>>>()?;
+        label_axes(&mut axes);
+        let seeds = seeds(&at, &spec)?;
+        check_case_count(&at, &spec, &axes, seeds.as_deref())?;
         let cases = expand(&axes, seeds.as_deref(), spec.mode);
         Ok(Self {
             scenario: path.to_path_buf(),
@@ -189,6 +107,128 @@ impl SweepPlan {
 
 /// Apply `value` alone and parse the result: a path into nothing, or a key the schema does
 /// not know, is refused here; a value of the wrong kind or range is left to its case.
+/// The scenario file a sweep is read from, for errors located at a key.
+struct SweepKeys<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+impl SweepKeys<'_> {
+    /// An invalid-value error at `key`, with its line and column when the text has it.
+    fn err(&self, key: &str, message: String) -> Error {
+        Error::Invalid {
+            path: self.path.to_path_buf(),
+            at: crate::config::locate(self.text, key)
+                .map(|(l, c)| format!(":{l}:{c}"))
+                .unwrap_or_default(),
+            key: key.to_string(),
+            message,
+        }
+    }
+}
+
+/// The axis of override `key` (unlabelled), checked: a valid key path naming something, with
+/// values, not the scenario's name or sweep, and not the seed when `sweep.seeds` sets it.
+fn axis(
+    at: &SweepKeys<'_>,
+    file: &ScenarioFile,
+    spec: &SweepSpec,
+    key: &str,
+    values: &[serde_json::Value],
+) -> Result<Axis> {
+    let err = |message: String| at.err("sweep.overrides", message);
+    let k = format!("sweep.overrides.\"{key}\"");
+    let kp = KeyPath::parse(key).map_err(|m| err(format!("{k}: {m}")))?;
+    if values.is_empty() {
+        return Err(err(format!("{k}: the axis has no values")));
+    }
+    if matches!(kp.target, Target::Scenario)
+        && matches!(kp.segments.first(), Some(crate::scenario::sweep::Segment::Key(s)) if s == "name" || s == "sweep")
+    {
+        return Err(err(format!(
+            "{k}: a sweep cannot change the scenario's name or its sweep"
+        )));
+    }
+    if key == "seed" && spec.seeds.is_some() {
+        return Err(err(format!(
+            "{k}: seeds are set by `sweep.seeds`; drop one of them"
+        )));
+    }
+    check_names_something(at.path, at.text, file, &kp, &values[0])
+        .map_err(|m| err(format!("{k}: {m}")))?;
+    Ok(Axis {
+        path: kp,
+        values: values.to_vec(),
+        label: String::new(),
+    })
+}
+
+/// Label each axis by its path's last key, or by the whole path when two axes share it.
+fn label_axes(axes: &mut [Axis]) {
+    for i in 0..axes.len() {
+        let leaf = axes[i].path.leaf().to_string();
+        let shared = axes.iter().filter(|a| a.path.leaf() == leaf).count() > 1;
+        axes[i].label = if shared {
+            axes[i].path.text.clone()
+        } else {
+            leaf
+        };
+    }
+}
+
+/// The `sweep.seeds` list: at least one seed, none twice.
+fn seeds(at: &SweepKeys<'_>, spec: &SweepSpec) -> Result<Option<Vec<u64>>> {
+    let Some(s) = &spec.seeds else {
+        return Ok(None);
+    };
+    let v = s.seeds();
+    if v.is_empty() {
+        return Err(at.err("sweep.seeds", "no seeds: give a count >= 1".into()));
+    }
+    let mut sorted = v.clone();
+    sorted.sort_unstable();
+    sorted.dedup();
+    if sorted.len() != v.len() {
+        return Err(at.err("sweep.seeds", "a seed is listed twice".into()));
+    }
+    Ok(Some(v))
+}
+
+/// `zip` axes of equal length, and no more than `MAX_CASES` cases in all.
+fn check_case_count(
+    at: &SweepKeys<'_>,
+    spec: &SweepSpec,
+    axes: &[Axis],
+    seeds: Option<&[u64]>,
+) -> Result<()> {
+    if spec.mode == SweepMode::Zip {
+        if let Some(a) = axes.iter().find(|a| a.values.len() != axes[0].values.len()) {
+            return Err(at.err(
+                "sweep.mode",
+                format!(
+                    "`zip` needs axes of equal length: `{}` has {} values, `{}` has {}",
+                    axes[0].path.text,
+                    axes[0].values.len(),
+                    a.path.text,
+                    a.values.len()
+                ),
+            ));
+        }
+    }
+    let combos: usize = match spec.mode {
+        SweepMode::Product => axes.iter().map(|a| a.values.len()).product(),
+        SweepMode::Zip => axes.first().map_or(1, |a| a.values.len()),
+    };
+    let total = combos.saturating_mul(seeds.map_or(1, <[u64]>::len));
+    if total > MAX_CASES {
+        return Err(at.err(
+            "sweep",
+            format!("{total} cases exceed the limit of {MAX_CASES}"),
+        ));
+    }
+    Ok(())
+}
+
 fn check_names_something(
     scenario: &Path,
     text: &str,

@@ -392,6 +392,7 @@ struct Run {
     history: Vec<f64>,
 }
 
+/// One LM run from `theta`, with early stopping on `validation` when the options ask for it.
 fn run(
     problem: &mut HwProblem<'_>,
     start: &HwModel,
@@ -410,6 +411,19 @@ fn run(
             history: r.history,
         });
     };
+    run_with_early_stopping(problem, start, theta, options, es, val)
+}
+
+/// LM in chunks of `es.check_every` iterations, keeping the parameters of the best
+/// validation fit and stopping after `es.patience` checks without improvement.
+fn run_with_early_stopping(
+    problem: &mut HwProblem<'_>,
+    start: &HwModel,
+    theta: &[f64],
+    options: &HwOptions,
+    es: EarlyStopping,
+    val: &IdData,
+) -> Result<Run> {
     let score = |p: &HwProblem<'_>, th: &[f64]| -> Result<f64> {
         let mut m = start.clone();
         p.layout.unpack(th, &mut m);

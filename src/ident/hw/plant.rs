@@ -87,30 +87,10 @@ impl HwPlant {
                     m.output_name, m.sample_time_secs, first.output_name, sample_time_secs
                 ));
             }
-            let mut ps = Vec::with_capacity(m.n_inputs());
-            for (i, input_name) in m.input_names.iter().enumerate() {
-                let Some(at) = inputs.iter().position(|c| &c.name == input_name) else {
-                    let have: Vec<&str> = inputs.iter().map(|c| c.name.as_str()).collect();
-                    return fail(format!(
-                        "model `{}` reads input `{input_name}`, which is not among the input channels [{}]",
-                        m.output_name,
-                        have.join(", ")
-                    ));
-                };
-                if m.nk[i] == 0 {
-                    return fail(format!(
-                        "model `{}` has nk = 0 on input `{input_name}` (direct feedthrough); a plant's measurement must not depend on the input applied at the same sample; estimate with nk >= 1",
-                        m.output_name
-                    ));
-                }
-                used[at] = true;
-                ps.push(PathState {
-                    input: at,
-                    ahead: BfFilter::new(&m.b[i][1..], &m.f[i]),
-                    now: 0.0,
-                });
+            match input_paths(m, &inputs, &mut used) {
+                Ok(ps) => paths.push(ps),
+                Err(why) => return fail(why),
             }
-            paths.push(ps);
         }
         if let Some(i) = used.iter().position(|u| !u) {
             return fail(format!(
@@ -219,6 +199,39 @@ impl HwPlant {
             })
             .collect()
     }
+}
+
+/// The filter paths of model `m`'s inputs, each matched by name to one of `inputs` (marked
+/// in `used`); an input not found or with a direct feedthrough is the message returned.
+fn input_paths(
+    m: &HwModel,
+    inputs: &[Channel],
+    used: &mut [bool],
+) -> std::result::Result<Vec<PathState>, String> {
+    let mut ps = Vec::with_capacity(m.n_inputs());
+    for (i, input_name) in m.input_names.iter().enumerate() {
+        let Some(at) = inputs.iter().position(|c| &c.name == input_name) else {
+            let have: Vec<&str> = inputs.iter().map(|c| c.name.as_str()).collect();
+            return Err(format!(
+                "model `{}` reads input `{input_name}`, which is not among the input channels [{}]",
+                m.output_name,
+                have.join(", ")
+            ));
+        };
+        if m.nk[i] == 0 {
+            return Err(format!(
+                "model `{}` has nk = 0 on input `{input_name}` (direct feedthrough); a plant's measurement must not depend on the input applied at the same sample; estimate with nk >= 1",
+                m.output_name
+            ));
+        }
+        used[at] = true;
+        ps.push(PathState {
+            input: at,
+            ahead: BfFilter::new(&m.b[i][1..], &m.f[i]),
+            now: 0.0,
+        });
+    }
+    Ok(ps)
 }
 
 impl Plant for HwPlant {

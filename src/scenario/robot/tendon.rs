@@ -379,6 +379,60 @@ impl TendonOutput {
     }
 }
 
+/// The spring's dimensions, materials and optional stiffness overrides are positive, its
+/// dampings non-negative, and it is longer than solid.
+fn check_spring(c: &Check, s: &SpringSpec) -> Result<()> {
+    c.positive("spring.free_length_m", s.free_length_m)?;
+    c.positive("spring.coil_diameter_m", s.coil_diameter_m)?;
+    c.positive("spring.wire_diameter_m", s.wire_diameter_m)?;
+    c.positive("spring.active_coils", s.active_coils)?;
+    c.positive("spring.youngs_modulus_pa", s.youngs_modulus_pa)?;
+    c.positive("spring.shear_modulus_pa", s.shear_modulus_pa)?;
+    c.positive("spring.density_kg_m3", s.density_kg_m3)?;
+    for (k, v) in [
+        (
+            "spring.bending_stiffness_nm_per_rad",
+            s.bending_stiffness_nm_per_rad,
+        ),
+        (
+            "spring.torsional_stiffness_nm_per_rad",
+            s.torsional_stiffness_nm_per_rad,
+        ),
+        ("spring.axial_stiffness_n_per_m", s.axial_stiffness_n_per_m),
+    ] {
+        if let Some(v) = v {
+            c.positive(k, v)?;
+        }
+    }
+    c.non_negative(
+        "spring.angular_damping_nm_s_per_rad",
+        s.angular_damping_nm_s_per_rad,
+    )?;
+    c.non_negative("spring.axial_damping_n_s_per_m", s.axial_damping_n_s_per_m)?;
+    if s.solid_length_m() >= s.free_length_m {
+        return Err(c.error(
+            "spring.free_length_m",
+            "must exceed the solid length (active_coils + 2) * wire_diameter_m",
+        ));
+    }
+    Ok(())
+}
+
+/// The motor's figures are positive (viscous friction non-negative) and the camera's noise
+/// and drop probability in range.
+fn check_motor_and_camera(c: &Check, m: &MotorSpec, cam: &CameraSpec) -> Result<()> {
+    c.positive("motor.pulley_radius_m", m.pulley_radius_m)?;
+    c.positive("motor.time_constant_secs", m.time_constant_secs)?;
+    c.positive("motor.max_speed_rad_s", m.max_speed_rad_s)?;
+    c.positive("motor.max_torque_nm", m.max_torque_nm)?;
+    c.positive("motor.inertia_kg_m2", m.inertia_kg_m2)?;
+    c.non_negative("motor.viscous_nm_s_per_rad", m.viscous_nm_s_per_rad)?;
+    c.non_negative("camera.position_noise_m", cam.position_noise_m)?;
+    c.non_negative("camera.orientation_noise_rad", cam.orientation_noise_rad)?;
+    c.in_range("camera.drop_probability", cam.drop_probability, 0.0, 1.0)?;
+    Ok(())
+}
+
 impl TendonDescription {
     /// Read and validate a tendon robot file.
     pub fn load(path: &Path) -> Result<Self> {
@@ -402,40 +456,7 @@ impl TendonDescription {
         if !(1..=16).contains(&file.links_per_spring) {
             return Err(c.error("links_per_spring", "must lie in 1..=16"));
         }
-        let s = &file.spring;
-        c.positive("spring.free_length_m", s.free_length_m)?;
-        c.positive("spring.coil_diameter_m", s.coil_diameter_m)?;
-        c.positive("spring.wire_diameter_m", s.wire_diameter_m)?;
-        c.positive("spring.active_coils", s.active_coils)?;
-        c.positive("spring.youngs_modulus_pa", s.youngs_modulus_pa)?;
-        c.positive("spring.shear_modulus_pa", s.shear_modulus_pa)?;
-        c.positive("spring.density_kg_m3", s.density_kg_m3)?;
-        for (k, v) in [
-            (
-                "spring.bending_stiffness_nm_per_rad",
-                s.bending_stiffness_nm_per_rad,
-            ),
-            (
-                "spring.torsional_stiffness_nm_per_rad",
-                s.torsional_stiffness_nm_per_rad,
-            ),
-            ("spring.axial_stiffness_n_per_m", s.axial_stiffness_n_per_m),
-        ] {
-            if let Some(v) = v {
-                c.positive(k, v)?;
-            }
-        }
-        c.non_negative(
-            "spring.angular_damping_nm_s_per_rad",
-            s.angular_damping_nm_s_per_rad,
-        )?;
-        c.non_negative("spring.axial_damping_n_s_per_m", s.axial_damping_n_s_per_m)?;
-        if s.solid_length_m() >= s.free_length_m {
-            return Err(c.error(
-                "spring.free_length_m",
-                "must exceed the solid length (active_coils + 2) * wire_diameter_m",
-            ));
-        }
+        check_spring(&c, &file.spring)?;
         c.positive("disk.mass_kg", file.disk.mass_kg)?;
         c.positive("disk.radius_m", file.disk.radius_m)?;
         c.positive("disk.thickness_m", file.disk.thickness_m)?;
@@ -451,17 +472,7 @@ impl TendonDescription {
         for (i, a) in t.azimuths_deg.iter().enumerate() {
             c.finite(&format!("tendons.azimuths_deg[{i}]"), *a)?;
         }
-        let m = &file.motor;
-        c.positive("motor.pulley_radius_m", m.pulley_radius_m)?;
-        c.positive("motor.time_constant_secs", m.time_constant_secs)?;
-        c.positive("motor.max_speed_rad_s", m.max_speed_rad_s)?;
-        c.positive("motor.max_torque_nm", m.max_torque_nm)?;
-        c.positive("motor.inertia_kg_m2", m.inertia_kg_m2)?;
-        c.non_negative("motor.viscous_nm_s_per_rad", m.viscous_nm_s_per_rad)?;
-        let cam = &file.camera;
-        c.non_negative("camera.position_noise_m", cam.position_noise_m)?;
-        c.non_negative("camera.orientation_noise_rad", cam.orientation_noise_rad)?;
-        c.in_range("camera.drop_probability", cam.drop_probability, 0.0, 1.0)?;
+        check_motor_and_camera(&c, &file.motor, &file.camera)?;
         file.disturbances.validate(&c, "disturbances")?;
         let outputs = TendonOutput::parse_all(&c, &file.outputs, file.springs)?;
         Ok(Self {
