@@ -5,10 +5,12 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
+use plantbench::compare::{Comparison, Format};
 use plantbench::record::Sink;
-use plantbench::run::{run_scenario, RunOptions};
+use plantbench::run::{report, run_scenario, RunOptions};
 use plantbench::scenario::robot::Robot;
 use plantbench::scenario::{Scenario, ScenarioFile};
+use plantbench::sweep::{Shard, SweepOptions, SweepPlan};
 
 /// Physics-simulation benchmark harness for robot system identification and control.
 #[derive(Parser)]
@@ -70,7 +72,7 @@ enum Command {
         jobs: Option<usize>,
         /// Run only shard K of N (0-based), e.g. `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`.
         #[arg(long, default_value = "0/1")]
-        shard: plantbench::sweep::Shard,
+        shard: Shard,
         /// Skip cases whose folder is already complete.
         #[arg(long)]
         resume: bool,
@@ -92,7 +94,7 @@ enum Command {
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
         #[arg(long, value_enum, default_value = "md")]
-        format: plantbench::compare::Format,
+        format: Format,
         /// Write the report here instead of standard output.
         #[arg(long)]
         out: Option<PathBuf>,
@@ -192,185 +194,11 @@ fn execute(command: Command) -> anyhow::Result<()> {
             out,
             sink,
             limits,
-        } => {
-            let recording = !matches!(sink.sink(), Some(Sink::None));
-            let loaded = Scenario::load_with_limits(
-                &scenario,
-                &Default::default(),
-                &limits.limits(recording),
-            )?;
-            let started = std::time::Instant::now();
-            let outcome = run_scenario(
-                &loaded,
-                &RunOptions {
-                    out_dir: out,
-                    sink: sink.sink(),
-                    progress: true,
-                },
-            )?;
-            for e in &outcome.summary.experiments {
-                let tracking: Vec<String> = e
-                    .tracking
-                    .iter()
-                    .map(|t| format!("{} final error {:.4} {}", t.output, t.final_error, t.unit))
-                    .collect();
-                println!(
-                    "  {:<24} {:>6} samples  {}",
-                    e.name,
-                    e.samples,
-                    tracking.join(", ")
-                );
-            }
-            for id in &outcome.summary.identify {
-                let linear = id
-                    .selected
-                    .as_ref()
-                    .map_or("no model".to_string(), |m| m.label.clone());
-                let hw = id.hammerstein_wiener.as_ref().map_or(String::new(), |h| {
-                    let fits: Vec<String> = h
-                        .validation
-                        .iter()
-                        .map(|v| {
-                            format!("{:.1} -> {:.1} %", v.linear_fit_percent, v.hw_fit_percent)
-                        })
-                        .collect();
-                    format!(", Hammerstein-Wiener fit {}", fits.join(", "))
-                });
-                println!("  identify {:<15} {linear}{hw}", id.name);
-            }
-            for m in &outcome.summary.control {
-                println!(
-                    "  control  {:<32} {} -> {}  IAE {:.4}  TV {:.2}",
-                    m.run, m.input, m.output, m.iae, m.total_variation
-                );
-            }
-            println!(
-                "{}: {} datasets, {} identifications, {} control loops in {:.2} s -> {}",
-                outcome.summary.scenario,
-                outcome.summary.experiments.len(),
-                outcome.summary.identify.len(),
-                outcome.summary.control.len(),
-                started.elapsed().as_secs_f64(),
-                outcome.results_dir.display()
-            );
-            if let Some(rrd) = &outcome.recording {
-                println!(
-                    "recording: {}  (view: rerun {})",
-                    rrd.display(),
-                    rrd.display()
-                );
-            }
-            Ok(())
-        }
-        Command::Check { scenario, limits } => {
-            let limits = limits.limits(true);
-            let s = Scenario::load_with_limits(&scenario, &Default::default(), &limits)?;
-            let sim = &s.file.simulation;
-            println!("{}: {}", s.file.name, s.file.description);
-            let channels = |chs: &[plantbench::channel::Channel]| {
-                chs.iter()
-                    .map(|c| format!("{} [{}]", c.name, c.unit.symbol()))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
-            if let Some(robot) = &s.robot {
-                println!(
-                    "robot {}, seed {}, physics dt {} s x {} iterations, sample time {} s",
-                    robot.name(),
-                    s.file.seed,
-                    sim.physics_dt_secs,
-                    sim.solver_iterations,
-                    sim.sample_time_secs,
-                );
-                println!(
-                    "  inputs:  {}\n  outputs: {}",
-                    channels(&s.inputs),
-                    channels(&s.outputs)
-                );
-            }
-            for (e, spec) in s.experiments.iter().zip(&s.file.experiments) {
-                println!(
-                    "  experiment {} ({} samples, {} s)",
-                    e.name, e.samples, spec.duration_secs
-                );
-                for c in &spec.channels {
-                    match &c.track {
-                        Some(out) => println!(
-                            "    {} <- PID tracking {} ({})",
-                            c.input,
-                            out,
-                            kind(&c.signal)
-                        ),
-                        None => println!("    {} <- {}", c.input, kind(&c.signal)),
-                    }
-                }
-            }
-            for c in &s.controls {
-                let loops: Vec<String> = c
-                    .loops
-                    .iter()
-                    .map(|l| {
-                        format!(
-                            "{} <- {} on {}",
-                            l.input_name,
-                            l.controller.label(),
-                            l.output_name
-                        )
-                    })
-                    .collect();
-                println!(
-                    "  control {} ({} samples): {}",
-                    c.name,
-                    c.samples,
-                    loops.join(", ")
-                );
-            }
-            for d in &s.datasets {
-                let chs: Vec<_> = d.series.iter().map(|x| x.channel.clone()).collect();
-                println!(
-                    "  dataset {} ({} samples, Ts {} s): {}",
-                    d.name,
-                    d.len(),
-                    d.sample_time_secs,
-                    channels(&chs)
-                );
-            }
-            let plan = plantbench::sweep::SweepPlan::load(&scenario)?;
-            if plan.cases.len() > 1 || !plan.axes.is_empty() || plan.seeds.is_some() {
-                println!(
-                    "  sweep: {} cases ({} axes{}), e.g. {}",
-                    plan.cases.len(),
-                    plan.axes.len(),
-                    plan.seeds
-                        .as_ref()
-                        .map_or(String::new(), |v| format!(" x {} seeds", v.len())),
-                    plan.cases.first().map_or("", |c| c.id.as_str())
-                );
-            }
-            println!("{}", s.resources.display_with(&limits));
-            for w in s.warnings().into_iter().chain(plan.warnings()) {
-                println!("  warning: {w}");
-            }
-            println!("ok");
-            Ok(())
-        }
+        } => run(scenario, out, &sink, &limits),
+        Command::Check { scenario, limits } => check(scenario, &limits),
         Command::List { root } => list(&root),
-        Command::Inspect { file, json } => {
-            let info = plantbench::record::inspect::inspect(&file)?;
-            let text = if json {
-                serde_json::to_string_pretty(&info).context("encoding the listing")? + "\n"
-            } else {
-                info.to_text()
-            };
-            // A closed pipe (`| head`) ends the listing quietly.
-            use std::io::Write as _;
-            match std::io::stdout().write_all(text.as_bytes()) {
-                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-                    Err(e).context("writing the listing")
-                }
-                _ => Ok(()),
-            }
-        }
+        Command::Schema => schema(),
+        Command::Inspect { file, json } => inspect(&file, json),
         Command::Sweep {
             scenarios,
             out,
@@ -380,80 +208,18 @@ fn execute(command: Command) -> anyhow::Result<()> {
             rrd,
             merge_only,
             compare,
-        } => {
-            let jobs = jobs.unwrap_or_else(|| {
-                std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
-            });
-            if jobs == 0 {
-                anyhow::bail!("--jobs must be at least 1");
-            }
-            let mut plans = Vec::with_capacity(scenarios.len());
-            for path in &scenarios {
-                plans.push(plantbench::sweep::SweepPlan::load(path)?);
-            }
-            let mut failed = 0;
-            for plan in &plans {
-                for w in plan.warnings() {
-                    eprintln!("warning: {w}");
-                }
-                let dir = out.join(&plan.name);
-                if merge_only {
-                    let t = plantbench::sweep::write_tables(plan, &dir)?;
-                    println!(
-                        "{}: merged {} cases -> {}",
-                        plan.name,
-                        t.rows.len(),
-                        dir.display()
-                    );
-                    continue;
-                }
-                let started = std::time::Instant::now();
-                let o = plantbench::sweep::run_sweep(
-                    plan,
-                    &plantbench::sweep::SweepOptions {
-                        out_dir: out.clone(),
-                        jobs,
-                        shard,
-                        resume,
-                        record: rrd,
-                        progress: true,
-                        limit: None,
-                    },
-                )?;
-                failed += o.failed;
-                println!(
-                    "{}: {} of {} cases in shard {}/{} ({} ran, {} already complete, {} failed) in {:.1} s -> {}",
-                    plan.name,
-                    o.selected,
-                    plan.cases.len(),
-                    shard.index,
-                    shard.count,
-                    o.ran,
-                    o.skipped,
-                    o.failed,
-                    started.elapsed().as_secs_f64(),
-                    o.dir.join("sweep.md").display()
-                );
-            }
-            if let Some(file) = compare {
-                let dirs: Vec<PathBuf> = plans.iter().map(|p| out.join(&p.name)).collect();
-                let c = plantbench::compare::Comparison::from_dirs(&dirs)?;
-                plantbench::compare::write_markdown(&c, &file)?;
-                write_report(
-                    &file.with_extension("csv"),
-                    &c.render(plantbench::compare::Format::Csv)?,
-                )?;
-                println!(
-                    "comparison of {} result folders -> {}",
-                    c.cases,
-                    file.display()
-                );
-            }
-            if failed > 0 {
-                println!("{failed} cases failed: their errors are in sweep.csv and sweep.md");
-            }
-            Ok(())
-        }
+        } => sweep(
+            &scenarios,
+            &out,
+            SweepFlags {
+                jobs,
+                shard,
+                resume,
+                rrd,
+                merge_only,
+            },
+            compare.as_deref(),
+        ),
         Command::Compare {
             dirs,
             format,
@@ -462,56 +228,201 @@ fn execute(command: Command) -> anyhow::Result<()> {
             tolerance,
             junit,
             summary,
-        } => {
-            let Some(baseline) = baseline else {
-                let c = plantbench::compare::Comparison::from_dirs(&dirs)?;
-                match out {
-                    // Markdown to a file gets its fit chart beside it.
-                    Some(file) if format == plantbench::compare::Format::Md => {
-                        plantbench::compare::write_markdown(&c, &file)?;
-                    }
-                    Some(file) => write_report(&file, &c.render(format)?)?,
-                    None => print!("{}", c.render(format)?),
-                }
-                return Ok(());
-            };
-            use plantbench::compare::baseline::{check_baseline, Tolerances};
-            let tolerances = match &tolerance {
-                Some(f) => Tolerances::load(f)?,
-                None => Tolerances::default(),
-            };
-            let report = check_baseline(&dirs, &baseline, &tolerances)?;
-            let md = report.to_markdown();
-            if let Some(f) = &junit {
-                write_report(f, &report.to_junit()?)?;
-            }
-            if let Some(f) = &summary {
-                write_report(f, &md)?;
-            }
-            match out {
-                Some(file) => write_report(&file, &md)?,
-                None => print!("{md}"),
-            }
-            let regressions = report.regressions();
-            if !regressions.is_empty() {
-                let first = regressions[0];
-                anyhow::bail!(
-                    "{} figures moved past their tolerance or went missing, first {} {} (baseline {:?}, fresh {:?})",
-                    regressions.len(),
-                    first.folder,
-                    first.figure,
-                    first.baseline,
-                    first.fresh
-                );
-            }
-            Ok(())
-        }
-        Command::Schema => {
-            let schema = schemars::schema_for!(ScenarioFile);
-            println!("{}", serde_json::to_string_pretty(&schema)?);
-            Ok(())
-        }
+        } => match baseline {
+            None => compare(&dirs, format, out.as_deref()),
+            Some(baseline) => check_against(
+                &dirs,
+                &baseline,
+                tolerance.as_deref(),
+                BaselineOutputs {
+                    junit,
+                    summary,
+                    out,
+                },
+            ),
+        },
     }
+}
+
+fn run(scenario: PathBuf, out: PathBuf, sink: &SinkArgs, limits: &LimitArgs) -> anyhow::Result<()> {
+    let recording = !matches!(sink.sink(), Some(Sink::None));
+    let loaded =
+        Scenario::load_with_limits(&scenario, &Default::default(), &limits.limits(recording))?;
+    let started = std::time::Instant::now();
+    let outcome = run_scenario(
+        &loaded,
+        &RunOptions {
+            out_dir: out,
+            sink: sink.sink(),
+            progress: true,
+        },
+    )?;
+    print!("{}", outcome.report(started.elapsed().as_secs_f64()));
+    Ok(())
+}
+
+fn check(scenario: PathBuf, limits: &LimitArgs) -> anyhow::Result<()> {
+    let limits = limits.limits(true);
+    let s = Scenario::load_with_limits(&scenario, &Default::default(), &limits)?;
+    print!("{}", report::CheckSetup(&s));
+    let plan = plantbench::sweep::SweepPlan::load(&scenario)?;
+    print!(
+        "{}",
+        report::CheckVerdict {
+            scenario: &s,
+            plan: &plan,
+            limits: &limits
+        }
+    );
+    Ok(())
+}
+
+fn schema() -> anyhow::Result<()> {
+    let schema = schemars::schema_for!(ScenarioFile);
+    println!("{}", serde_json::to_string_pretty(&schema)?);
+    Ok(())
+}
+
+fn inspect(file: &Path, json: bool) -> anyhow::Result<()> {
+    let info = plantbench::record::inspect::inspect(file)?;
+    let text = if json {
+        serde_json::to_string_pretty(&info).context("encoding the listing")? + "\n"
+    } else {
+        info.to_text()
+    };
+    // A closed pipe (`| head`) ends the listing quietly.
+    use std::io::Write as _;
+    match std::io::stdout().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(e).context("writing the listing")
+        }
+        _ => Ok(()),
+    }
+}
+
+/// The `sweep` subcommand's switches.
+struct SweepFlags {
+    jobs: Option<usize>,
+    shard: Shard,
+    resume: bool,
+    rrd: bool,
+    merge_only: bool,
+}
+
+fn sweep(
+    scenarios: &[PathBuf],
+    out: &Path,
+    flags: SweepFlags,
+    compare: Option<&Path>,
+) -> anyhow::Result<()> {
+    let jobs = flags.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    if jobs == 0 {
+        anyhow::bail!("--jobs must be at least 1");
+    }
+    let mut plans = Vec::with_capacity(scenarios.len());
+    for path in scenarios {
+        plans.push(SweepPlan::load(path)?);
+    }
+    let options = SweepOptions {
+        out_dir: out.to_path_buf(),
+        jobs,
+        shard: flags.shard,
+        resume: flags.resume,
+        record: flags.rrd,
+        progress: true,
+        limit: None,
+    };
+    let mut failed = 0;
+    for plan in &plans {
+        for w in plan.warnings() {
+            eprintln!("warning: {w}");
+        }
+        let dir = out.join(&plan.name);
+        if flags.merge_only {
+            let t = plantbench::sweep::write_tables(plan, &dir)?;
+            println!("{}", report::merged_line(plan, t.rows.len(), &dir));
+            continue;
+        }
+        let started = std::time::Instant::now();
+        let o = plantbench::sweep::run_sweep(plan, &options)?;
+        failed += o.failed;
+        let elapsed = started.elapsed().as_secs_f64();
+        println!("{}", report::sweep_line(plan, &o, flags.shard, elapsed));
+    }
+    if let Some(file) = compare {
+        let dirs: Vec<PathBuf> = plans.iter().map(|p| out.join(&p.name)).collect();
+        let c = Comparison::from_dirs(&dirs)?;
+        plantbench::compare::write_markdown(&c, file)?;
+        write_report(&file.with_extension("csv"), &c.render(Format::Csv)?)?;
+        println!(
+            "comparison of {} result folders -> {}",
+            c.cases,
+            file.display()
+        );
+    }
+    if failed > 0 {
+        println!("{failed} cases failed: their errors are in sweep.csv and sweep.md");
+    }
+    Ok(())
+}
+
+fn compare(dirs: &[PathBuf], format: Format, out: Option<&Path>) -> anyhow::Result<()> {
+    let c = Comparison::from_dirs(dirs)?;
+    match out {
+        // Markdown to a file gets its fit chart beside it.
+        Some(file) if format == Format::Md => {
+            plantbench::compare::write_markdown(&c, file)?;
+        }
+        Some(file) => write_report(file, &c.render(format)?)?,
+        None => print!("{}", c.render(format)?),
+    }
+    Ok(())
+}
+
+/// Where `compare --baseline` writes its check besides standard output.
+struct BaselineOutputs {
+    junit: Option<PathBuf>,
+    summary: Option<PathBuf>,
+    out: Option<PathBuf>,
+}
+
+fn check_against(
+    dirs: &[PathBuf],
+    baseline: &Path,
+    tolerance: Option<&Path>,
+    outputs: BaselineOutputs,
+) -> anyhow::Result<()> {
+    use plantbench::compare::baseline::{check_baseline, Tolerances};
+    let tolerances = match tolerance {
+        Some(f) => Tolerances::load(f)?,
+        None => Tolerances::default(),
+    };
+    let report = check_baseline(dirs, baseline, &tolerances)?;
+    let md = report.to_markdown();
+    if let Some(f) = &outputs.junit {
+        write_report(f, &report.to_junit()?)?;
+    }
+    if let Some(f) = &outputs.summary {
+        write_report(f, &md)?;
+    }
+    match &outputs.out {
+        Some(file) => write_report(file, &md)?,
+        None => print!("{md}"),
+    }
+    let regressions = report.regressions();
+    if let Some(first) = regressions.first() {
+        anyhow::bail!(
+            "{} figures moved past their tolerance or went missing, first {} {} (baseline {:?}, fresh {:?})",
+            regressions.len(),
+            first.folder,
+            first.figure,
+            first.baseline,
+            first.fresh
+        );
+    }
+    Ok(())
 }
 
 /// Write a report file (atomically, creating its folder).
@@ -523,51 +434,42 @@ fn write_report(path: &Path, text: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The signal's kind as written in the file.
-fn kind(signal: &plantbench::scenario::signal::SignalSpec) -> String {
-    serde_json::to_value(signal)
-        .ok()
-        .and_then(|v| v.get("kind").and_then(|k| k.as_str()).map(String::from))
-        .unwrap_or_default()
+/// The `.toml` files (or, with `dirs`, the folders) directly in `dir`, sorted.
+fn entries(dir: &Path, dirs: bool) -> std::io::Result<Vec<PathBuf>> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            if dirs {
+                p.is_dir()
+            } else {
+                p.extension().is_some_and(|x| x == "toml")
+            }
+        })
+        .collect();
+    found.sort();
+    Ok(found)
 }
 
 fn list(root: &Path) -> anyhow::Result<()> {
     let scenarios = root.join("scenarios");
     let robots = root.join("robots");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&scenarios)
-        .with_context(|| {
-            format!(
-                "{}: no scenarios folder here (use --root)",
-                scenarios.display()
-            )
-        })?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
+    let files = entries(&scenarios, false).with_context(|| {
+        format!(
+            "{}: no scenarios folder here (use --root)",
+            scenarios.display()
+        )
+    })?;
     for f in files {
-        match plantbench::config::read_toml::<ScenarioFile>(&f) {
-            Ok((s, _)) => println!("scenario  {:<40} {}", f.display(), s.description),
-            Err(e) => println!("scenario  {:<40} (invalid: {})", f.display(), e.report()),
-        }
+        let description =
+            plantbench::config::read_toml::<ScenarioFile>(&f).map(|(s, _)| s.description);
+        println!("{}", report::list_line("scenario", &f, description));
     }
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(&robots)
-        .with_context(|| format!("{}: no robots folder here (use --root)", robots.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_dir())
-        .collect();
-    dirs.sort();
+    let dirs = entries(&robots, true)
+        .with_context(|| format!("{}: no robots folder here (use --root)", robots.display()))?;
     for d in dirs {
-        let mut sidecars: Vec<PathBuf> = std::fs::read_dir(&d)?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-            .collect();
-        sidecars.sort();
-        for f in sidecars {
-            match Robot::load(&f) {
-                Ok(r) => println!("robot     {:<40} {}", f.display(), r.description()),
-                Err(e) => println!("robot     {:<40} (invalid: {})", f.display(), e.report()),
-            }
+        for f in entries(&d, false)? {
+            let description = Robot::load(&f).map(|r| r.description().to_string());
+            println!("{}", report::list_line("robot", &f, description));
         }
     }
     Ok(())

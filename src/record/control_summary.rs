@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::summary::CONTROL_METRICS_FILE;
+use super::common::CONTROL_METRICS_FILE;
 use crate::csv_table::{rows_to_csv, Shortest};
 use crate::error::Result;
 use crate::report::figures::PlotLink;

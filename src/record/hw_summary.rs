@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::summary::format_roots;
+use super::common::format_roots;
 
 /// What the Hammerstein-Wiener stage estimated.
 #[derive(Clone, Debug, Serialize, Deserialize)]

@@ -1,7 +1,7 @@
 //! What a recording holds, without a viewer: entities with their sample counts and
 //! timelines, the timelines' ranges, the scenario's name and seed (`plantbench inspect`).
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use rerun::external::arrow::array::{Array, AsArray};
@@ -113,8 +113,7 @@ pub fn inspect(path: &Path) -> Result<RecordingInfo> {
                 format!("not a Rerun recording this version can read ({e}); record it again"),
             )
         })?;
-    let mut entities: BTreeMap<String, EntityInfo> = BTreeMap::new();
-    let mut timelines: BTreeMap<String, (f64, f64)> = BTreeMap::new();
+    let mut tally = Tally::default();
     let mut info = RecordingInfo {
         file: path.display().to_string(),
         recording_id: None,
@@ -125,7 +124,6 @@ pub fn inspect(path: &Path) -> Result<RecordingInfo> {
         entities: Vec::new(),
         layouts: 0,
     };
-    let mut blueprints = std::collections::BTreeSet::new();
     for msg in decoder {
         let msg = msg.map_err(|e| bad(path, format!("a message does not decode ({e})")))?;
         match msg {
@@ -138,66 +136,85 @@ pub fn inspect(path: &Path) -> Result<RecordingInfo> {
             }
             LogMsg::ArrowMsg(store, arrow) => {
                 if store.kind() == StoreKind::Blueprint {
-                    blueprints.insert(store.recording_id().to_string());
+                    tally.blueprints.insert(store.recording_id().to_string());
                     continue;
                 }
                 let chunk = re_chunk::Chunk::from_arrow_msg(&arrow)
                     .map_err(|e| bad(path, format!("a chunk does not decode ({e})")))?;
-                let entity_path = chunk.entity_path().to_string();
-                let e = entities.entry(entity_path.clone()).or_default();
-                e.path = entity_path.clone();
-                if chunk.is_static() {
-                    e.static_rows += chunk.num_rows();
-                } else {
-                    e.samples += chunk.num_rows();
-                }
-                for (name, col) in chunk.timelines() {
-                    let name = name.to_string();
-                    if !e.timelines.contains(&name) {
-                        e.timelines.push(name.clone());
-                        e.timelines.sort();
-                    }
-                    let r = col.time_range();
-                    let scale = match col.timeline().typ() {
-                        rerun::external::re_log_types::TimeType::Sequence => 1.0,
-                        _ => 1e-9,
-                    };
-                    let (lo, hi) = (
-                        r.min().as_i64() as f64 * scale,
-                        r.max().as_i64() as f64 * scale,
-                    );
-                    let t = timelines.entry(name).or_insert((lo, hi));
-                    t.0 = t.0.min(lo);
-                    t.1 = t.1.max(hi);
-                }
-                for (id, column) in chunk.components().iter() {
-                    let c = id.to_string();
-                    if !e.components.contains(&c) {
-                        e.components.push(c.clone());
-                        e.components.sort();
-                    }
-                    if entity_path == SCENARIO_INFO {
-                        let values = column.list_array.values();
-                        if c == INFO_NAME {
-                            if let Some(s) = values.as_string_opt::<i32>() {
-                                info.scenario = (!s.is_empty()).then(|| s.value(0).to_string());
-                            }
-                        } else if c == INFO_SEED {
-                            if let Some(s) = values.as_primitive_opt::<UInt64Type>() {
-                                info.seed = (!s.is_empty()).then(|| s.value(0));
-                            }
-                        }
-                    }
-                }
+                tally.add_chunk(&mut info, &chunk);
             }
             _ => {}
         }
     }
-    info.layouts = blueprints.len();
-    info.timelines = timelines
+    info.layouts = tally.blueprints.len();
+    info.timelines = tally
+        .timelines
         .into_iter()
         .map(|(name, (min, max))| TimelineInfo { name, min, max })
         .collect();
-    info.entities = entities.into_values().collect();
+    info.entities = tally.entities.into_values().collect();
     Ok(info)
+}
+
+/// What the recording's messages add up to, as they are read.
+#[derive(Default)]
+struct Tally {
+    entities: BTreeMap<String, EntityInfo>,
+    /// Per timeline, the smallest and largest time seen [s or sequence steps].
+    timelines: BTreeMap<String, (f64, f64)>,
+    /// Blueprint (layout) stores seen.
+    blueprints: BTreeSet<String>,
+}
+
+impl Tally {
+    /// Count a recording chunk's rows, timelines and components against its entity, and read
+    /// the scenario's name and seed from the info entity.
+    fn add_chunk(&mut self, info: &mut RecordingInfo, chunk: &re_chunk::Chunk) {
+        let entity_path = chunk.entity_path().to_string();
+        let e = self.entities.entry(entity_path.clone()).or_default();
+        e.path = entity_path.clone();
+        if chunk.is_static() {
+            e.static_rows += chunk.num_rows();
+        } else {
+            e.samples += chunk.num_rows();
+        }
+        for (name, col) in chunk.timelines() {
+            let name = name.to_string();
+            if !e.timelines.contains(&name) {
+                e.timelines.push(name.clone());
+                e.timelines.sort();
+            }
+            let r = col.time_range();
+            let scale = match col.timeline().typ() {
+                rerun::external::re_log_types::TimeType::Sequence => 1.0,
+                _ => 1e-9,
+            };
+            let (lo, hi) = (
+                r.min().as_i64() as f64 * scale,
+                r.max().as_i64() as f64 * scale,
+            );
+            let t = self.timelines.entry(name).or_insert((lo, hi));
+            t.0 = t.0.min(lo);
+            t.1 = t.1.max(hi);
+        }
+        for (id, column) in chunk.components().iter() {
+            let c = id.to_string();
+            if !e.components.contains(&c) {
+                e.components.push(c.clone());
+                e.components.sort();
+            }
+            if entity_path == SCENARIO_INFO {
+                let values = column.list_array.values();
+                if c == INFO_NAME {
+                    if let Some(s) = values.as_string_opt::<i32>() {
+                        info.scenario = (!s.is_empty()).then(|| s.value(0).to_string());
+                    }
+                } else if c == INFO_SEED {
+                    if let Some(s) = values.as_primitive_opt::<UInt64Type>() {
+                        info.seed = (!s.is_empty()).then(|| s.value(0));
+                    }
+                }
+            }
+        }
+    }
 }

@@ -1,6 +1,7 @@
 //! Recording: the Rerun stream and the durable result files.
 
 pub mod blueprint;
+mod common;
 pub mod control_summary;
 pub mod hw_summary;
 pub mod inspect;

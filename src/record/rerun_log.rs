@@ -15,7 +15,7 @@ use rerun::{RecordingStream, RecordingStreamBuilder};
 use crate::channel::Unit;
 use crate::data::{Dataset, Role};
 use crate::error::{Cause, Error, Result};
-use crate::plant::{Scene, Shape};
+use crate::plant::{Scene, Shape, VisualShape};
 
 use super::layout::{layout, Inventory, SeriesGroup};
 
@@ -163,96 +163,11 @@ impl Recorder {
         };
         self.inventory.borrow_mut().robot = Some(robot.to_string());
         let shapes = scene.shapes();
-        let mut warnings = Vec::new();
-        for (i, s) in shapes.iter().enumerate() {
-            let Shape::Mesh {
-                path,
-                scale,
-                color_rgba,
-            } = &s.shape
-            else {
-                continue;
-            };
-            let asset = match rerun::Asset3D::from_file_path(path) {
-                Ok(a) => a,
-                Err(e) => {
-                    warnings.push(format!(
-                        "link `{}`: mesh `{}` could not be read ({e}); the link is drawn without it",
-                        s.link,
-                        path.display()
-                    ));
-                    continue;
-                }
-            };
-            let asset = match color_rgba {
-                Some([r, g, b, a]) => {
-                    asset.with_albedo_factor(rerun::Rgba32::from_unmultiplied_rgba(*r, *g, *b, *a))
-                }
-                None => asset,
-            };
-            let entity = format!("world/{robot}/{}/visual{i}", s.link);
-            let origin = rerun::Transform3D::from_translation_rotation(
-                s.translation,
-                rerun::Quaternion::from_xyzw(s.rotation_xyzw),
-            )
-            .with_scale(*scale);
-            rec.log_static(entity.as_str(), &origin).map_err(rec_err)?;
-            rec.log_static(entity.as_str(), &asset).map_err(rec_err)?;
-        }
+        let warnings = log_meshes(rec, robot, &shapes)?;
         let mut links: Vec<&str> = shapes.iter().map(|s| s.link.as_str()).collect();
         links.dedup();
         for link in links {
-            let path = format!("world/{robot}/{link}");
-            let mine = || shapes.iter().filter(|s| s.link == link);
-            let quat = |r: [f32; 4]| rerun::Quaternion::from_xyzw(r);
-            let boxes: Vec<_> = mine()
-                .filter_map(|s| match s.shape {
-                    Shape::Box { half_extents } => Some((s, half_extents)),
-                    _ => None,
-                })
-                .collect();
-            if !boxes.is_empty() {
-                let arch = rerun::Boxes3D::from_centers_and_half_sizes(
-                    boxes.iter().map(|(s, _)| s.translation),
-                    boxes.iter().map(|(_, h)| *h),
-                )
-                .with_quaternions(boxes.iter().map(|(s, _)| quat(s.rotation_xyzw)))
-                .with_colors([rerun::Color::from_rgb(90, 140, 200)])
-                .with_fill_mode(rerun::FillMode::Solid);
-                rec.log_static(path.as_str(), &arch).map_err(rec_err)?;
-            }
-            let cyl: Vec<_> = mine()
-                .filter_map(|s| match s.shape {
-                    Shape::Cylinder { radius, length } => Some((s, radius, length)),
-                    _ => None,
-                })
-                .collect();
-            if !cyl.is_empty() {
-                let arch = rerun::Cylinders3D::from_lengths_and_radii(
-                    cyl.iter().map(|c| c.2),
-                    cyl.iter().map(|c| c.1),
-                )
-                .with_centers(cyl.iter().map(|c| c.0.translation))
-                .with_quaternions(cyl.iter().map(|c| quat(c.0.rotation_xyzw)))
-                .with_colors([rerun::Color::from_rgb(200, 160, 90)])
-                .with_fill_mode(rerun::FillMode::Solid);
-                rec.log_static(path.as_str(), &arch).map_err(rec_err)?;
-            }
-            let sph: Vec<_> = mine()
-                .filter_map(|s| match s.shape {
-                    Shape::Sphere { radius } => Some((s, radius)),
-                    _ => None,
-                })
-                .collect();
-            if !sph.is_empty() {
-                let arch = rerun::Ellipsoids3D::from_centers_and_radii(
-                    sph.iter().map(|c| c.0.translation),
-                    sph.iter().map(|c| c.1),
-                )
-                .with_colors([rerun::Color::from_rgb(160, 200, 120)])
-                .with_fill_mode(rerun::FillMode::Solid);
-                rec.log_static(path.as_str(), &arch).map_err(rec_err)?;
-            }
+            log_primitives(rec, robot, link, &shapes)?;
         }
         Ok(warnings)
     }
@@ -461,4 +376,107 @@ impl Drop for Recorder {
             let _ = close(rec);
         }
     }
+}
+
+/// The mesh visuals, as static assets placed by a static transform; returns a warning per
+/// mesh that could not be read.
+fn log_meshes(rec: &RecordingStream, robot: &str, shapes: &[VisualShape]) -> Result<Vec<String>> {
+    let mut warnings = Vec::new();
+    for (i, s) in shapes.iter().enumerate() {
+        let Shape::Mesh {
+            path,
+            scale,
+            color_rgba,
+        } = &s.shape
+        else {
+            continue;
+        };
+        let asset = match rerun::Asset3D::from_file_path(path) {
+            Ok(a) => a,
+            Err(e) => {
+                warnings.push(format!(
+                    "link `{}`: mesh `{}` could not be read ({e}); the link is drawn without it",
+                    s.link,
+                    path.display()
+                ));
+                continue;
+            }
+        };
+        let asset = match color_rgba {
+            Some([r, g, b, a]) => {
+                asset.with_albedo_factor(rerun::Rgba32::from_unmultiplied_rgba(*r, *g, *b, *a))
+            }
+            None => asset,
+        };
+        let entity = format!("world/{robot}/{}/visual{i}", s.link);
+        let origin = rerun::Transform3D::from_translation_rotation(
+            s.translation,
+            rerun::Quaternion::from_xyzw(s.rotation_xyzw),
+        )
+        .with_scale(*scale);
+        rec.log_static(entity.as_str(), &origin).map_err(rec_err)?;
+        rec.log_static(entity.as_str(), &asset).map_err(rec_err)?;
+    }
+    Ok(warnings)
+}
+
+/// One link's boxes, cylinders and spheres, each kind as one archetype at the link.
+fn log_primitives(
+    rec: &RecordingStream,
+    robot: &str,
+    link: &str,
+    shapes: &[VisualShape],
+) -> Result<()> {
+    let path = format!("world/{robot}/{link}");
+    let mine = || shapes.iter().filter(|s| s.link == link);
+    let quat = |r: [f32; 4]| rerun::Quaternion::from_xyzw(r);
+    let boxes: Vec<_> = mine()
+        .filter_map(|s| match s.shape {
+            Shape::Box { half_extents } => Some((s, half_extents)),
+            _ => None,
+        })
+        .collect();
+    if !boxes.is_empty() {
+        let arch = rerun::Boxes3D::from_centers_and_half_sizes(
+            boxes.iter().map(|(s, _)| s.translation),
+            boxes.iter().map(|(_, h)| *h),
+        )
+        .with_quaternions(boxes.iter().map(|(s, _)| quat(s.rotation_xyzw)))
+        .with_colors([rerun::Color::from_rgb(90, 140, 200)])
+        .with_fill_mode(rerun::FillMode::Solid);
+        rec.log_static(path.as_str(), &arch).map_err(rec_err)?;
+    }
+    let cyl: Vec<_> = mine()
+        .filter_map(|s| match s.shape {
+            Shape::Cylinder { radius, length } => Some((s, radius, length)),
+            _ => None,
+        })
+        .collect();
+    if !cyl.is_empty() {
+        let arch = rerun::Cylinders3D::from_lengths_and_radii(
+            cyl.iter().map(|c| c.2),
+            cyl.iter().map(|c| c.1),
+        )
+        .with_centers(cyl.iter().map(|c| c.0.translation))
+        .with_quaternions(cyl.iter().map(|c| quat(c.0.rotation_xyzw)))
+        .with_colors([rerun::Color::from_rgb(200, 160, 90)])
+        .with_fill_mode(rerun::FillMode::Solid);
+        rec.log_static(path.as_str(), &arch).map_err(rec_err)?;
+    }
+    let sph: Vec<_> = mine()
+        .filter_map(|s| match s.shape {
+            Shape::Sphere { radius } => Some((s, radius)),
+            _ => None,
+        })
+        .collect();
+    if !sph.is_empty() {
+        let arch = rerun::Ellipsoids3D::from_centers_and_radii(
+            sph.iter().map(|c| c.0.translation),
+            sph.iter().map(|c| c.1),
+        )
+        .with_colors([rerun::Color::from_rgb(160, 200, 120)])
+        .with_fill_mode(rerun::FillMode::Solid);
+        rec.log_static(path.as_str(), &arch).map_err(rec_err)?;
+    }
+    Ok(())
 }

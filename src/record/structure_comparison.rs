@@ -197,42 +197,13 @@ fn equal_orders(
     if arx.is_empty() || armax.is_empty() {
         return None;
     }
-    let loss = |c: &Candidate| c.estimate.as_ref().map_or(f64::NAN, |e| e.loss_v);
-    let pair_at = |t: (usize, usize, usize)| -> Option<EqualOrderPair> {
-        let a = arx.iter().find(|c| triple(c) == Some(t))?;
-        let m = armax
-            .iter()
-            .filter(|c| triple(c) == Some(t))
-            .max_by(|x, y| figure(x).total_cmp(&figure(y)))?;
-        Some(EqualOrderPair {
-            na: t.0,
-            nb: t.1,
-            nk: t.2,
-            nc: m.orders.nc,
-            arx_fit_percent: figure(a),
-            armax_fit_percent: figure(m),
-            difference: figure(m) - figure(a),
-        })
-    };
+    let pair_at = |t: (usize, usize, usize)| pair_at(&arx, &armax, t);
     let mut diffs = Vec::new();
     let mut nonnegative = Vec::new();
-    let (mut loss_compared, mut loss_not_worse) = (0, 0);
-    for a in &arx {
-        let Some(t) = triple(a) else { continue };
-        if let Some(p) = pair_at(t) {
-            diffs.push(p.difference);
-            if p.arx_fit_percent >= 0.0 && p.armax_fit_percent >= 0.0 {
-                nonnegative.push(p.difference);
-            }
-        }
-        for m in armax.iter().filter(|c| triple(c) == Some(t)) {
-            let (va, vm) = (loss(a), loss(m));
-            if va.is_finite() && vm.is_finite() {
-                loss_compared += 1;
-                if vm <= va * (1.0 + LOSS_SLACK) {
-                    loss_not_worse += 1;
-                }
-            }
+    for p in arx.iter().filter_map(|a| triple(a)).filter_map(pair_at) {
+        diffs.push(p.difference);
+        if p.arx_fit_percent >= 0.0 && p.armax_fit_percent >= 0.0 {
+            nonnegative.push(p.difference);
         }
     }
     if diffs.is_empty() {
@@ -241,12 +212,7 @@ fn equal_orders(
     let n = diffs.len() as f64;
     let mut sorted = diffs.clone();
     sorted.sort_by(f64::total_cmp);
-    // Linear interpolation between order statistics.
-    let quantile = |q: f64| {
-        let at = q * (sorted.len() - 1) as f64;
-        let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
-        sorted[lo] + (sorted[hi] - sorted[lo]) * (at - lo as f64)
-    };
+    let (loss_compared, loss_not_worse) = loss_counts(&arx, &armax);
     Some(EqualOrders {
         figure: if arx[0].validation_fits.is_empty() {
             "estimation fit %".into()
@@ -258,9 +224,9 @@ fn equal_orders(
         mean_difference: diffs.iter().sum::<f64>() / n,
         min_difference: diffs.iter().copied().fold(f64::INFINITY, f64::min),
         max_difference: diffs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        median_difference: quantile(0.5),
-        lower_quartile_difference: quantile(0.25),
-        upper_quartile_difference: quantile(0.75),
+        median_difference: quantile(&sorted, 0.5),
+        lower_quartile_difference: quantile(&sorted, 0.25),
+        upper_quartile_difference: quantile(&sorted, 0.75),
         both_nonnegative: nonnegative.len(),
         both_nonnegative_mean_difference: (!nonnegative.is_empty())
             .then(|| crate::linsys::mean(&nonnegative)),
@@ -269,6 +235,55 @@ fn equal_orders(
         at_arx_best: arx_best.and_then(triple).and_then(pair_at),
         at_armax_best: armax_best.and_then(triple).and_then(pair_at),
     })
+}
+
+/// The ARX candidate at orders `t` = (na, nb, nk) beside the best ARMAX one at them.
+fn pair_at(
+    arx: &[&Candidate],
+    armax: &[&Candidate],
+    t: (usize, usize, usize),
+) -> Option<EqualOrderPair> {
+    let a = arx.iter().find(|c| triple(c) == Some(t))?;
+    let m = armax
+        .iter()
+        .filter(|c| triple(c) == Some(t))
+        .max_by(|x, y| figure(x).total_cmp(&figure(y)))?;
+    Some(EqualOrderPair {
+        na: t.0,
+        nb: t.1,
+        nk: t.2,
+        nc: m.orders.nc,
+        arx_fit_percent: figure(a),
+        armax_fit_percent: figure(m),
+        difference: figure(m) - figure(a),
+    })
+}
+
+/// Over every ARX-ARMAX pair at equal orders with finite losses: how many were compared,
+/// and in how many ARMAX's loss V was not worse (within `LOSS_SLACK`).
+fn loss_counts(arx: &[&Candidate], armax: &[&Candidate]) -> (usize, usize) {
+    let loss = |c: &Candidate| c.estimate.as_ref().map_or(f64::NAN, |e| e.loss_v);
+    let (mut compared, mut not_worse) = (0, 0);
+    for a in arx {
+        let Some(t) = triple(a) else { continue };
+        for m in armax.iter().filter(|c| triple(c) == Some(t)) {
+            let (va, vm) = (loss(a), loss(m));
+            if va.is_finite() && vm.is_finite() {
+                compared += 1;
+                if vm <= va * (1.0 + LOSS_SLACK) {
+                    not_worse += 1;
+                }
+            }
+        }
+    }
+    (compared, not_worse)
+}
+
+/// Quantile `q` of sorted values: linear interpolation between order statistics.
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    let at = q * (sorted.len() - 1) as f64;
+    let (lo, hi) = (at.floor() as usize, at.ceil() as usize);
+    sorted[lo] + (sorted[hi] - sorted[lo]) * (at - lo as f64)
 }
 
 /// The comparison as a Markdown paragraph (empty when the search tried one structure).

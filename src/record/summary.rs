@@ -3,14 +3,14 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::common::format_roots;
 use super::control_summary::{control_markdown, LoopMetrics};
 use super::hw_summary::HwSummary;
 use super::structure_comparison::{structures_markdown, EqualOrders, StructureBest};
 use crate::data::{Dataset, Role};
 use crate::report::figures::{IdentifyLinks, ReportLinks};
 
-/// The control metrics table, next to `summary.json`.
-pub const CONTROL_METRICS_FILE: &str = "control_metrics.csv";
+pub use super::common::CONTROL_METRICS_FILE;
 
 /// plantbench version that produced a result (the crate version).
 pub const PLANTBENCH_VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -365,25 +365,4 @@ fn experiment_markdown(e: &ExperimentSummary) -> String {
         }
     }
     md
-}
-
-/// Roots per input as `u1: 0.9000+0.1000i, ...; u2: none`.
-pub(crate) fn format_roots(roots: &[Vec<[f64; 2]>]) -> String {
-    roots
-        .iter()
-        .enumerate()
-        .map(|(i, r)| {
-            let list: Vec<String> = r
-                .iter()
-                .map(|[re, im]| format!("{re:.4}{im:+.4}i"))
-                .collect();
-            let list = if list.is_empty() {
-                "none".to_string()
-            } else {
-                list.join(", ")
-            };
-            format!("u{}: {list}", i + 1)
-        })
-        .collect::<Vec<_>>()
-        .join("; ")
 }

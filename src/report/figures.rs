@@ -107,129 +107,150 @@ fn drawable(v: &[f64]) -> bool {
     v.iter().any(|x| x.is_finite())
 }
 
-impl Figures {
-    /// Plan the plots of `traces` (nothing is drawn yet).
-    pub fn plan(traces: &StudyTraces) -> Self {
-        let mut planned: Vec<Planned> = Vec::new();
-        let mut used: Vec<String> = Vec::new();
-        // A unique file per plot even when two names sanitize alike.
-        let mut file = |stem: String| {
-            let mut name = format!("{PLOTS_DIR}/{stem}.svg");
-            let mut n = 2;
-            while used.contains(&name) {
-                name = format!("{PLOTS_DIR}/{stem}_{n}.svg");
-                n += 1;
-            }
-            used.push(name.clone());
-            name
-        };
-        for (i, t) in traces.identify.iter().enumerate() {
-            let id = file_stem(&t.name);
-            if t.landscape.iter().any(|p| {
-                p.fit_percent.is_finite() && p.fit_percent >= plots::LANDSCAPE_FLOOR_PERCENT
-            }) {
-                planned.push(Planned {
-                    link: PlotLink {
-                        caption: format!(
-                            "{}: validation fit of every candidate against its total order",
-                            t.name
-                        ),
-                        file: file(format!("{id}_landscape")),
-                    },
-                    kind: Kind::Landscape { identify: i },
-                });
-            }
-            for (r, v) in t.validations.iter().enumerate() {
-                if !drawable(&v.measured) {
-                    continue;
-                }
-                planned.push(Planned {
-                    link: PlotLink {
-                        caption: format!(
-                            "{}: measured and simulated {} on {}",
-                            t.name, t.output, v.record
-                        ),
-                        file: file(format!("{id}_{}_fit", file_stem(&v.record))),
-                    },
-                    kind: Kind::Fit {
-                        identify: i,
-                        record: r,
-                    },
-                });
-            }
-            for (model, what, suffix) in [
-                ("linear", "the selected model", "poles"),
-                (
-                    "hw",
-                    "the Hammerstein-Wiener model's linear block",
-                    "hw_poles",
+/// The plots planned so far and the files they took.
+#[derive(Default)]
+struct Planner {
+    planned: Vec<Planned>,
+    used: Vec<String>,
+}
+
+impl Planner {
+    /// Plan a plot in a file of its own, even when two names sanitize alike.
+    fn push(&mut self, caption: String, stem: String, kind: Kind) {
+        let mut name = format!("{PLOTS_DIR}/{stem}.svg");
+        let mut n = 2;
+        while self.used.contains(&name) {
+            name = format!("{PLOTS_DIR}/{stem}_{n}.svg");
+            n += 1;
+        }
+        self.used.push(name.clone());
+        self.planned.push(Planned {
+            link: PlotLink {
+                caption,
+                file: name,
+            },
+            kind,
+        });
+    }
+
+    /// Identification `i`'s landscape, a fit plot per drawable record, and its pole-zero maps.
+    fn identify(&mut self, i: usize, t: &IdentifyTraces) {
+        let id = file_stem(&t.name);
+        if t.landscape
+            .iter()
+            .any(|p| p.fit_percent.is_finite() && p.fit_percent >= plots::LANDSCAPE_FLOOR_PERCENT)
+        {
+            self.push(
+                format!(
+                    "{}: validation fit of every candidate against its total order",
+                    t.name
                 ),
-            ] {
-                let roots = t.pole_zero.iter().filter(|p| p.model == model);
-                if roots
-                    .clone()
-                    .any(|p| !p.poles.is_empty() || !p.zeros.is_empty())
-                {
-                    planned.push(Planned {
-                        link: PlotLink {
-                            caption: format!("{}: poles and zeros of {what}", t.name),
-                            file: file(format!("{id}_{suffix}")),
-                        },
-                        kind: Kind::Poles { identify: i, model },
-                    });
-                }
+                format!("{id}_landscape"),
+                Kind::Landscape { identify: i },
+            );
+        }
+        for (r, v) in t.validations.iter().enumerate() {
+            if !drawable(&v.measured) {
+                continue;
+            }
+            self.push(
+                format!(
+                    "{}: measured and simulated {} on {}",
+                    t.name, t.output, v.record
+                ),
+                format!("{id}_{}_fit", file_stem(&v.record)),
+                Kind::Fit {
+                    identify: i,
+                    record: r,
+                },
+            );
+        }
+        for (model, what, suffix) in [
+            ("linear", "the selected model", "poles"),
+            (
+                "hw",
+                "the Hammerstein-Wiener model's linear block",
+                "hw_poles",
+            ),
+        ] {
+            let mut roots = t.pole_zero.iter().filter(|p| p.model == model);
+            if roots.any(|p| !p.poles.is_empty() || !p.zeros.is_empty()) {
+                self.push(
+                    format!("{}: poles and zeros of {what}", t.name),
+                    format!("{id}_{suffix}"),
+                    Kind::Poles { identify: i, model },
+                );
             }
         }
+    }
+
+    /// One responses plot per `[[control]]` entry with a drawable run, in first-run order.
+    fn controls(&mut self, control: &[ControlTraces]) {
         let mut controls: Vec<&str> = Vec::new();
-        for c in &traces.control {
+        for c in control {
             if !controls.contains(&c.control.as_str()) {
                 controls.push(&c.control);
             }
         }
         for c in controls {
-            let runs: Vec<&ControlTraces> =
-                traces.control.iter().filter(|r| r.control == c).collect();
+            let runs: Vec<&ControlTraces> = control.iter().filter(|r| r.control == c).collect();
             if !runs
                 .iter()
                 .any(|r| r.loops.iter().any(|l| drawable(&l.output_values)))
             {
                 continue;
             }
-            planned.push(Planned {
-                link: PlotLink {
-                    caption: format!(
-                        "{c}: reference, output and actuation of every controller set"
-                    ),
-                    file: file(format!("{}_responses", file_stem(c))),
-                },
-                kind: Kind::Responses {
+            self.push(
+                format!("{c}: reference, output and actuation of every controller set"),
+                format!("{}_responses", file_stem(c)),
+                Kind::Responses {
                     control: c.to_string(),
                 },
-            });
+            );
         }
-        let mut links = ReportLinks::default();
-        for p in &planned {
-            let link = p.link.clone();
-            match &p.kind {
-                Kind::Fit { identify, .. }
-                | Kind::Poles { identify, .. }
-                | Kind::Landscape { identify } => {
-                    let entry = links
-                        .identify
-                        .entry(traces.identify[*identify].name.clone())
-                        .or_default();
-                    match p.kind {
-                        Kind::Fit { .. } => entry.fits.push(link),
-                        Kind::Poles { .. } => entry.poles.push(link),
-                        _ => entry.landscape = Some(link),
-                    }
-                }
-                Kind::Responses { control } => {
-                    links.control.entry(control.clone()).or_default().push(link)
+    }
+}
+
+/// The planned plots' links, by section, for the Markdown writer.
+fn links(traces: &StudyTraces, planned: &[Planned]) -> ReportLinks {
+    let mut links = ReportLinks::default();
+    for p in planned {
+        let link = p.link.clone();
+        match &p.kind {
+            Kind::Fit { identify, .. }
+            | Kind::Poles { identify, .. }
+            | Kind::Landscape { identify } => {
+                let entry = links
+                    .identify
+                    .entry(traces.identify[*identify].name.clone())
+                    .or_default();
+                match p.kind {
+                    Kind::Fit { .. } => entry.fits.push(link),
+                    Kind::Poles { .. } => entry.poles.push(link),
+                    _ => entry.landscape = Some(link),
                 }
             }
+            Kind::Responses { control } => {
+                links.control.entry(control.clone()).or_default().push(link)
+            }
         }
-        Self { links, planned }
+    }
+    links
+}
+
+impl Figures {
+    /// Plan the plots of `traces` (nothing is drawn yet).
+    pub fn plan(traces: &StudyTraces) -> Self {
+        let mut planner = Planner::default();
+        for (i, t) in traces.identify.iter().enumerate() {
+            planner.identify(i, t);
+        }
+        planner.controls(&traces.control);
+        let links = links(traces, &planner.planned);
+        Self {
+            links,
+            planned: planner.planned,
+        }
     }
 
     /// Draw every planned plot: `(file relative to report.md, SVG text)`, in plan order.

@@ -3,6 +3,7 @@
 //! ([`plots`]) written beside `report.md` and `COMPARISON.md`.
 
 pub mod figures;
+pub mod palette;
 pub mod plots;
 pub mod traces;
 

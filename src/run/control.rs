@@ -7,13 +7,13 @@ use crate::channel::{Channel, Unit};
 use crate::control::metrics::{step_info, tracking_metrics};
 use crate::control::SignalKind;
 use crate::data::Dataset;
-use crate::engine::{self, Plan, RecordStreams};
+use crate::engine::{self, LoopTrace, Plan, RecordStreams, Trace};
 use crate::error::{Error, Result};
 use crate::ident::hw::{HwModel, HwPlant};
 use crate::plant::Plant;
 use crate::record::control_summary::LoopMetrics;
 use crate::report::traces::{ControlTraces, LoopTraces, NamedSeries};
-use crate::scenario::control::{ControlPlantSpec, ControlRun};
+use crate::scenario::control::{ControlLoop, ControlPlantSpec, ControlRun};
 use crate::scenario::controller::ControllerSpec;
 use crate::scenario::signal::SignalSpec;
 
@@ -48,7 +48,6 @@ pub(super) fn run_control(
     on_sample: impl FnMut(usize, &dyn Plant) -> Result<()>,
 ) -> Result<ControlOutcome> {
     let ts = plant.sample_time_secs();
-    let n = run.samples;
     let fail = |message: String| Error::Control {
         run: run.name.clone(),
         message,
@@ -76,58 +75,89 @@ pub(super) fn run_control(
             final_gains.push(Vec::new());
             continue;
         }
-        let (r, yv, uv) = (&lt.reference, &trace.outputs[l.output], &lt.commanded);
-        let t = tracking_metrics(ts, r, yv, uv, lt.output_limit)?;
-        let step = step_window(l.reference.spec(), l.scale, n, ts, upset_at)
-            .filter(|(k0, k1, _)| (yv[*k1 - 1] - yv[*k0]).abs() > 1e-9)
-            .map(|(k0, k1, target)| {
-                let times: Vec<f64> = (k0..k1).map(|k| (k - k0) as f64 * ts).collect();
-                step_info(&times, &yv[k0..k1], yv[k0], yv[k1 - 1], Some(target))
-            })
-            .transpose()?;
-        let model_iae = lt
-            .model_output()
-            .map(|ym| yv.iter().zip(ym).map(|(y, m)| (y - m).abs()).sum::<f64>() * ts);
-        let gains = lt.final_gains();
-        metrics.push(LoopMetrics {
-            run: run.name.clone(),
-            control: run.control.clone(),
-            set: run.set.clone(),
-            controller: l.controller.label().to_string(),
-            plant: match run.plant {
-                ControlPlantSpec::Robot => "robot".into(),
-                ControlPlantSpec::Model => format!("model ({})", run.models.join(", ")),
-            },
-            input: plant.inputs()[l.input].name.clone(),
-            output: plant.outputs()[l.output].name.clone(),
-            unit: plant.outputs()[l.output].unit.symbol().to_string(),
-            rise_time_secs: step.as_ref().and_then(|s| s.rise_time_secs),
-            settling_time_secs: step.as_ref().and_then(|s| s.settling_time_secs),
-            overshoot_percent: step.as_ref().map(|s| s.overshoot_percent),
-            steady_state_error: step.as_ref().and_then(|s| s.steady_state_error),
-            iae: t.iae,
-            ise: t.ise,
-            itae: t.itae,
-            rmse: t.rmse,
-            effort: t.effort,
-            peak_abs_u: t.peak_abs_u,
-            saturated_fraction: t.saturated_fraction,
-            total_variation: t.total_variation,
-            model_following_iae: model_iae,
-            final_gains: gains.clone(),
-        });
-        final_gains.push(gains);
+        let m = loop_metrics(run, (l, lt), &trace, plant, upset_at)?;
+        final_gains.push(m.final_gains.clone());
+        metrics.push(m);
     }
-    let plant_label = match run.plant {
-        ControlPlantSpec::Robot => "robot".to_string(),
+    let traces = control_traces(run, &trace, plant);
+    let mut series = trace.io_series(plant);
+    series.extend(trace.reference_series(plant));
+    series.extend(trace.controller_series(plant));
+    Ok(ControlOutcome {
+        dataset: Dataset {
+            name: run.name.clone(),
+            sample_time_secs: ts,
+            series,
+        },
+        metrics,
+        final_gains,
+        traces,
+    })
+}
+
+/// The plant a run drove, as its metrics and traces name it.
+fn plant_label(run: &ControlRun) -> String {
+    match run.plant {
+        ControlPlantSpec::Robot => "robot".into(),
         ControlPlantSpec::Model => format!("model ({})", run.models.join(", ")),
-    };
-    let traces = ControlTraces {
+    }
+}
+
+/// One scored loop's tracking and step figures, and the gains it ended on.
+fn loop_metrics(
+    run: &ControlRun,
+    (l, lt): (&ControlLoop, &LoopTrace),
+    trace: &Trace,
+    plant: &dyn Plant,
+    upset_at: Option<usize>,
+) -> Result<LoopMetrics> {
+    let ts = plant.sample_time_secs();
+    let (r, yv, uv) = (&lt.reference, &trace.outputs[l.output], &lt.commanded);
+    let t = tracking_metrics(ts, r, yv, uv, lt.output_limit)?;
+    let step = step_window(l.reference.spec(), l.scale, run.samples, ts, upset_at)
+        .filter(|(k0, k1, _)| (yv[*k1 - 1] - yv[*k0]).abs() > 1e-9)
+        .map(|(k0, k1, target)| {
+            let times: Vec<f64> = (k0..k1).map(|k| (k - k0) as f64 * ts).collect();
+            step_info(&times, &yv[k0..k1], yv[k0], yv[k1 - 1], Some(target))
+        })
+        .transpose()?;
+    let model_iae = lt
+        .model_output()
+        .map(|ym| yv.iter().zip(ym).map(|(y, m)| (y - m).abs()).sum::<f64>() * ts);
+    Ok(LoopMetrics {
         run: run.name.clone(),
         control: run.control.clone(),
         set: run.set.clone(),
-        plant: plant_label,
-        sample_time_secs: ts,
+        controller: l.controller.label().to_string(),
+        plant: plant_label(run),
+        input: plant.inputs()[l.input].name.clone(),
+        output: plant.outputs()[l.output].name.clone(),
+        unit: plant.outputs()[l.output].unit.symbol().to_string(),
+        rise_time_secs: step.as_ref().and_then(|s| s.rise_time_secs),
+        settling_time_secs: step.as_ref().and_then(|s| s.settling_time_secs),
+        overshoot_percent: step.as_ref().map(|s| s.overshoot_percent),
+        steady_state_error: step.as_ref().and_then(|s| s.steady_state_error),
+        iae: t.iae,
+        ise: t.ise,
+        itae: t.itae,
+        rmse: t.rmse,
+        effort: t.effort,
+        peak_abs_u: t.peak_abs_u,
+        saturated_fraction: t.saturated_fraction,
+        total_variation: t.total_variation,
+        model_following_iae: model_iae,
+        final_gains: lt.final_gains(),
+    })
+}
+
+/// Every loop's series, for the recording and the report.
+fn control_traces(run: &ControlRun, trace: &Trace, plant: &dyn Plant) -> ControlTraces {
+    ControlTraces {
+        run: run.name.clone(),
+        control: run.control.clone(),
+        set: run.set.clone(),
+        plant: plant_label(run),
+        sample_time_secs: plant.sample_time_secs(),
         loops: run
             .loops
             .iter()
@@ -153,20 +183,7 @@ pub(super) fn run_control(
                 model_output: lt.model_output().map(<[f64]>::to_vec),
             })
             .collect(),
-    };
-    let mut series = trace.io_series(plant);
-    series.extend(trace.reference_series(plant));
-    series.extend(trace.controller_series(plant));
-    Ok(ControlOutcome {
-        dataset: Dataset {
-            name: run.name.clone(),
-            sample_time_secs: ts,
-            series,
-        },
-        metrics,
-        final_gains,
-        traces,
-    })
+    }
 }
 
 /// The samples `[k0, k1)` and target of a single-step reference: from the step to the end of

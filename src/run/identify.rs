@@ -5,13 +5,14 @@ use crate::data::correlation::causal_cross_correlation;
 use crate::data::{dataset_delays, split_fraction, Dataset};
 use crate::error::{Error, Result};
 use crate::ident::integrate::{difference, integrated};
-use crate::ident::search::search;
-use crate::ident::{fit_percent, score, Horizon, IdData, Initial};
+use crate::ident::search::{search, SearchResult};
+use crate::ident::{fit_percent, score, Horizon, IdData, Initial, PolyModel};
+use crate::record::hw_summary::HwSummary;
 use crate::record::structure_comparison::compare_structures;
 use crate::record::summary::{CorrelationDelay, IdentifySummary, SelectedModel, ValidationScore};
 use crate::record::ResultsDir;
 use crate::report::traces::{
-    CorrelationTrace, IdentifyTraces, LandscapePoint, PoleZero, Prediction, ValidationTrace,
+    CorrelationTrace, Curve, IdentifyTraces, LandscapePoint, PoleZero, Prediction, ValidationTrace,
 };
 use crate::scenario::identify::IdentifySpec;
 
@@ -29,42 +30,121 @@ pub(super) fn run_identify(
     seed: u64,
     progress: bool,
 ) -> Result<(IdentifySummary, Option<IdentifiedModel>, IdentifyTraces)> {
-    let find = |name: &str| {
-        records
-            .iter()
-            .find(|d| d.name == name)
-            .copied()
-            .ok_or_else(|| Error::Ident {
-                candidate: spec.name.clone(),
-                message: format!("no record `{name}`"),
-            })
-    };
-    let inputs: Vec<&str> = spec.inputs.iter().map(String::as_str).collect();
-    let prepared = |d: &Dataset| -> Result<Dataset> {
-        match &spec.preprocess {
-            Some(p) => p.apply(d),
-            None => Ok(d.clone()),
-        }
-    };
-    let view = |d: &Dataset| IdData::from_dataset(d, &spec.output, &inputs);
-    let whole = prepared(find(&spec.dataset)?)?;
-    let mut validation_names = spec.validation.clone();
-    let mut validation_sets = Vec::with_capacity(spec.validation.len() + 1);
-    for v in &spec.validation {
-        validation_sets.push(prepared(find(v)?)?);
+    let sets = Records::prepare(spec, records)?;
+    let delays = correlation_delays(spec, &sets.fitted_on)?;
+    let correlation = correlation_traces(spec, &sets.fitted_on, &delays)?;
+    let data = FitData::new(spec, &sets)?;
+    let horizon = spec.horizon();
+    let result = search_orders(spec, &data, progress)?;
+    let table = format!("models/{}_search.csv", spec.name);
+    results.write(&table, result.to_csv(&sets.validation_names)?.as_bytes())?;
+    let mut chosen = select(spec, &result, &data, &sets.validation_names, results)?;
+    let hw = hw_stage(spec, &result, &data, &sets.validation_names, seed, results)?;
+    if let Some(hw) = &hw {
+        hw.annotate(spec, &mut chosen);
     }
-    // A held-out tail of the estimation record validates last.
-    let fitted_on = match spec.estimation_fraction {
-        Some(f) => {
-            let split = split_fraction(&whole, f)?;
-            validation_names.push(format!("{}_val", spec.dataset));
-            validation_sets.push(split.validation);
-            split.estimation
-        }
-        None => whole,
+    let traces = IdentifyTraces {
+        name: spec.name.clone(),
+        output: spec.output.clone(),
+        unit: output_unit(spec, &sets.fitted_on),
+        inputs: spec.inputs.clone(),
+        sample_time_secs: sets.fitted_on.sample_time_secs,
+        selected: chosen.label,
+        hw_label: hw.as_ref().map(|h| h.summary.label.clone()),
+        validations: chosen.validation_traces,
+        landscape: landscape(&result),
+        pole_zero: chosen.pole_zero,
+        hw_curves: hw.as_ref().map_or_else(Vec::new, |h| h.curves.clone()),
+        correlation,
     };
-    let delays = match spec.correlation_window_secs {
-        Some(w) => dataset_delays(&fitted_on, w)?
+    let (structure_bests, equal_orders) = compare_structures(&result);
+    let (hammerstein_wiener, identified) = match hw {
+        Some(h) => (Some(h.summary), Some(h.identified)),
+        None => (None, None),
+    };
+    let summary = IdentifySummary {
+        hammerstein_wiener,
+        structure_bests,
+        equal_orders,
+        name: spec.name.clone(),
+        dataset: spec.dataset.clone(),
+        validation: sets.validation_names,
+        output: spec.output.clone(),
+        inputs: spec.inputs.clone(),
+        candidates: result.candidates.len(),
+        failed: result
+            .candidates
+            .iter()
+            .filter(|c| c.estimate.is_err())
+            .count(),
+        selection: serde_json::to_value(spec.select)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default(),
+        scoring: scoring(spec, horizon),
+        search_table: table,
+        correlation_delays: delays,
+        selected: chosen.summary,
+    };
+    Ok((summary, identified, traces))
+}
+
+/// The records an identification fits and validates on, after preprocessing.
+struct Records {
+    /// The estimation record, without its held-out tail.
+    fitted_on: Dataset,
+    /// The validation records' names, the held-out tail last.
+    validation_names: Vec<String>,
+    /// The validation records, in the same order.
+    validation_sets: Vec<Dataset>,
+}
+
+impl Records {
+    fn prepare(spec: &IdentifySpec, records: &[&Dataset]) -> Result<Self> {
+        let find = |name: &str| {
+            records
+                .iter()
+                .find(|d| d.name == name)
+                .copied()
+                .ok_or_else(|| Error::Ident {
+                    candidate: spec.name.clone(),
+                    message: format!("no record `{name}`"),
+                })
+        };
+        let prepared = |d: &Dataset| -> Result<Dataset> {
+            match &spec.preprocess {
+                Some(p) => p.apply(d),
+                None => Ok(d.clone()),
+            }
+        };
+        let whole = prepared(find(&spec.dataset)?)?;
+        let mut validation_names = spec.validation.clone();
+        let mut validation_sets = Vec::with_capacity(spec.validation.len() + 1);
+        for v in &spec.validation {
+            validation_sets.push(prepared(find(v)?)?);
+        }
+        // A held-out tail of the estimation record validates last.
+        let fitted_on = match spec.estimation_fraction {
+            Some(f) => {
+                let split = split_fraction(&whole, f)?;
+                validation_names.push(format!("{}_val", spec.dataset));
+                validation_sets.push(split.validation);
+                split.estimation
+            }
+            None => whole,
+        };
+        Ok(Self {
+            fitted_on,
+            validation_names,
+            validation_sets,
+        })
+    }
+}
+
+/// The input -> output delays read from the cross-correlation, when a window is set.
+fn correlation_delays(spec: &IdentifySpec, fitted_on: &Dataset) -> Result<Vec<CorrelationDelay>> {
+    Ok(match spec.correlation_window_secs {
+        Some(w) => dataset_delays(fitted_on, w)?
             .into_iter()
             .filter(|d| d.output == spec.output && spec.inputs.contains(&d.input))
             .map(|d| CorrelationDelay {
@@ -75,174 +155,259 @@ pub(super) fn run_identify(
             })
             .collect(),
         None => Vec::new(),
-    };
-    let correlation = correlation_traces(spec, &fitted_on, &delays)?;
-    let raw = view(&fitted_on)?;
-    // An integrating output keeps its level: records start at rest, so zero initial
-    // conditions hold exactly, which a shifted integral would break.
-    let centre = |d: IdData| {
-        if !spec.remove_means {
-            return d;
+    })
+}
+
+/// The records as identification data: centred as the entry asks, and what the search fits.
+struct FitData {
+    /// The estimation record before centring (its means centre every record).
+    raw: IdData,
+    /// The estimation record the final models are scored on.
+    estimation: IdData,
+    /// The validation records the final models are scored on.
+    validation: Vec<IdData>,
+    /// What the search fits: the difference of an integrating output.
+    fit_estimation: IdData,
+    /// What the search scores on, likewise.
+    fit_validation: Vec<IdData>,
+}
+
+impl FitData {
+    fn new(spec: &IdentifySpec, sets: &Records) -> Result<Self> {
+        let inputs: Vec<&str> = spec.inputs.iter().map(String::as_str).collect();
+        let view = |d: &Dataset| IdData::from_dataset(d, &spec.output, &inputs);
+        let raw = view(&sets.fitted_on)?;
+        // An integrating output keeps its level: records start at rest, so zero initial
+        // conditions hold exactly, which a shifted integral would break.
+        let centre = |d: IdData| {
+            if !spec.remove_means {
+                return d;
+            }
+            let mut c = d.minus_means_of(&raw);
+            if spec.integrating_output {
+                c.output = d.output;
+            }
+            c
+        };
+        let estimation = centre(raw.clone());
+        let mut validation = Vec::with_capacity(sets.validation_sets.len());
+        for d in &sets.validation_sets {
+            validation.push(centre(view(d)?));
         }
-        let mut c = d.minus_means_of(&raw);
-        if spec.integrating_output {
-            c.output = d.output;
-        }
-        c
-    };
-    let estimation = centre(raw.clone());
-    let mut validation = Vec::with_capacity(validation_sets.len());
-    for d in &validation_sets {
-        validation.push(centre(view(d)?));
+        let (fit_estimation, fit_validation) = if spec.integrating_output {
+            (
+                difference(&estimation),
+                validation.iter().map(difference).collect(),
+            )
+        } else {
+            (estimation.clone(), validation.clone())
+        };
+        Ok(Self {
+            raw,
+            estimation,
+            validation,
+            fit_estimation,
+            fit_validation,
+        })
     }
-    // The search fits (and scores) the difference of an integrating output.
-    let (fit_estimation, fit_validation) = if spec.integrating_output {
-        (
-            difference(&estimation),
-            validation.iter().map(difference).collect(),
-        )
-    } else {
-        (estimation.clone(), validation.clone())
-    };
+}
+
+/// Fit and score every candidate of the entry's search space, with a progress bar.
+fn search_orders(spec: &IdentifySpec, data: &FitData, progress: bool) -> Result<SearchResult> {
     let space = spec.space();
-    let bar = progress_bar(space.candidate_count(inputs.len()) as u64, progress);
+    let bar = progress_bar(space.candidate_count(spec.inputs.len()) as u64, progress);
     bar.set_message(spec.name.clone());
-    let horizon = spec.horizon();
     let result = search(
         &space,
-        &fit_estimation,
-        &fit_validation,
+        &data.fit_estimation,
+        &data.fit_validation,
         spec.select,
-        horizon,
+        spec.horizon(),
         &|| bar.inc(1),
     )?;
     bar.finish_and_clear();
-    let table = format!("models/{}_search.csv", spec.name);
-    results.write(&table, result.to_csv(&validation_names)?.as_bytes())?;
-    let mut validation_traces = Vec::new();
-    let mut pole_zero = Vec::new();
-    let mut selected_label = None;
-    let roots = |r: Result<Vec<Vec<nalgebra::Complex<f64>>>>| -> Result<Vec<Vec<[f64; 2]>>> {
-        Ok(r?
-            .into_iter()
-            .map(|v| v.into_iter().map(|z| [z.re, z.im]).collect())
-            .collect())
-    };
-    let selected = match result
+    Ok(result)
+}
+
+/// Roots as `[re, im]` pairs, one list per input.
+fn roots(r: Result<Vec<Vec<nalgebra::Complex<f64>>>>) -> Result<Vec<Vec<[f64; 2]>>> {
+    Ok(r?
+        .into_iter()
+        .map(|v| v.into_iter().map(|z| [z.re, z.im]).collect())
+        .collect())
+}
+
+/// The selected linear model's summary and series (all empty when every candidate failed).
+#[derive(Default)]
+struct Selection {
+    summary: Option<SelectedModel>,
+    label: Option<String>,
+    validation_traces: Vec<ValidationTrace>,
+    pole_zero: Vec<PoleZero>,
+}
+
+/// Save the search's best model (integrated back for an integrating output) and score it
+/// on every validation record.
+fn select(
+    spec: &IdentifySpec,
+    result: &SearchResult,
+    data: &FitData,
+    validation_names: &[String],
+    results: &ResultsDir,
+) -> Result<Selection> {
+    let Some((best, e)) = result
         .best()
         .and_then(|b| b.estimate.as_ref().ok().map(|e| (b, e)))
-    {
-        None => None,
-        Some((best, e)) => {
-            let model = if spec.integrating_output {
-                integrated(&e.model)?
-            } else {
-                e.model.clone()
-            };
-            let model_file = format!("models/{}.json", spec.name);
-            results.write(&model_file, model.to_json()?.as_bytes())?;
-            let mut scores = Vec::with_capacity(validation.len());
-            for (name, d) in validation_names.iter().zip(&validation) {
-                let s = score(&model, d, horizon)?;
-                scores.push(ValidationScore {
-                    record: name.clone(),
-                    fit_percent: s.fit_percent,
-                    error_percent: s.error_percent,
-                });
-                validation_traces.push(validation_trace(name, &model, d, horizon, s.fit_percent)?);
-            }
-            let input_name = |i: usize| {
-                spec.inputs
-                    .get(i)
-                    .cloned()
-                    .unwrap_or_else(|| "noise".into())
-            };
-            for (i, (p, z)) in roots(model.poles())?
-                .into_iter()
-                .zip(roots(model.zeros())?)
-                .enumerate()
-            {
-                pole_zero.push(PoleZero {
-                    model: "linear".into(),
-                    input: input_name(i),
-                    poles: p,
-                    zeros: z,
-                });
-            }
-            let c = e.criteria();
-            selected_label = Some(e.label());
-            Some(SelectedModel {
-                label: e.label(),
-                model_file,
-                estimation_fit_percent: if spec.integrating_output {
-                    score(&model, &estimation, horizon)?.fit_percent
-                } else {
-                    best.estimation_fit
-                },
-                validation: scores,
-                loss_v: c.v,
-                fpe: c.fpe,
-                aic: c.aic,
-                bic: c.bic,
-                method: format!(
-                    "{}, {} iterations, converged: {}",
-                    e.method.name, e.method.iterations, e.method.converged
-                ),
-                polynomials: model.to_string(),
-                poles: roots(model.poles())?,
-                zeros: roots(model.zeros())?,
-            })
-        }
+    else {
+        return Ok(Selection::default());
     };
-    let mut identified = None;
-    let mut hw_label = None;
-    let mut hw_curves = Vec::new();
-    let hammerstein_wiener = match (&spec.hammerstein_wiener, result.best()) {
-        (Some(stage), Some(best)) => match &best.estimate {
-            Ok(e) => {
-                let named: Vec<(String, IdData)> =
-                    validation_names.iter().cloned().zip(validation).collect();
-                let (summary, model, hw) = run_hammerstein_wiener(
-                    (&spec.name, stage),
-                    &e.model,
-                    (&fit_estimation, &estimation),
-                    &named,
-                    spec.integrating_output,
-                    seed,
-                    results,
-                )?;
-                for (t, (sim, fit)) in validation_traces.iter_mut().zip(hw.simulated) {
-                    t.hw_simulated = Some(sim);
-                    t.hw_fit_percent = Some(fit);
-                }
-                for (i, (p, z)) in summary.poles.iter().zip(&summary.zeros).enumerate() {
-                    pole_zero.push(PoleZero {
-                        model: "hw".into(),
-                        input: spec.inputs.get(i).cloned().unwrap_or_default(),
-                        poles: p.clone(),
-                        zeros: z.clone(),
-                    });
-                }
-                hw_label = Some(summary.label.clone());
-                hw_curves = hw.curves;
-                let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
-                let centred = spec.remove_means;
-                identified = Some(IdentifiedModel {
-                    model,
-                    input_means: raw
-                        .inputs
-                        .iter()
-                        .map(|u| if centred { mean(u) } else { 0.0 })
-                        .collect(),
-                });
-                Some(summary)
-            }
-            Err(_) => None,
+    let horizon = spec.horizon();
+    let model = if spec.integrating_output {
+        integrated(&e.model)?
+    } else {
+        e.model.clone()
+    };
+    let model_file = format!("models/{}.json", spec.name);
+    results.write(&model_file, model.to_json()?.as_bytes())?;
+    let mut chosen = Selection::default();
+    let mut scores = Vec::with_capacity(data.validation.len());
+    for (name, d) in validation_names.iter().zip(&data.validation) {
+        let s = score(&model, d, horizon)?;
+        scores.push(ValidationScore {
+            record: name.clone(),
+            fit_percent: s.fit_percent,
+            error_percent: s.error_percent,
+        });
+        let trace = validation_trace(name, &model, d, horizon, s.fit_percent)?;
+        chosen.validation_traces.push(trace);
+    }
+    chosen.pole_zero = linear_pole_zero(spec, &model)?;
+    let c = e.criteria();
+    chosen.label = Some(e.label());
+    chosen.summary = Some(SelectedModel {
+        label: e.label(),
+        model_file,
+        estimation_fit_percent: if spec.integrating_output {
+            score(&model, &data.estimation, horizon)?.fit_percent
+        } else {
+            best.estimation_fit
         },
-        _ => None,
+        validation: scores,
+        loss_v: c.v,
+        fpe: c.fpe,
+        aic: c.aic,
+        bic: c.bic,
+        method: format!(
+            "{}, {} iterations, converged: {}",
+            e.method.name, e.method.iterations, e.method.converged
+        ),
+        polynomials: model.to_string(),
+        poles: roots(model.poles())?,
+        zeros: roots(model.zeros())?,
+    });
+    Ok(chosen)
+}
+
+/// The linear model's poles and zeros, one entry per input (the noise model last).
+fn linear_pole_zero(spec: &IdentifySpec, model: &PolyModel) -> Result<Vec<PoleZero>> {
+    let input_name = |i: usize| {
+        spec.inputs
+            .get(i)
+            .cloned()
+            .unwrap_or_else(|| "noise".into())
     };
-    let (structure_bests, equal_orders) = compare_structures(&result);
-    let landscape = result
+    Ok(roots(model.poles())?
+        .into_iter()
+        .zip(roots(model.zeros())?)
+        .enumerate()
+        .map(|(i, (p, z))| PoleZero {
+            model: "linear".into(),
+            input: input_name(i),
+            poles: p,
+            zeros: z,
+        })
+        .collect())
+}
+
+/// What the Hammerstein-Wiener stage produced.
+struct HwOutcome {
+    summary: HwSummary,
+    identified: IdentifiedModel,
+    simulated: Vec<(Vec<f64>, f64)>,
+    curves: Vec<Curve>,
+}
+
+impl HwOutcome {
+    /// Add the model's free runs to the validation traces and its roots to the pole-zero map.
+    fn annotate(&self, spec: &IdentifySpec, chosen: &mut Selection) {
+        for (t, (sim, fit)) in chosen.validation_traces.iter_mut().zip(&self.simulated) {
+            t.hw_simulated = Some(sim.clone());
+            t.hw_fit_percent = Some(*fit);
+        }
+        let roots = self.summary.poles.iter().zip(&self.summary.zeros);
+        for (i, (p, z)) in roots.enumerate() {
+            chosen.pole_zero.push(PoleZero {
+                model: "hw".into(),
+                input: spec.inputs.get(i).cloned().unwrap_or_default(),
+                poles: p.clone(),
+                zeros: z.clone(),
+            });
+        }
+    }
+}
+
+/// The Hammerstein-Wiener model started from the search's best, when the entry asks for
+/// one and the best candidate fitted.
+fn hw_stage(
+    spec: &IdentifySpec,
+    result: &SearchResult,
+    data: &FitData,
+    validation_names: &[String],
+    seed: u64,
+    results: &ResultsDir,
+) -> Result<Option<HwOutcome>> {
+    let (Some(stage), Some(best)) = (&spec.hammerstein_wiener, result.best()) else {
+        return Ok(None);
+    };
+    let Ok(e) = &best.estimate else {
+        return Ok(None);
+    };
+    let named: Vec<(String, IdData)> = validation_names
+        .iter()
+        .cloned()
+        .zip(data.validation.iter().cloned())
+        .collect();
+    let (summary, model, hw) = run_hammerstein_wiener(
+        (&spec.name, stage),
+        &e.model,
+        (&data.fit_estimation, &data.estimation),
+        &named,
+        spec.integrating_output,
+        seed,
+        results,
+    )?;
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let centred = spec.remove_means;
+    let identified = IdentifiedModel {
+        model,
+        input_means: data
+            .raw
+            .inputs
+            .iter()
+            .map(|u| if centred { mean(u) } else { 0.0 })
+            .collect(),
+    };
+    Ok(Some(HwOutcome {
+        summary,
+        identified,
+        simulated: hw.simulated,
+        curves: hw.curves,
+    }))
+}
+
+/// Every fitted candidate's order and fit, for the order landscape.
+fn landscape(result: &SearchResult) -> Vec<LandscapePoint> {
+    result
         .candidates
         .iter()
         .enumerate()
@@ -258,79 +423,50 @@ pub(super) fn run_identify(
             },
             selected: result.best == Some(i),
         })
-        .collect();
-    let traces = IdentifyTraces {
-        name: spec.name.clone(),
-        output: spec.output.clone(),
-        unit: fitted_on
-            .series
-            .iter()
-            .find(|s| s.channel.name == spec.output)
-            .map(|s| s.channel.unit.symbol().to_string())
-            .unwrap_or_default(),
-        inputs: spec.inputs.clone(),
-        sample_time_secs: fitted_on.sample_time_secs,
-        selected: selected_label,
-        hw_label,
-        validations: validation_traces,
-        landscape,
-        pole_zero,
-        hw_curves,
-        correlation,
-    };
-    let summary = IdentifySummary {
-        hammerstein_wiener,
-        structure_bests,
-        equal_orders,
-        name: spec.name.clone(),
-        dataset: spec.dataset.clone(),
-        validation: validation_names,
-        output: spec.output.clone(),
-        inputs: spec.inputs.clone(),
-        candidates: result.candidates.len(),
-        failed: result
-            .candidates
-            .iter()
-            .filter(|c| c.estimate.is_err())
-            .count(),
-        selection: serde_json::to_value(spec.select)
-            .ok()
-            .and_then(|v| v.as_str().map(String::from))
-            .unwrap_or_default(),
-        scoring: format!(
-            "fit % = 100 (1 - |y - yhat| / |y - mean y|) on {} from zero initial conditions{}{}{}",
-            match horizon {
-                Horizon::Simulation => "free-run simulation".to_string(),
-                Horizon::Prediction(k) => format!("{k}-step-ahead prediction"),
-            },
-            if spec.preprocess.is_some() {
-                ", on the preprocessed records"
-            } else {
-                ""
-            },
-            match (spec.remove_means, spec.integrating_output) {
-                (true, false) => ", estimation means removed from every record",
-                (true, true) => ", estimation input means removed from every record",
-                _ => "",
-            },
-            if spec.integrating_output {
-                "; the output integrates: candidates are fitted and scored (search table, V, AIC) on its difference y(t) - y(t-1), the selected model and the Hammerstein-Wiener model carry the integrator 1/(1 - q^-1) and are scored on the output itself"
-            } else {
-                ""
-            }
-        ),
-        search_table: table,
-        correlation_delays: delays,
-        selected,
-    };
-    Ok((summary, identified, traces))
+        .collect()
+}
+
+/// The output channel's unit symbol on the estimation record.
+fn output_unit(spec: &IdentifySpec, fitted_on: &Dataset) -> String {
+    fitted_on
+        .series
+        .iter()
+        .find(|s| s.channel.name == spec.output)
+        .map(|s| s.channel.unit.symbol().to_string())
+        .unwrap_or_default()
+}
+
+/// How the summary's fit figures were scored, in words.
+fn scoring(spec: &IdentifySpec, horizon: Horizon) -> String {
+    format!(
+        "fit % = 100 (1 - |y - yhat| / |y - mean y|) on {} from zero initial conditions{}{}{}",
+        match horizon {
+            Horizon::Simulation => "free-run simulation".to_string(),
+            Horizon::Prediction(k) => format!("{k}-step-ahead prediction"),
+        },
+        if spec.preprocess.is_some() {
+            ", on the preprocessed records"
+        } else {
+            ""
+        },
+        match (spec.remove_means, spec.integrating_output) {
+            (true, false) => ", estimation means removed from every record",
+            (true, true) => ", estimation input means removed from every record",
+            _ => "",
+        },
+        if spec.integrating_output {
+            "; the output integrates: candidates are fitted and scored (search table, V, AIC) on its difference y(t) - y(t-1), the selected model and the Hammerstein-Wiener model carry the integrator 1/(1 - q^-1) and are scored on the output itself"
+        } else {
+            ""
+        }
+    )
 }
 
 /// The selected model on one validation record: free run, and the k-step prediction when
 /// the entry scores on one. `fit` is the score the summary reports.
 fn validation_trace(
     record: &str,
-    model: &crate::ident::PolyModel,
+    model: &PolyModel,
     d: &IdData,
     horizon: Horizon,
     fit: f64,

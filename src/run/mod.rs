@@ -3,6 +3,7 @@
 mod control;
 mod hammerstein_wiener;
 mod identify;
+pub mod report;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -15,6 +16,7 @@ use crate::engine::{self, Plan, RandomStreams};
 use crate::error::{Error, Result};
 use crate::plant::Plant;
 use crate::record::control_summary::{metrics_csv, LoopMetrics};
+use crate::record::summary::IdentifySummary;
 use crate::record::summary::{CONTROL_METRICS_FILE, RAPIER_VERSION, RERUN_VERSION};
 use crate::record::{ExperimentSummary, Recorder, ResultsDir, Sink, Summary};
 use crate::report::traces::ControlTraces;
@@ -151,10 +153,6 @@ fn run_into(
         .as_ref()
         .map_or("none", |r| r.name())
         .to_string();
-    let total: u64 = scenario.experiments.iter().map(|e| e.samples as u64).sum();
-    let bar = progress_bar(total, options.progress);
-    let mut experiments = Vec::new();
-    let mut simulated: Vec<Dataset> = Vec::new();
     // Only arms and tendon chains have a scene to draw.
     let drawn = scenario
         .robot
@@ -166,7 +164,6 @@ fn run_into(
         drawn,
         file.simulation.gravity_m_s2[2] <= 0.0,
     ))?;
-    let mut scene_logged = false;
     let mut warnings: Vec<String> = match &scenario.robot {
         Some(crate::scenario::robot::Robot::Arm(d)) => d.model.warnings.clone(),
         _ => Vec::new(),
@@ -174,91 +171,16 @@ fn run_into(
     for w in &warnings {
         eprintln!("warning: {w}");
     }
-    let failed = |experiment: &Experiment, e: Error| {
-        bar.abandon();
-        Error::Experiment {
-            name: experiment.name.clone(),
-            source: Box::new(e),
-        }
+    let mut kept = Kept::default();
+    let stage = Stage {
+        scenario,
+        results,
+        robot_name: &robot_name,
     };
-    // A simulated record is written (and logged) as soon as it is kept, in scenario order.
-    let mut keep = |dataset: Dataset, recorder: &mut Recorder| -> Result<()> {
-        experiments.push(record_dataset(&dataset, None, results, recorder, false)?);
-        simulated.push(dataset);
-        Ok(())
-    };
-    if recorder.is_enabled() {
-        // The recording logs the robot's pose every sample, on one timeline that runs the
-        // experiments one after the other: so they run in order.
-        for experiment in &scenario.experiments {
-            bar.set_message(experiment.name.clone());
-            let mut plant = scenario.build_plant(experiment)?;
-            if !scene_logged {
-                if let Some(scene) = plant.scene() {
-                    for w in recorder.log_scene(&robot_name, scene)? {
-                        eprintln!("warning: {w}");
-                        warnings.push(w);
-                    }
-                }
-                scene_logged = true;
-            }
-            let ts = plant.sample_time_secs();
-            let dataset = run_experiment(plant.as_mut(), experiment, file.seed, |k, p| {
-                bar.inc(1);
-                match p.scene() {
-                    Some(scene) => recorder.log_scene_state(&robot_name, k as f64 * ts, scene),
-                    None => Ok(()),
-                }
-            })
-            .map_err(|e| failed(experiment, e))?;
-            keep(dataset, &mut recorder)?;
-        }
-    } else {
-        // Experiments are independent (each its own plant and random streams), so without a
-        // recording they run in parallel; results are kept in scenario order and equal a
-        // serial run's byte for byte.
-        let datasets: Vec<Result<Dataset>> = scenario
-            .experiments
-            .par_iter()
-            .map(|experiment| {
-                let mut plant = scenario.build_plant(experiment)?;
-                run_experiment(plant.as_mut(), experiment, file.seed, |_, _| {
-                    bar.inc(1);
-                    Ok(())
-                })
-                .map_err(|e| failed(experiment, e))
-            })
-            .collect();
-        for dataset in datasets {
-            keep(dataset?, &mut recorder)?;
-        }
-    }
-    for (dataset, spec) in scenario.datasets.iter().zip(&file.datasets) {
-        experiments.push(record_dataset(
-            dataset,
-            Some(&spec.file),
-            results,
-            &mut recorder,
-            false,
-        )?);
-    }
-    recorder.stage_done()?;
-    bar.finish_and_clear();
-    let records: Vec<&Dataset> = simulated.iter().chain(&scenario.datasets).collect();
-    let mut identify = Vec::with_capacity(file.identify.len());
-    let mut identified = BTreeMap::new();
-    let mut traces = StudyTraces::default();
-    for spec in &file.identify {
-        let (summary, model, t) =
-            run_identify(spec, &records, results, file.seed, options.progress)?;
-        if let Some(m) = model {
-            identified.insert(spec.name.clone(), m);
-        }
-        identify.push(summary);
-        recorder.log_identify(&t)?;
-        recorder.stage_done()?;
-        traces.identify.push(t);
-    }
+    stage.simulate(options.progress, &mut recorder, &mut kept, &mut warnings)?;
+    let records: Vec<&Dataset> = kept.simulated.iter().chain(&scenario.datasets).collect();
+    let (identify, identified, mut traces) =
+        identify_all(scenario, &records, results, &mut recorder, options.progress)?;
     let (control, control_traces) =
         run_controls(scenario, &identified, results, &mut recorder, &robot_name)?;
     traces.control = control_traces;
@@ -282,21 +204,192 @@ fn run_into(
         physics_dt_secs: file.simulation.physics_dt_secs,
         solver_iterations: file.simulation.solver_iterations,
         sample_time_secs: file.simulation.sample_time_secs,
-        experiments,
+        experiments: kept.experiments,
         identify,
         control,
     };
-    let json = serde_json::to_vec_pretty(&summary).map_err(|e| encode_err("summary", e))?;
+    write_summary_and_report(results, &summary, &traces)?;
+    Ok((summary, traces, warnings))
+}
+
+/// The records a run kept, in scenario order: their summaries and the simulated datasets.
+#[derive(Default)]
+struct Kept {
+    experiments: Vec<ExperimentSummary>,
+    simulated: Vec<Dataset>,
+}
+
+/// What the simulation stage works on.
+struct Stage<'a> {
+    scenario: &'a Scenario,
+    results: &'a ResultsDir,
+    robot_name: &'a str,
+}
+
+impl Stage<'_> {
+    /// Simulate every experiment, then record the measured datasets; each record is written
+    /// (and logged) as soon as it is kept.
+    fn simulate(
+        &self,
+        progress: bool,
+        recorder: &mut Recorder,
+        kept: &mut Kept,
+        warnings: &mut Vec<String>,
+    ) -> Result<()> {
+        let scenario = self.scenario;
+        let total: u64 = scenario.experiments.iter().map(|e| e.samples as u64).sum();
+        let bar = progress_bar(total, progress);
+        if recorder.is_enabled() {
+            self.simulate_recorded(&bar, recorder, kept, warnings)?;
+        } else {
+            self.simulate_parallel(&bar, recorder, kept)?;
+        }
+        for (dataset, spec) in scenario.datasets.iter().zip(&scenario.file.datasets) {
+            kept.experiments.push(record_dataset(
+                dataset,
+                Some(&spec.file),
+                self.results,
+                recorder,
+                false,
+            )?);
+        }
+        recorder.stage_done()?;
+        bar.finish_and_clear();
+        Ok(())
+    }
+
+    /// Keep a simulated record: write it, log it, remember it.
+    fn keep(&self, dataset: Dataset, recorder: &mut Recorder, kept: &mut Kept) -> Result<()> {
+        let summary = record_dataset(&dataset, None, self.results, recorder, false)?;
+        kept.experiments.push(summary);
+        kept.simulated.push(dataset);
+        Ok(())
+    }
+
+    /// The recording logs the robot's pose every sample, on one timeline that runs the
+    /// experiments one after the other: so they run in order.
+    fn simulate_recorded(
+        &self,
+        bar: &ProgressBar,
+        recorder: &mut Recorder,
+        kept: &mut Kept,
+        warnings: &mut Vec<String>,
+    ) -> Result<()> {
+        let scenario = self.scenario;
+        let file = &scenario.file;
+        let robot_name = self.robot_name;
+        let mut scene_logged = false;
+        for experiment in &scenario.experiments {
+            bar.set_message(experiment.name.clone());
+            let mut plant = scenario.build_plant(experiment)?;
+            if !scene_logged {
+                if let Some(scene) = plant.scene() {
+                    for w in recorder.log_scene(robot_name, scene)? {
+                        eprintln!("warning: {w}");
+                        warnings.push(w);
+                    }
+                }
+                scene_logged = true;
+            }
+            let ts = plant.sample_time_secs();
+            let dataset = run_experiment(plant.as_mut(), experiment, file.seed, |k, p| {
+                bar.inc(1);
+                match p.scene() {
+                    Some(scene) => recorder.log_scene_state(robot_name, k as f64 * ts, scene),
+                    None => Ok(()),
+                }
+            })
+            .map_err(|e| failed(bar, experiment, e))?;
+            self.keep(dataset, recorder, kept)?;
+        }
+        Ok(())
+    }
+
+    /// Experiments are independent (each its own plant and random streams), so without a
+    /// recording they run in parallel; results are kept in scenario order and equal a
+    /// serial run's byte for byte.
+    fn simulate_parallel(
+        &self,
+        bar: &ProgressBar,
+        recorder: &mut Recorder,
+        kept: &mut Kept,
+    ) -> Result<()> {
+        let scenario = self.scenario;
+        let file = &scenario.file;
+        let datasets: Vec<Result<Dataset>> = scenario
+            .experiments
+            .par_iter()
+            .map(|experiment| {
+                let mut plant = scenario.build_plant(experiment)?;
+                run_experiment(plant.as_mut(), experiment, file.seed, |_, _| {
+                    bar.inc(1);
+                    Ok(())
+                })
+                .map_err(|e| failed(bar, experiment, e))
+            })
+            .collect();
+        for dataset in datasets {
+            self.keep(dataset?, recorder, kept)?;
+        }
+        Ok(())
+    }
+}
+
+/// An experiment's failure, with the progress bar left where it stopped.
+fn failed(bar: &ProgressBar, experiment: &Experiment, e: Error) -> Error {
+    bar.abandon();
+    Error::Experiment {
+        name: experiment.name.clone(),
+        source: Box::new(e),
+    }
+}
+
+/// Run every `[[identify]]` entry in order on the kept records, logging each.
+fn identify_all(
+    scenario: &Scenario,
+    records: &[&Dataset],
+    results: &ResultsDir,
+    recorder: &mut Recorder,
+    progress: bool,
+) -> Result<(
+    Vec<IdentifySummary>,
+    BTreeMap<String, IdentifiedModel>,
+    StudyTraces,
+)> {
+    let file = &scenario.file;
+    let mut identify = Vec::with_capacity(file.identify.len());
+    let mut identified = BTreeMap::new();
+    let mut traces = StudyTraces::default();
+    for spec in &file.identify {
+        let (summary, model, t) = run_identify(spec, records, results, file.seed, progress)?;
+        if let Some(m) = model {
+            identified.insert(spec.name.clone(), m);
+        }
+        identify.push(summary);
+        recorder.log_identify(&t)?;
+        recorder.stage_done()?;
+        traces.identify.push(t);
+    }
+    Ok((identify, identified, traces))
+}
+
+/// Write `summary.json`, the plots `report.md` links (drawn from the same series, each
+/// written atomically) and `report.md`.
+fn write_summary_and_report(
+    results: &ResultsDir,
+    summary: &Summary,
+    traces: &StudyTraces,
+) -> Result<()> {
+    let json = serde_json::to_vec_pretty(summary).map_err(|e| encode_err("summary", e))?;
     results.write("summary.json", &json)?;
-    // The plots report.md links, drawn from the same series (each written atomically).
-    for (file, svg) in crate::report::figures::Figures::plan(&traces).render(&traces)? {
+    for (file, svg) in crate::report::figures::Figures::plan(traces).render(traces)? {
         results.write(&file, svg.as_bytes())?;
     }
     results.write(
         "report.md",
-        crate::report::report_markdown(&summary, &traces).as_bytes(),
+        crate::report::report_markdown(summary, traces).as_bytes(),
     )?;
-    Ok((summary, traces, warnings))
+    Ok(())
 }
 
 /// Run every control run of the scenario in order (a run may start from the gains an

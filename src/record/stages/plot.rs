@@ -1,0 +1,250 @@
+//! The identification stage's static 2D plots, drawn as Rerun primitives with their own
+//! frame, ticks, labels and legend.
+
+use crate::error::Result;
+use crate::record::rerun_log::rec_err;
+use crate::record::Recorder;
+
+/// Canvas of a 2D plot, in scene units.
+const PLOT_W: f64 = 400.0;
+const PLOT_H: f64 = 260.0;
+
+/// How a plot series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Style {
+    Line,
+    Points,
+}
+
+pub(super) struct PlotSeries {
+    pub name: String,
+    pub color: [u8; 3],
+    pub style: Style,
+    pub points: Vec<[f64; 2]>,
+}
+
+pub(super) struct Plot {
+    pub x_label: String,
+    pub y_label: String,
+    pub series: Vec<PlotSeries>,
+    /// Equal scales on both axes (the z plane).
+    pub equal: bool,
+    /// Points the axes must include.
+    pub include: Vec<[f64; 2]>,
+}
+
+/// Round tick positions covering `[lo, hi]`.
+fn ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let span = (hi - lo).max(1e-12);
+    let raw = span / 4.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 2.5, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let mut t = (lo / step).ceil() * step;
+    let mut out = Vec::new();
+    while t <= hi + 1e-9 * span && out.len() < 12 {
+        out.push(if t.abs() < 1e-12 * span { 0.0 } else { t });
+        t += step;
+    }
+    out
+}
+
+fn fmt_tick(v: f64) -> String {
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
+}
+
+/// A plot's data range (padded) mapped onto its canvas of `w` x `h`, y growing upwards.
+struct Canvas {
+    x: (f64, f64),
+    y: (f64, f64),
+    w: f64,
+    h: f64,
+}
+
+impl Canvas {
+    /// The canvas for the plot's finite points, or `None` when it has none.
+    fn fit(plot: &Plot) -> Option<Self> {
+        let all = plot
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .chain(&plot.include)
+            .filter(|p| p[0].is_finite() && p[1].is_finite());
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for p in all {
+            x0 = x0.min(p[0]);
+            x1 = x1.max(p[0]);
+            y0 = y0.min(p[1]);
+            y1 = y1.max(p[1]);
+        }
+        if x0 > x1 {
+            return None;
+        }
+        let pad = |lo: f64, hi: f64| {
+            let m = ((hi - lo) * 0.05).max(1e-9 + 0.05 * lo.abs().max(hi.abs()));
+            (lo - m, hi + m)
+        };
+        (x0, x1) = pad(x0, x1);
+        (y0, y1) = pad(y0, y1);
+        let (w, h) = if plot.equal {
+            // One scale on both axes: the canvas takes the data's aspect.
+            let s = PLOT_H / (y1 - y0).max((x1 - x0) * PLOT_H / PLOT_W);
+            ((x1 - x0) * s, (y1 - y0) * s)
+        } else {
+            (PLOT_W, PLOT_H)
+        };
+        Some(Self {
+            x: (x0, x1),
+            y: (y0, y1),
+            w,
+            h,
+        })
+    }
+
+    fn map(&self, p: [f64; 2]) -> [f32; 2] {
+        let ((x0, x1), (y0, y1)) = (self.x, self.y);
+        [
+            ((p[0] - x0) / (x1 - x0) * self.w) as f32,
+            (self.h - (p[1] - y0) / (y1 - y0) * self.h) as f32,
+        ]
+    }
+}
+
+impl Recorder {
+    /// Draw a plot at `entity` as static 2D primitives: frame, ticks with labels, axis
+    /// labels, a legend, and each series under `series/<name>`. y grows upwards.
+    pub(super) fn log_plot(&self, entity: &str, plot: &Plot) -> Result<Option<[f64; 4]>> {
+        let Some(rec) = &self.rec else {
+            return Ok(None);
+        };
+        let Some(canvas) = Canvas::fit(plot) else {
+            return Ok(None);
+        };
+        log_axes(rec, entity, plot, &canvas)?;
+        for (i, s) in plot.series.iter().enumerate() {
+            log_series(rec, entity, i, s, &canvas)?;
+        }
+        Ok(Some(plot_bounds(canvas.w, canvas.h)))
+    }
+}
+
+/// The frame, the ticks with their labels and the axis labels.
+fn log_axes(
+    rec: &rerun::RecordingStream,
+    entity: &str,
+    plot: &Plot,
+    canvas: &Canvas,
+) -> Result<()> {
+    let ((x0, x1), (y0, y1)) = (canvas.x, canvas.y);
+    let (wf, hf) = (canvas.w as f32, canvas.h as f32);
+    let grey = rerun::Color::from_rgb(150, 150, 150);
+    rec.log_static(
+        format!("{entity}/frame"),
+        &rerun::LineStrips2D::new([[[0.0, 0.0], [wf, 0.0], [wf, hf], [0.0, hf], [0.0, 0.0]]])
+            .with_colors([grey])
+            .with_radii([rerun::Radius::new_ui_points(0.5)]),
+    )
+    .map_err(rec_err)?;
+    let mut tick_lines = Vec::new();
+    let mut tick_pos = Vec::new();
+    let mut tick_labels = Vec::new();
+    for x in &ticks(x0, x1) {
+        let [px, _] = canvas.map([*x, y0]);
+        tick_lines.push(vec![[px, hf], [px, hf + 4.0]]);
+        tick_pos.push([px, hf + 12.0]);
+        tick_labels.push(fmt_tick(*x));
+    }
+    for y in &ticks(y0, y1) {
+        let [_, py] = canvas.map([x0, *y]);
+        tick_lines.push(vec![[0.0, py], [-4.0, py]]);
+        tick_pos.push([-22.0, py]);
+        tick_labels.push(fmt_tick(*y));
+    }
+    rec.log_static(
+        format!("{entity}/ticks"),
+        &rerun::LineStrips2D::new(tick_lines)
+            .with_colors([grey])
+            .with_radii([rerun::Radius::new_ui_points(0.5)]),
+    )
+    .map_err(rec_err)?;
+    rec.log_static(
+        format!("{entity}/tick_labels"),
+        &rerun::Points2D::new(tick_pos)
+            .with_labels(tick_labels)
+            .with_radii([rerun::Radius::new_ui_points(0.1)])
+            .with_colors([grey])
+            .with_show_labels(true),
+    )
+    .map_err(rec_err)?;
+    rec.log_static(
+        format!("{entity}/axis_labels"),
+        &rerun::Points2D::new([[wf / 2.0, hf + 28.0], [-22.0, -14.0]])
+            .with_labels([plot.x_label.clone(), plot.y_label.clone()])
+            .with_radii([rerun::Radius::new_ui_points(0.1)])
+            .with_colors([grey])
+            .with_show_labels(true),
+    )
+    .map_err(rec_err)?;
+    Ok(())
+}
+
+/// Series `i` under `series/<name>` and its legend line right of the frame.
+fn log_series(
+    rec: &rerun::RecordingStream,
+    entity: &str,
+    i: usize,
+    s: &PlotSeries,
+    canvas: &Canvas,
+) -> Result<()> {
+    let [r, g, b] = s.color;
+    let color = rerun::Color::from_rgb(r, g, b);
+    let pts: Vec<[f32; 2]> = s
+        .points
+        .iter()
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+        .map(|p| canvas.map(*p))
+        .collect();
+    let path = format!("{entity}/series/{}", super::entity_name(&s.name));
+    match s.style {
+        Style::Line => rec.log_static(
+            path.as_str(),
+            &rerun::LineStrips2D::new([pts])
+                .with_colors([color])
+                .with_radii([rerun::Radius::new_ui_points(1.5)]),
+        ),
+        Style::Points => rec.log_static(
+            path.as_str(),
+            &rerun::Points2D::new(pts)
+                .with_colors([color])
+                .with_radii([rerun::Radius::new_ui_points(4.0)]),
+        ),
+    }
+    .map_err(rec_err)?;
+    // Legend right of the frame, one line per series, clear of the data.
+    let y = 6.0 + 14.0 * i as f32;
+    rec.log_static(
+        format!("{entity}/legend/{}", super::entity_name(&s.name)),
+        &rerun::Points2D::new([[canvas.w as f32 + 14.0, y]])
+            .with_labels([s.name.clone()])
+            .with_colors([color])
+            .with_radii([rerun::Radius::new_ui_points(4.0)])
+            .with_show_labels(true),
+    )
+    .map_err(rec_err)?;
+    Ok(())
+}
+
+/// The area a plot of canvas `w` x `h` occupies with its tick and axis labels.
+pub fn plot_bounds(w: f64, h: f64) -> [f64; 4] {
+    // Room for the tick labels left and below, the legend on the right.
+    [-60.0, w + 190.0, -30.0, h + 45.0]
+}
