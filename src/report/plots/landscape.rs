@@ -82,7 +82,7 @@ pub fn landscape(title: &str, points: &[LandscapePoint]) -> Result<String> {
                         col.mix(0.5).filled(),
                     )
                 }))
-                .map_err(|e| plot_err(title, e))?;
+                .map_err(|e| draw_err(title, e))?;
             }
             let best: Vec<(f64, f64)> = best_per_order(points, s)
                 .into_iter()
@@ -90,7 +90,7 @@ pub fn landscape(title: &str, points: &[LandscapePoint]) -> Result<String> {
                 .map(|(o, f)| (o as f64, f))
                 .collect();
             c.draw_series(LineSeries::new(best, col.stroke_width(2)))
-                .map_err(|e| plot_err(title, e))?
+                .map_err(|e| draw_err(title, e))?
                 .label(format!("{s} best per order"))
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 24, y)], col.stroke_width(2))
@@ -102,7 +102,7 @@ pub fn landscape(title: &str, points: &[LandscapePoint]) -> Result<String> {
                 9,
                 BLACK.stroke_width(2),
             )))
-            .map_err(|e| plot_err(title, e))?
+            .map_err(|e| draw_err(title, e))?
             .label("selected")
             .legend(|(x, y)| Circle::new((x + 12, y), 6, BLACK.stroke_width(2)));
         }

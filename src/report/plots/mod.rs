@@ -126,6 +126,15 @@ fn plot_err(title: &str, what: impl std::fmt::Display) -> Error {
     }
 }
 
+/// The drawing library's error on the plot `title`, kept as the source.
+fn draw_err(title: &str, e: impl std::error::Error + Send + Sync + 'static) -> Error {
+    Error::Encode {
+        path: format!("plot `{title}`").into(),
+        message: "drawing failed".into(),
+        source: Some(Box::new(e)),
+    }
+}
+
 /// Finite `(x, y)` pairs, thinned to at most about `max_points` by keeping the minimum and
 /// maximum of each run of consecutive samples (in time order), so no peak is lost.
 pub fn thin(x: &[f64], y: &[f64], max_points: usize) -> Vec<(f64, f64)> {
@@ -244,7 +253,7 @@ fn chart<'a, 'b>(
         .x_label_area_size(X_LABEL_AREA_PX)
         .y_label_area_size(Y_LABEL_AREA_PX)
         .build_cartesian_2d(x, y)
-        .map_err(|e| plot_err(title, e))?;
+        .map_err(|e| draw_err(title, e))?;
     house_mesh(
         c.configure_mesh()
             .x_label_formatter(&x_fmt)
@@ -253,7 +262,7 @@ fn chart<'a, 'b>(
         y_label,
     )
     .draw()
-    .map_err(|e| plot_err(title, e))?;
+    .map_err(|e| draw_err(title, e))?;
     Ok(c)
 }
 
@@ -271,9 +280,9 @@ fn house_mesh<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
         .bold_line_style(RGBColor(222, 222, 222))
 }
 
-/// Draw the legend of `c` in its upper right corner.
-fn legend<'a, 'b: 'a>(
-    c: &mut Chart<'a, 'b>,
+/// Draw the legend of `c` at `position`, in the house style (linear or log axes alike).
+fn legend<'a, 'b: 'a, CT: plotters::coord::CoordTranslate>(
+    c: &mut ChartContext<'a, SVGBackend<'b>, CT>,
     title: &str,
     position: SeriesLabelPosition,
 ) -> Result<()> {
@@ -283,7 +292,7 @@ fn legend<'a, 'b: 'a>(
         .background_style(WHITE.mix(0.85))
         .border_style(RGBColor(160, 160, 160))
         .draw()
-        .map_err(|e| plot_err(title, e))
+        .map_err(|e| draw_err(title, e))
 }
 
 /// The drawing area of a whole figure.
@@ -299,9 +308,9 @@ fn svg_figure(
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (WIDTH_PX, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| plot_err(title, e))?;
+        root.fill(&WHITE).map_err(|e| draw_err(title, e))?;
         draw(&root)?;
-        root.present().map_err(|e| plot_err(title, e))?;
+        root.present().map_err(|e| draw_err(title, e))?;
     }
     Ok(svg)
 }

@@ -70,7 +70,7 @@ pub fn pole_zero(title: &str, sets: &[RootSet<'_>]) -> Result<String> {
             circle,
             RGBColor(90, 90, 90).stroke_width(1),
         ))
-        .map_err(|e| plot_err(title, e))?
+        .map_err(|e| draw_err(title, e))?
         .label("unit circle")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], RGBColor(90, 90, 90)));
         for (i, s) in sets.iter().enumerate() {
@@ -84,7 +84,7 @@ pub fn pole_zero(title: &str, sets: &[RootSet<'_>]) -> Result<String> {
                         .filter(finite)
                         .map(|[re, im]| Cross::new((*re, *im), 7, col.stroke_width(2))),
                 )
-                .map_err(|e| plot_err(title, e))?
+                .map_err(|e| draw_err(title, e))?
                 .label(format!("{} poles", s.input))
                 .legend(move |(x, y)| Cross::new((x + 12, y), 6, col.stroke_width(2)));
             }
@@ -95,7 +95,7 @@ pub fn pole_zero(title: &str, sets: &[RootSet<'_>]) -> Result<String> {
                         .filter(finite)
                         .map(|[re, im]| Circle::new((*re, *im), 6, col.stroke_width(2))),
                 )
-                .map_err(|e| plot_err(title, e))?
+                .map_err(|e| draw_err(title, e))?
                 .label(format!("{} zeros", s.input))
                 .legend(move |(x, y)| Circle::new((x + 12, y), 5, col.stroke_width(2)));
             }

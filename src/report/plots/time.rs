@@ -37,7 +37,7 @@ pub fn time_panels(title: &str, time_secs: &[f64], panels: &[Panel<'_>]) -> Resu
                 &fit_text(title, TITLE_PX + 2, WIDTH_PX - 2 * MARGIN_PX),
                 (FONT, TITLE_PX + 2),
             )
-            .map_err(|e| plot_err(title, e))?;
+            .map_err(|e| draw_err(title, e))?;
         let x = padded_range(time_secs.iter().copied());
         let x = time_secs[0].min(x.start)..x.end;
         let areas = root.split_evenly((panels.len(), 1));
@@ -67,10 +67,10 @@ pub fn time_panels(title: &str, time_secs: &[f64], panels: &[Panel<'_>]) -> Resu
                 let drawn = match l.stroke {
                     Stroke::Reference => c
                         .draw_series(DashedLineSeries::new(points, 8, 5, style))
-                        .map_err(|e| plot_err(title, e))?,
+                        .map_err(|e| draw_err(title, e))?,
                     Stroke::Solid => c
                         .draw_series(LineSeries::new(points, style))
-                        .map_err(|e| plot_err(title, e))?,
+                        .map_err(|e| draw_err(title, e))?,
                 };
                 if !shown.contains(&l.label) {
                     shown.push(l.label);
