@@ -54,6 +54,7 @@ fn main() {
                 record: false,
                 progress: false,
                 limit: None,
+                allow_paths: Vec::new(),
             },
         )
         .expect("sweep runs");

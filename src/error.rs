@@ -283,6 +283,18 @@ pub struct TomlError {
 /// The most of an offending cell an error quotes [characters].
 const MAX_CELL_CHARS: usize = 40;
 
+/// A cell of a file as an error quotes it: its first line, at most 40 characters (then
+/// `...`). Errors about a file's content quote the offending cell, never a whole line.
+pub fn cell(text: &str) -> String {
+    let first = text.lines().next().unwrap_or("").trim();
+    let short: String = first.chars().take(MAX_CELL_CHARS).collect();
+    if short.len() < first.len() || first.len() < text.trim().len() {
+        format!("{short}...")
+    } else {
+        short
+    }
+}
+
 impl TomlError {
     /// The parser's `error` on `text` (the text it parsed, for the offending cell).
     pub fn new(error: toml::de::Error, text: &str) -> Self {
@@ -301,11 +313,7 @@ impl TomlError {
             .and_then(|c| c.lines().next())
             .map(str::trim)
             .filter(|c| !c.is_empty())
-            .map_or(String::new(), |c| {
-                let short: String = c.chars().take(MAX_CELL_CHARS).collect();
-                let more = if short.len() < c.len() { "..." } else { "" };
-                format!(" (at `{short}{more}`)")
-            });
+            .map_or(String::new(), |c| format!(" (at `{}`)", cell(c)));
         Self {
             error: Box::new(error),
             shown: format!("{at}: {what}{cell}"),

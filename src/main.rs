@@ -85,6 +85,9 @@ enum Command {
         /// Then compare all the scenarios' cases into this Markdown file (and a .csv beside it).
         #[arg(long)]
         compare: Option<PathBuf>,
+        /// Also read files the scenarios name in this folder (repeatable), as for `run`.
+        #[arg(long = "allow-path", value_name = "DIR")]
+        allow_path: Vec<PathBuf>,
     },
     /// One table of model structures across robots (and one of controllers), with means,
     /// 95 % intervals over cases and paired differences; or, with --baseline, a regression
@@ -122,6 +125,10 @@ struct LimitArgs {
     /// Run whatever the estimate says (memory, physics steps, search size, recording).
     #[arg(long, conflicts_with = "max_memory")]
     no_limits: bool,
+    /// Also read files the scenario names in this folder (repeatable; the project and the
+    /// scenario's folder are always allowed; see PLANTBENCH_ALLOW_PATH).
+    #[arg(long = "allow-path", value_name = "DIR")]
+    allow_path: Vec<PathBuf>,
 }
 
 impl LimitArgs {
@@ -208,6 +215,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
             rrd,
             merge_only,
             compare,
+            allow_path,
         } => sweep(
             &scenarios,
             &out,
@@ -217,6 +225,7 @@ fn execute(command: Command) -> anyhow::Result<()> {
                 resume,
                 rrd,
                 merge_only,
+                allow_path,
             },
             compare.as_deref(),
         ),
@@ -246,8 +255,12 @@ fn execute(command: Command) -> anyhow::Result<()> {
 
 fn run(scenario: PathBuf, out: PathBuf, sink: &SinkArgs, limits: &LimitArgs) -> anyhow::Result<()> {
     let recording = !matches!(sink.sink(), Some(Sink::None));
-    let loaded =
-        Scenario::load_with_limits(&scenario, &Default::default(), &limits.limits(recording))?;
+    let loaded = Scenario::load_with_access(
+        &scenario,
+        &Default::default(),
+        &limits.limits(recording),
+        &limits.allow_path,
+    )?;
     let started = std::time::Instant::now();
     let outcome = run_scenario(
         &loaded,
@@ -262,10 +275,11 @@ fn run(scenario: PathBuf, out: PathBuf, sink: &SinkArgs, limits: &LimitArgs) -> 
 }
 
 fn check(scenario: PathBuf, limits: &LimitArgs) -> anyhow::Result<()> {
+    let allowed = &limits.allow_path;
     let limits = limits.limits(true);
-    let s = Scenario::load_with_limits(&scenario, &Default::default(), &limits)?;
+    let s = Scenario::load_with_access(&scenario, &Default::default(), &limits, allowed)?;
     print!("{}", report::CheckSetup(&s));
-    let plan = plantbench::sweep::SweepPlan::load(&scenario)?;
+    let plan = plantbench::sweep::SweepPlan::load_with_access(&scenario, allowed)?;
     print!(
         "{}",
         report::CheckVerdict {
@@ -307,6 +321,7 @@ struct SweepFlags {
     resume: bool,
     rrd: bool,
     merge_only: bool,
+    allow_path: Vec<PathBuf>,
 }
 
 fn sweep(
@@ -323,7 +338,7 @@ fn sweep(
     }
     let mut plans = Vec::with_capacity(scenarios.len());
     for path in scenarios {
-        plans.push(SweepPlan::load(path)?);
+        plans.push(SweepPlan::load_with_access(path, &flags.allow_path)?);
     }
     let options = SweepOptions {
         out_dir: out.to_path_buf(),
@@ -333,6 +348,7 @@ fn sweep(
         record: flags.rrd,
         progress: true,
         limit: None,
+        allow_paths: flags.allow_path.clone(),
     };
     let mut failed = 0;
     for plan in &plans {

@@ -39,6 +39,7 @@ fn sweep(dir: &Path, scenario: &str, overrides: &str) -> Comparison {
             record: false,
             progress: false,
             limit: None,
+            allow_paths: Vec::new(),
         },
     )
     .unwrap_or_else(|e| panic!("{e}"));

@@ -30,6 +30,7 @@ fn options(out: &Path) -> SweepOptions {
         record: false,
         progress: false,
         limit: None,
+        allow_paths: Vec::new(),
     }
 }
 
@@ -89,6 +90,7 @@ fn resume_after_a_killed_sweep_runs_only_the_missing_cases() {
         &plan,
         &SweepOptions {
             limit: Some(2),
+            allow_paths: Vec::new(),
             ..options(&out)
         },
     )

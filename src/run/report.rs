@@ -5,9 +5,9 @@ use std::fmt;
 use std::path::Path;
 
 use super::RunOutcome;
+use super::{Limits, Scenario};
 use crate::channel::Channel;
 use crate::scenario::signal::SignalSpec;
-use super::{Limits, Scenario};
 use crate::sweep::{Shard, SweepOutcome, SweepPlan};
 
 impl RunOutcome {

@@ -8,6 +8,7 @@ use sha2::{Digest, Sha256};
 
 use crate::config::parse_toml;
 use crate::error::{Error, Result};
+use crate::scenario::access::Access;
 use crate::scenario::robot::Robot;
 use crate::scenario::sweep::{KeyPath, Overrides, SweepMode, SweepSpec, Target};
 use crate::scenario::ScenarioFile;
@@ -64,9 +65,18 @@ impl SweepPlan {
     /// Read a scenario's `[sweep]` table and expand it. A scenario without one is a
     /// one-case sweep (`base`).
     pub fn load(path: &Path) -> Result<Self> {
+        Self::load_with_access(path, &[])
+    }
+
+    /// [`SweepPlan::load`] also reading files in the `allowed` folders (`--allow-path`).
+    pub fn load_with_access(path: &Path, allowed: &[PathBuf]) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "reading", e))?;
         let file: ScenarioFile = parse_toml(&text, path)?;
-        let at = SweepKeys { path, text: &text };
+        let at = SweepKeys {
+            path,
+            text: &text,
+            access: Access::around(path, allowed),
+        };
         let spec = file.sweep.clone().unwrap_or_default();
         let mut axes = spec
             .overrides
@@ -111,6 +121,8 @@ impl SweepPlan {
 struct SweepKeys<'a> {
     path: &'a Path,
     text: &'a str,
+    /// The files the scenario may read (its robot file, when an override edits it).
+    access: Access,
 }
 
 impl SweepKeys<'_> {
@@ -154,8 +166,7 @@ fn axis(
             "{k}: seeds are set by `sweep.seeds`; drop one of them"
         )));
     }
-    check_names_something(at.path, at.text, file, &kp, &values[0])
-        .map_err(|m| err(format!("{k}: {m}")))?;
+    check_names_something(at, file, &kp, &values[0]).map_err(|m| err(format!("{k}: {m}")))?;
     Ok(Axis {
         path: kp,
         values: values.to_vec(),
@@ -230,12 +241,12 @@ fn check_case_count(
 }
 
 fn check_names_something(
-    scenario: &Path,
-    text: &str,
+    at: &SweepKeys,
     file: &ScenarioFile,
     path: &KeyPath,
     value: &serde_json::Value,
 ) -> std::result::Result<(), String> {
+    let (scenario, text) = (at.path, at.text);
     let unknown = |e: Error| {
         let m = e.report();
         if m.contains("unknown field") || m.contains("unknown variant") {
@@ -259,10 +270,13 @@ fn check_names_something(
                 );
             };
             let robot_path = scenario.parent().unwrap_or(Path::new(".")).join(robot);
+            at.access
+                .confine(&robot_path)
+                .map_err(|o| format!("robot `{}` {o}", robot.display()))?;
             let robot_text = std::fs::read_to_string(&robot_path)
                 .map_err(|e| format!("{}: {e}", robot_path.display()))?;
             let edited = crate::scenario::sweep::apply_override(&robot_text, path, value)?;
-            match Robot::from_text(&robot_path, edited) {
+            match Robot::from_text_within(&robot_path, edited, &at.access) {
                 Ok(_) => Ok(()),
                 Err(e) => unknown(e),
             }

@@ -13,8 +13,8 @@ use super::plan::{Case, SweepPlan};
 use super::table::{merge, CaseRecord, CaseStatus, SweepTable, CASE_FILE};
 use crate::error::{Error, Result};
 use crate::record::{write_atomic, Sink};
-use crate::run::Scenario;
 use crate::run::{run_scenario, RunOptions};
+use crate::run::{Limits, Scenario};
 
 /// Shard `index` of `count` (0-based): the cases whose index is `index` modulo `count`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -82,6 +82,9 @@ pub struct SweepOptions {
     pub progress: bool,
     /// Run at most this many cases, then stop (as a job killed midway would).
     pub limit: Option<usize>,
+    /// Folders beyond the project and the scenario's own whose files the cases may read
+    /// (`--allow-path`).
+    pub allow_paths: Vec<PathBuf>,
 }
 
 /// What a sweep did.
@@ -133,7 +136,7 @@ pub fn run_sweep(plan: &SweepPlan, options: &SweepOptions) -> Result<SweepOutcom
     let results: Vec<Result<()>> = pool.install(|| {
         todo.par_iter()
             .map(|case| {
-                let status = run_case(plan, case, &cases_dir, options.record)?;
+                let status = run_case(plan, case, &cases_dir, options)?;
                 let n_failed = match status {
                     CaseStatus::Failed => failed.fetch_add(1, Ordering::Relaxed) + 1,
                     CaseStatus::Ok => failed.load(Ordering::Relaxed),
@@ -204,14 +207,25 @@ fn case_bar(total: u64, show: bool) -> ProgressBar {
 
 /// Run one case into `cases_dir/<id>/`. A case that fails to load or run is recorded as
 /// failed with its error; only I/O on the case folder itself is an error of the sweep.
-fn run_case(plan: &SweepPlan, case: &Case, cases_dir: &Path, record: bool) -> Result<CaseStatus> {
+fn run_case(
+    plan: &SweepPlan,
+    case: &Case,
+    cases_dir: &Path,
+    options: &SweepOptions,
+) -> Result<CaseStatus> {
+    let record = options.record;
     let staging = cases_dir.join(format!(".{}.staging", case.id));
     if staging.exists() {
         std::fs::remove_dir_all(&staging)
             .map_err(|e| Error::io(&staging, "clearing a stale staging folder", e))?;
     }
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let scenario = Scenario::load_with(&plan.scenario, &case.overrides)?;
+        let scenario = Scenario::load_with_access(
+            &plan.scenario,
+            &case.overrides,
+            &Limits::default(),
+            &options.allow_paths,
+        )?;
         run_scenario(
             &scenario,
             &RunOptions {

@@ -1,6 +1,7 @@
 //! What is kept of a data file's rows: every column ([`read_columns`]) or the columns a
 //! dataset spec chooses ([`load_dataset`]).
 
+use crate::error::cell as cell_of;
 use std::path::Path;
 
 use super::records::{data_error, parse_cell, scan, Layout, Sink};
@@ -41,9 +42,10 @@ impl Sink for AllColumns {
                         Some(line),
                         Some(i + 1),
                         format!(
-                            "column {} `{}` holds `{cell}`, which is not a number; write plain numbers such as 1.5 or -2e-3 (a decimal point, not a comma)",
+                            "column {} `{}` holds `{}`, which is not a number; write plain numbers such as 1.5 or -2e-3 (a decimal point, not a comma)",
                             i + 1,
-                            layout.names[i]
+                            cell_of(&layout.names[i]),
+                            cell_of(cell)
                         ),
                     )
                 })?
@@ -103,7 +105,7 @@ impl Selected<'_> {
                 format!(
                     "no column `{name}` (in `{key}`); the columns from {} are: {}. Fix the name (names are case-sensitive){}",
                     layout.origin(),
-                    layout.names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", "),
+                    listed(&layout.names),
                     if layout.header_line.is_some() { ", or rename the columns with `columns = [...]`" } else { "" }
                 ),
             )),
@@ -266,4 +268,18 @@ pub fn load_dataset(spec: &DatasetFileSpec, base_dir: &Path) -> Result<Dataset> 
         sample_time_secs,
         series,
     })
+}
+
+/// Column names as an error lists them: each quoted as a cell, at most 12 of them.
+fn listed(names: &[String]) -> String {
+    const SHOWN: usize = 12;
+    let mut out: Vec<String> = names
+        .iter()
+        .take(SHOWN)
+        .map(|n| format!("`{}`", cell_of(n)))
+        .collect();
+    if names.len() > SHOWN {
+        out.push(format!("and {} more", names.len() - SHOWN));
+    }
+    out.join(", ")
 }

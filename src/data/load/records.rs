@@ -1,6 +1,7 @@
 //! Reading a data file's records: the tokenizers, header detection and row checks, feeding
 //! a [`Sink`].
 
+use crate::error::cell as cell_of;
 use std::path::Path;
 
 use crate::error::{Error, Result};
@@ -380,12 +381,16 @@ pub(super) fn parse_cell(
     match cell.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
         Ok(_) => Err(at(format!(
-            "column {} `{name}` ({use_}) holds `{cell}`, not a finite number; remove or interpolate the sample, or choose other rows with `rows`",
-            index + 1
+            "column {} `{}` ({use_}) holds `{}`, not a finite number; remove or interpolate the sample, or choose other rows with `rows`",
+            index + 1,
+            cell_of(name),
+            cell_of(cell)
         ))),
         Err(_) => Err(at(format!(
-            "column {} `{name}` ({use_}) holds `{cell}`, which is not a number; write plain numbers such as 1.5 or -2e-3 (a decimal point, not a comma), or choose another column",
-            index + 1
+            "column {} `{}` ({use_}) holds `{}`, which is not a number; write plain numbers such as 1.5 or -2e-3 (a decimal point, not a comma), or choose another column",
+            index + 1,
+            cell_of(name),
+            cell_of(cell)
         ))),
     }
 }
