@@ -188,6 +188,18 @@ pub enum Error {
         source: Option<Cause>,
     },
 
+    /// A step failed on one part of its work (`context` names the step and the part: a
+    /// dataset, a series, a control run at a sample); `source` is the error it met, kept
+    /// whole rather than flattened into the message.
+    #[error("{context}")]
+    Context {
+        /// The step and the part of its work, e.g. ``preprocess: dataset `d`, series `y` ``.
+        context: String,
+        /// The error met there.
+        #[source]
+        source: Box<Error>,
+    },
+
     /// A control run failed or asked for something its plant cannot do.
     #[error("control run `{run}`: {message}")]
     Control {
@@ -245,6 +257,14 @@ impl Error {
         Self::Ident {
             candidate: candidate.into(),
             message: message.into(),
+        }
+    }
+
+    /// `source` met while doing what `context` says.
+    pub(crate) fn context(context: impl Into<String>, source: Error) -> Self {
+        Self::Context {
+            context: context.into(),
+            source: Box::new(source),
         }
     }
 

@@ -185,7 +185,7 @@ pub fn dataset_delays(ds: &Dataset, max_lag_secs: f64) -> Result<Vec<ChannelDela
                 (&u.channel.name, &y.channel.name),
                 0..=max_lag as i64,
             )
-            .map_err(|e| Error::signal(STEP, format!("dataset `{}`: {e}", ds.name)))?;
+            .map_err(|e| Error::context(format!("{STEP}: dataset `{}`", ds.name), e))?;
             let d = best(&c);
             out.push(ChannelDelay {
                 input: u.channel.name.clone(),

@@ -74,7 +74,7 @@ pub fn decimate_dataset(ds: &Dataset, factor: usize) -> Result<Dataset> {
         .iter()
         .map(|s| {
             let values = decimate(&s.values, factor)
-                .map_err(|e| Error::signal(STEP, format!("series `{}`: {e}", s.channel.name)))?;
+                .map_err(|e| Error::context(format!("{STEP}: series `{}`", s.channel.name), e))?;
             Ok(Series {
                 channel: s.channel.clone(),
                 role: s.role,

@@ -56,9 +56,9 @@ impl PreprocessSpec {
         const STEP: &str = "preprocess";
         check_sample_time(STEP, ds.sample_time_secs)?;
         let in_series = |s: &Series, e: Error| {
-            Error::signal(
-                STEP,
-                format!("dataset `{}`, series `{}`: {e}", ds.name, s.channel.name),
+            Error::context(
+                format!("{STEP}: dataset `{}`, series `{}`", ds.name, s.channel.name),
+                e,
             )
         };
         let mut out = ds.clone();
@@ -77,7 +77,7 @@ impl PreprocessSpec {
         if let Some(lp) = &self.lowpass {
             let f = lp
                 .design(ds.sample_time_secs)
-                .map_err(|e| Error::signal(STEP, format!("dataset `{}`: {e}", ds.name)))?;
+                .map_err(|e| Error::context(format!("{STEP}: dataset `{}`", ds.name), e))?;
             for s in &mut out.series {
                 let v = if lp.zero_phase {
                     f.apply_zero_phase(&s.values)

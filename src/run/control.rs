@@ -48,10 +48,6 @@ pub(super) fn run_control(
     on_sample: impl FnMut(usize, &dyn Plant) -> Result<()>,
 ) -> Result<ControlOutcome> {
     let ts = plant.sample_time_secs();
-    let fail = |message: String| Error::Control {
-        run: run.name.clone(),
-        message,
-    };
     let specs: Vec<ControllerSpec> = run
         .loops
         .iter()
@@ -61,12 +57,12 @@ pub(super) fn run_control(
             None => l.controller.clone(),
         })
         .collect();
-    let plan =
-        Plan::control(run, &specs, streams, plant.inputs(), ts).map_err(|e| fail(e.to_string()))?;
+    let plan = Plan::control(run, &specs, streams, plant.inputs(), ts)
+        .map_err(|e| Error::context(format!("control run `{}`", run.name), e))?;
     // Step metrics stop where the run upsets the loop: a payload change or a disturbance.
     let upset_at = plan.upset_at();
     let trace = engine::run(plant, plan, on_sample, |k, e| {
-        fail(format!("at sample {k}: {e}"))
+        Error::context(format!("control run `{}`: at sample {k}", run.name), e)
     })?;
     let mut metrics = Vec::with_capacity(run.loops.len());
     let mut final_gains = Vec::with_capacity(run.loops.len());

@@ -8,7 +8,7 @@
 //! `--allow-path DIR` or in `PLANTBENCH_ALLOW_PATH` (`:`-separated), and, for `package://`
 //! meshes only, the folders of `PLANTBENCH_PACKAGE_PATH` and `ROS_PACKAGE_PATH`.
 
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
 /// The environment variable listing extra allowed folders, `:`-separated.
 pub const ALLOW_PATH_ENV: &str = "PLANTBENCH_ALLOW_PATH";
@@ -135,40 +135,31 @@ impl Access {
     }
 }
 
-/// `path` made absolute with symlinks and `..` followed; for a path that does not exist,
-/// its nearest existing ancestor so resolved with the rest appended.
+/// `path` made absolute with symlinks and `..` followed as the OS follows them: component
+/// by component, each existing prefix resolved (so `link/..` is the link target's parent),
+/// a component that does not exist taken as written (and removed again by a later `..`).
 fn canonical(path: &Path) -> PathBuf {
     let absolute = if path.is_absolute() {
         path.to_path_buf()
     } else {
         std::env::current_dir().map_or_else(|_| path.to_path_buf(), |d| d.join(path))
     };
-    if let Ok(c) = absolute.canonicalize() {
-        return c;
-    }
-    // Walk up to an existing ancestor, then append the rest with `..` applied by hand.
-    let mut tail: Vec<std::ffi::OsString> = Vec::new();
-    let mut head = absolute.as_path();
-    loop {
-        if let Ok(c) = head.canonicalize() {
-            let mut out = c;
-            for part in tail.iter().rev() {
-                if part == ".." {
-                    out.pop();
-                } else if part != "." {
-                    out.push(part);
+    let mut out = PathBuf::new();
+    for part in absolute.components() {
+        match part {
+            Component::ParentDir => {
+                out.pop();
+            }
+            Component::CurDir => {}
+            other => {
+                out.push(other);
+                if let Ok(resolved) = out.canonicalize() {
+                    out = resolved;
                 }
             }
-            return out;
-        }
-        match (head.parent(), head.file_name()) {
-            (Some(parent), Some(name)) => {
-                tail.push(name.to_os_string());
-                head = parent;
-            }
-            _ => return absolute,
         }
     }
+    out
 }
 
 #[cfg(test)]
@@ -191,6 +182,9 @@ mod tests {
             .unwrap_err();
         assert_eq!(err.resolved, outside.canonicalize().unwrap());
         assert!(access.confine(&root.join("nope/../../secret.txt")).is_err());
+        assert!(access
+            .confine(&root.join("nope/../scenarios/a.toml"))
+            .is_ok());
         #[cfg(unix)]
         {
             std::os::unix::fs::symlink(&outside, root.join("link.txt")).unwrap();
