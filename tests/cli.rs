@@ -8,8 +8,16 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 fn plantbench(args: &[&str], cwd: &Path) -> Output {
+    // The temporary scenarios name the project's robots: allow them (the project is not an
+    // ancestor of the temporary folder the binary runs in).
+    let root = common::root().to_string_lossy().into_owned();
+    let allow: &[&str] = match args.first() {
+        Some(&("run" | "check" | "sweep")) => &["--allow-path", &root],
+        _ => &[],
+    };
     Command::new(env!("CARGO_BIN_EXE_plantbench"))
         .args(args)
+        .args(allow)
         .current_dir(cwd)
         .output()
         .expect("binary runs")

@@ -399,9 +399,14 @@ fn urdf_meshes_are_recorded_once_beneath_moving_links() {
         "/world/meshy/base/visual0",
     );
     assert_eq!(blob, stl_triangle());
-    let model = plantbench::scenario::robot::RobotDescription::load(&robot)
-        .expect("loads")
-        .model;
+    // Loaded on its own, the sidecar's roots are the current folder and its own: allow the
+    // fixture's folder, which holds the meshes beside urdf/.
+    let text = std::fs::read_to_string(&robot).expect("sidecar");
+    let access = plantbench::scenario::access::Access::around(&robot, &[dir.path().to_path_buf()]);
+    let model =
+        plantbench::scenario::robot::RobotDescription::from_text_within(&robot, text, &access)
+            .expect("loads")
+            .model;
     let base = &model.links[0].shapes[0];
     match &base.shape {
         plantbench::plant::Shape::Mesh {

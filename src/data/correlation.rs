@@ -352,7 +352,7 @@ mod tests {
         );
         let mut flat = ds.clone();
         flat.series[0].values = vec![1.0; 1000];
-        let e = dataset_delays(&flat, 0.6).unwrap_err().to_string();
+        let e = dataset_delays(&flat, 0.6).unwrap_err().report();
         assert!(e.contains("`tau` is constant"), "{e}");
         assert!(dataset_delays(&ds, 100.0).is_err());
     }

@@ -191,7 +191,7 @@ mod tests {
                 values: vec![0.0; 100],
             }],
         };
-        let e = spec.apply(&ds).unwrap_err().to_string();
+        let e = spec.apply(&ds).unwrap_err().report();
         assert!(e.contains("Nyquist"), "{e}");
     }
 }
