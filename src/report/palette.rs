@@ -1,8 +1,8 @@
-//! The chart colours, in one place. The report's SVG charts and the recording's 2D plots
-//! have used different palettes from the start; both stay as they are so every output
-//! keeps its colours.
+//! The chart colours, in one place: the report's SVG charts and the recording's 2D plots
+//! draw their series in the same order of the same colours, so a structure has one colour
+//! in both.
 
-/// The report's SVG charts: colours that stay apart for the colour-blind (Okabe-Ito), then
+/// Series colours: colours that stay apart for the colour-blind (Okabe-Ito), then
 /// darker shades of the same hues, so a chart with up to 14 series never repeats a colour.
 pub const CHART_PALETTE: [[u8; 3]; 14] = [
     [0, 114, 178],
@@ -19,15 +19,4 @@ pub const CHART_PALETTE: [[u8; 3]; 14] = [
     [130, 60, 100],
     [150, 100, 0],
     [30, 30, 30],
-];
-
-/// The recording's 2D plots (landscape, pole-zero, nonlinearities, correlation): the
-/// first six `tab10` colours.
-pub const RECORDING_PALETTE: [[u8; 3]; 6] = [
-    [31, 119, 180],
-    [255, 127, 14],
-    [44, 160, 44],
-    [214, 39, 40],
-    [148, 103, 189],
-    [140, 86, 75],
 ];

@@ -15,7 +15,7 @@
 mod plot;
 
 use crate::error::Result;
-use crate::report::palette::RECORDING_PALETTE;
+use crate::report::palette::CHART_PALETTE;
 use crate::report::traces::{ControlTraces, Curve, IdentifyTraces, ValidationTrace};
 pub use plot::plot_bounds;
 use plot::{Plot, PlotSeries, Style};
@@ -29,7 +29,7 @@ const FIT_FLOOR: f64 = -100.0;
 
 /// Colour `i` of the recording's 2D plots.
 fn color(i: usize) -> [u8; 3] {
-    RECORDING_PALETTE[i % RECORDING_PALETTE.len()]
+    CHART_PALETTE[i % CHART_PALETTE.len()]
 }
 
 impl Recorder {
