@@ -7,11 +7,14 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-/// What `src/scenario/` may import: itself, the leaves, and the model families of `ident`
-/// and `linsys` its files name.
-const ALLOWED: [&str; 9] = [
-    "scenario", "channel", "config", "error", "shape", "bounded", "ident", "linsys", "Result",
+/// What `src/scenario/` may import: itself and the leaves.
+const ALLOWED: [&str; 7] = [
+    "scenario", "channel", "config", "error", "shape", "bounded", "Result",
 ];
+
+/// And, of the identification code, only the model-family enums its files deserialise into
+/// (never the estimators, their options or search spaces: building those is `ident`'s).
+const ALLOWED_ITEMS: [&str; 2] = ["ident::Structure", "ident::search::Selection"];
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).expect("src/scenario is readable") {
@@ -88,11 +91,11 @@ fn crate_imports(text: &str) -> Vec<(usize, String)> {
                     group = Some(i + 1);
                 }
             } else {
-                let name: String = after
+                let path: String = after
                     .chars()
-                    .take_while(|c| c.is_alphanumeric() || *c == '_')
+                    .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
                     .collect();
-                found.push((i + 1, name));
+                found.push((i + 1, path.trim_end_matches(':').to_string()));
             }
             rest = after;
         }
@@ -108,7 +111,8 @@ fn upward_imports(root: &Path) -> Vec<String> {
     for f in &files {
         let text = std::fs::read_to_string(f).expect("a source file is readable");
         for (line, module) in crate_imports(&text) {
-            if !ALLOWED.contains(&module.as_str()) {
+            let top = module.split("::").next().unwrap_or("");
+            if !ALLOWED.contains(&top) && !ALLOWED_ITEMS.contains(&module.as_str()) {
                 bad.push(format!(
                     "{}:{line}: imports `crate::{module}`",
                     f.strip_prefix(root).unwrap_or(f).display()
@@ -124,7 +128,7 @@ fn the_spec_layer_imports_nothing_above_it() {
     let bad = upward_imports(&common::root());
     assert!(
         bad.is_empty(),
-        "src/scenario/ must not import the runtime (it may name {ALLOWED:?}):\n{}",
+        "src/scenario/ must not import the runtime (it may name {ALLOWED:?} and {ALLOWED_ITEMS:?}):\n{}",
         bad.join("\n")
     );
 }
@@ -139,6 +143,13 @@ fn the_check_sees_every_form_of_import() {
     let names: Vec<String> = crate_imports(text).into_iter().map(|(_, m)| m).collect();
     assert_eq!(
         names,
-        ["config", "error", "data", "channel", "sim", "control"]
+        [
+            "config::Check",
+            "error",
+            "data",
+            "channel",
+            "sim",
+            "control::SignalKind::Gain"
+        ]
     );
 }

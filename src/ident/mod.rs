@@ -19,6 +19,7 @@ mod pem;
 mod pem_init;
 mod scores;
 pub mod search;
+mod spec;
 mod stability;
 mod structure;
 
@@ -33,4 +34,5 @@ pub use scores::{
     error_percent, fit_percent, rmse, score, score_with, Criteria, Criterion, Horizon,
     InitialHandling, Scores,
 };
+pub use spec::{HwStageOptions, IdentifyPlan, NonlinearityStart};
 pub use structure::{Orders, Structure};

@@ -2,7 +2,7 @@
 //! recording opens on its stages' tabs while it is still loading; the layout of what was
 //! actually logged replaces it when the stream closes.
 
-use crate::ident::Horizon;
+use crate::ident::{Horizon, IdentifyPlan};
 use crate::run::prepare::Scenario;
 use crate::scenario::identify::IdentifySpec;
 

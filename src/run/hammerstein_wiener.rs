@@ -9,7 +9,7 @@ use crate::engine::RandomStreams;
 use crate::error::{Error, Result};
 use crate::ident::hw::{estimate, HwModel, HwReport, NonlinearityGrid};
 use crate::ident::integrate::{integrated, integrated_hw};
-use crate::ident::{fit_percent, IdData, PolyModel};
+use crate::ident::{fit_percent, HwStageOptions, IdData, NonlinearityStart, PolyModel};
 use crate::record::hw_summary::{HwStart, HwSummary, HwValidationScore};
 use crate::record::ResultsDir;
 use crate::report::traces::Curve;

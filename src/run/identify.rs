@@ -6,7 +6,7 @@ use crate::data::{dataset_delays, split_fraction, Dataset};
 use crate::error::{Error, Result};
 use crate::ident::integrate::{difference, integrated};
 use crate::ident::search::{search, SearchResult};
-use crate::ident::{fit_percent, score, Horizon, IdData, Initial, PolyModel};
+use crate::ident::{fit_percent, score, Horizon, IdData, IdentifyPlan, Initial, PolyModel};
 use crate::record::hw_summary::HwSummary;
 use crate::record::structure_comparison::compare_structures;
 use crate::record::summary::{CorrelationDelay, IdentifySummary, SelectedModel, ValidationScore};

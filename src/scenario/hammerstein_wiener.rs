@@ -7,8 +7,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::Check;
 use crate::error::Result;
-use crate::ident::hw::{Activation, EarlyStopping, HwOptions, Nonlinearity, OneHiddenLayer};
-use crate::ident::LmOptions;
 
 /// The nonlinearity of one side, built to start at (or fitted to) the identity over the
 /// excited range of its signal.
@@ -66,56 +64,6 @@ fn yes() -> bool {
 }
 
 impl NonlinearitySpec {
-    /// The starting nonlinearity for a signal spanning `[lo, hi]`.
-    pub fn start(&self, lo: f64, hi: f64) -> Nonlinearity {
-        let (lo, hi) = if hi > lo {
-            (lo, hi)
-        } else {
-            (lo - 1.0, lo + 1.0)
-        };
-        match *self {
-            Self::Identity => Nonlinearity::Identity,
-            Self::Network {
-                units,
-                activation,
-                linear_term,
-            } => {
-                let act = match activation {
-                    ActivationSpec::Tanh => Activation::Tanh,
-                    ActivationSpec::Sigmoid => Activation::Sigmoid,
-                };
-                Nonlinearity::Network(if linear_term {
-                    OneHiddenLayer::identity_with_linear_term(units, lo, hi, act)
-                } else {
-                    OneHiddenLayer::near_identity(units, lo, hi, act)
-                })
-            }
-            Self::Saturation => Nonlinearity::Saturation {
-                lower: lo,
-                upper: hi,
-            },
-            Self::DeadZone => Nonlinearity::DeadZone {
-                lower: -0.01 * (hi - lo),
-                upper: 0.01 * (hi - lo),
-            },
-            Self::PiecewiseLinear { breakpoints } => {
-                let n = breakpoints.max(2);
-                let b: Vec<f64> = (0..n)
-                    .map(|j| lo + (hi - lo) * j as f64 / (n - 1) as f64)
-                    .collect();
-                Nonlinearity::PiecewiseLinear {
-                    values: b.clone(),
-                    breakpoints: b,
-                }
-            }
-            Self::Polynomial { degree } => {
-                let mut coefficients = vec![0.0; degree.max(1) + 1];
-                coefficients[1] = 1.0;
-                Nonlinearity::Polynomial { coefficients }
-            }
-        }
-    }
-
     fn validate(&self, check: &Check, key: &str) -> Result<()> {
         match *self {
             Self::Network { units, .. } if !(1..=200).contains(&units) => Err(check.error(
@@ -279,23 +227,5 @@ impl HwStageSpec {
             .get(i)
             .or(self.input_nonlinearity.first())
             .unwrap_or(&NonlinearitySpec::Identity)
-    }
-
-    /// The estimator's options; `seed` seeds its restarts.
-    pub fn options(&self, seed: u64) -> HwOptions {
-        HwOptions {
-            lm: LmOptions {
-                max_iterations: self.max_iterations,
-                ..LmOptions::default()
-            },
-            regularisation: self.regularisation,
-            restarts: self.restarts,
-            restart_spread: self.restart_spread,
-            seed,
-            early_stopping: self.early_stopping.map(|e| EarlyStopping {
-                check_every: e.check_every,
-                patience: e.patience,
-            }),
-        }
     }
 }

@@ -8,8 +8,7 @@ use super::hammerstein_wiener::HwStageSpec;
 use super::preprocess::PreprocessSpec;
 use crate::config::{valid_name, Check};
 use crate::error::Result;
-use crate::ident::search::{SearchSpace, Selection};
-use crate::ident::Horizon;
+use crate::ident::search::Selection;
 use crate::ident::Structure;
 
 /// One identification: a search whose best model is saved as `models/<name>.json`.
@@ -211,25 +210,5 @@ impl IdentifySpec {
             v.push(format!("{}_val", self.dataset));
         }
         v
-    }
-
-    /// How fits are computed.
-    pub fn horizon(&self) -> Horizon {
-        self.prediction_steps
-            .map_or(Horizon::Simulation, Horizon::Prediction)
-    }
-
-    /// The orders searched.
-    pub fn space(&self) -> SearchSpace {
-        let r = |[lo, hi]: [usize; 2]| lo..=hi;
-        SearchSpace {
-            structures: self.structures.clone(),
-            na: r(self.na),
-            nb: r(self.nb),
-            nc: r(self.nc),
-            nd: r(self.nd),
-            nf: r(self.nf),
-            nk: r(self.nk),
-        }
     }
 }

@@ -1,7 +1,7 @@
 //! Scenario files: the schema every scenario and robot file deserialises into, and its
 //! validation into types that cannot be invalid. This is the spec layer: it imports only the
-//! leaves (units, channel, error, config, shape) and the model-family types of `ident` and
-//! `linsys` it deserialises into, never the runtime (`tests/layering.rs` keeps it so).
+//! leaves (units, channel, error, config, shape) and the model-family enums of `ident` it
+//! deserialises into, never the runtime (`tests/layering.rs` keeps it so).
 //! `run::prepare` turns a validated file into a runnable `run::Scenario`.
 
 pub mod access;

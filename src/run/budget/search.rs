@@ -2,7 +2,7 @@
 //! and the order field to blame.
 
 use super::{mul, sum, u};
-use crate::ident::{LmOptions, Structure};
+use crate::ident::{IdentifyPlan, LmOptions, Structure};
 use crate::scenario::identify::IdentifySpec;
 
 /// What an `[[identify]]` search costs on `rows` estimation and `validation_rows` validation
