@@ -17,6 +17,7 @@ pub mod data;
 pub mod engine;
 pub mod error;
 pub mod excite;
+pub mod freq;
 pub mod ident;
 pub mod linsys;
 pub mod plant;

@@ -17,6 +17,7 @@ mod lsq;
 mod model;
 mod pem;
 mod pem_init;
+pub mod resid;
 mod scores;
 pub mod search;
 mod spec;

@@ -4,6 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::common::format_roots;
+use crate::freq::FrfError;
+use crate::ident::resid::Residuals;
 
 /// What the Hammerstein-Wiener stage estimated.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -42,6 +44,13 @@ pub struct HwSummary {
     pub poles: Vec<Vec<[f64; 2]>>,
     /// Zeros of the linear block per input, as [re, im].
     pub zeros: Vec<Vec<[f64; 2]>>,
+    /// Error of the model's best linear approximation (measured with the truth's multisines)
+    /// against the true plant over the excited band, per input.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub truth_frf_error: Vec<FrfError>,
+    /// The same error, the model's `spa` estimate on the estimation input against the data's.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub spa_frf_error: Vec<FrfError>,
 }
 
 /// Free-run simulation fit% of the linear start and of the Hammerstein-Wiener model.
@@ -53,6 +62,10 @@ pub struct HwValidationScore {
     pub linear_fit_percent: f64,
     /// Free-run fit% of the Hammerstein-Wiener model [%].
     pub hw_fit_percent: f64,
+    /// Residual analysis of the Hammerstein-Wiener model's simulation errors (it has no
+    /// noise model, so they need not be white).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub residuals: Option<Residuals>,
 }
 
 /// One start of the search (0 = the linear model with identity-like nonlinearities).

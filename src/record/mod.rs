@@ -3,6 +3,7 @@
 pub mod blueprint;
 mod common;
 pub mod control_summary;
+pub mod frequency_summary;
 pub mod hw_summary;
 pub mod inspect;
 pub mod layout;

@@ -5,6 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::summary::ValidationScore;
+use crate::freq::FrfError;
 use crate::ident::search::{Candidate, SearchResult, Selection};
 use crate::ident::{Criterion, Structure};
 
@@ -29,6 +31,15 @@ pub struct StructureBest {
     pub validation_fit_percent: Option<f64>,
     /// Loss V on the estimation record.
     pub loss_v: f64,
+    /// Per validation record: fit, error % and residual analysis.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub validation: Vec<ValidationScore>,
+    /// Frequency-response error against the true plant over the excited band, per input.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub truth_frf_error: Vec<FrfError>,
+    /// The same error against the `spa` estimate from the estimation record.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub spa_frf_error: Vec<FrfError>,
 }
 
 /// One (na, nb, nk): the ARX fit and the best ARMAX over nc.
@@ -132,6 +143,9 @@ pub fn compare_structures(result: &SearchResult) -> (Vec<StructureBest>, Option<
                 estimation_fit_percent: best.estimation_fit,
                 validation_fit_percent: finite(best.mean_validation_fit()),
                 loss_v: e.loss_v,
+                validation: Vec::new(),
+                truth_frf_error: Vec::new(),
+                spa_frf_error: Vec::new(),
             })
         })
         .collect();

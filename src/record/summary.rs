@@ -5,9 +5,12 @@ use serde::{Deserialize, Serialize};
 
 use super::common::format_roots;
 use super::control_summary::{control_markdown, LoopMetrics};
+use super::frequency_summary::{FrfSummary, TruthSummary};
 use super::hw_summary::HwSummary;
 use super::structure_comparison::{structures_markdown, EqualOrders, StructureBest};
 use crate::data::{Dataset, Role};
+use crate::freq::FrfError;
+use crate::ident::resid::Residuals;
 use crate::report::figures::{IdentifyLinks, ReportLinks};
 
 pub use super::common::CONTROL_METRICS_FILE;
@@ -89,6 +92,15 @@ pub struct IdentifySummary {
     /// For a search of ARX and ARMAX: ARMAX minus ARX at equal (na, nb, nk).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub equal_orders: Option<EqualOrders>,
+    /// `spa` (Blackman-Tukey) estimate of the frequency response from the estimation record.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spa: Option<FrfSummary>,
+    /// `etfe` (ratio of DFTs) from the estimation record.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub etfe: Option<FrfSummary>,
+    /// The true plant's frequency response (simulated robots only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub truth: Option<TruthSummary>,
 }
 
 /// The lag of largest |r| between an input and the output, over lags >= 0.
@@ -131,10 +143,16 @@ pub struct SelectedModel {
     pub poles: Vec<Vec<[f64; 2]>>,
     /// Zeros per input, as [re, im].
     pub zeros: Vec<Vec<[f64; 2]>>,
+    /// Frequency-response error against the true plant over the excited band, per input.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub truth_frf_error: Vec<FrfError>,
+    /// The same error against the `spa` estimate from the estimation record.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub spa_frf_error: Vec<FrfError>,
 }
 
 /// Scores of the selected model on one validation record.
-#[derive(Clone, Debug, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ValidationScore {
     /// Validation record name.
     pub record: String,
@@ -142,6 +160,9 @@ pub struct ValidationScore {
     pub fit_percent: f64,
     /// Relative error `100 sqrt(sum (y - yhat)^2 / sum y^2)` [%]; 0 is perfect.
     pub error_percent: f64,
+    /// Residual analysis (MATLAB `resid`) on the record.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub residuals: Option<Residuals>,
 }
 
 /// Figures of one experiment or loaded dataset.

@@ -105,6 +105,8 @@ pub(super) fn run_hammerstein_wiener(
         chosen_start: report.chosen_start,
         poles: roots(model.poles()?),
         zeros: roots(model.zeros()?),
+        truth_frf_error: Vec::new(),
+        spa_frf_error: Vec::new(),
     };
     Ok((summary, model.clone(), traces))
 }
@@ -157,6 +159,7 @@ fn score_validation(
             record: record.clone(),
             linear_fit_percent: fit_percent(&d.output, &linear_hw.simulate(&d.inputs)?),
             hw_fit_percent,
+            residuals: None,
         });
         simulated.push((hw, hw_fit_percent));
     }

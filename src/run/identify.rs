@@ -85,6 +85,9 @@ pub(super) fn run_identify(
         search_table: table,
         correlation_delays: delays,
         selected: chosen.summary,
+        spa: None,
+        etfe: None,
+        truth: None,
     };
     Ok((summary, identified, traces))
 }
@@ -277,6 +280,7 @@ fn select(
             record: name.clone(),
             fit_percent: s.fit_percent,
             error_percent: s.error_percent,
+            residuals: None,
         });
         let trace = validation_trace(name, &model, d, horizon, s.fit_percent)?;
         chosen.validation_traces.push(trace);
@@ -304,6 +308,8 @@ fn select(
         polynomials: model.to_string(),
         poles: roots(model.poles())?,
         zeros: roots(model.zeros())?,
+        truth_frf_error: Vec::new(),
+        spa_frf_error: Vec::new(),
     });
     Ok(chosen)
 }
