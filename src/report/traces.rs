@@ -4,6 +4,9 @@
 
 use serde::Serialize;
 
+use crate::ident::resid::Residuals;
+use crate::record::frequency_summary::FrfSummary;
+
 /// Everything the identification and control stages of one run produced, in scenario order.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct StudyTraces {
@@ -42,6 +45,63 @@ pub struct IdentifyTraces {
     /// The input-output cross-correlations the delays were read from (absent without
     /// `correlation_window_secs`).
     pub correlation: Vec<CorrelationTrace>,
+    /// Residual analyses: the selected model and each structure's best on every validation
+    /// record (the selected model first).
+    pub residuals: Vec<ResidualTrace>,
+    /// Frequency responses for the Bode plot: the data estimates, the truth (simulated
+    /// robots) and each structure's best model.
+    pub bode: Option<BodeTrace>,
+}
+
+/// One model's residual analysis on one validation record.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ResidualTrace {
+    /// Validation record name.
+    pub record: String,
+    /// Structure, e.g. `ARX`, `OE`, `HW`.
+    pub structure: String,
+    /// Model label.
+    pub model: String,
+    /// Whether this is the entry's selected model.
+    pub selected: bool,
+    /// The analysis.
+    pub residuals: Residuals,
+}
+
+/// What a Bode curve is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BodeKind {
+    /// `spa` from the estimation record.
+    Spa,
+    /// `etfe` from the estimation record.
+    Etfe,
+    /// The true plant's best linear approximation.
+    Truth,
+    /// A parametric model.
+    Model,
+}
+
+/// One frequency response of the Bode plot.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BodeCurve {
+    /// Legend label, e.g. `spa`, `truth`, `ARX na=2 nb=[2] nk=[1]`.
+    pub label: String,
+    /// What the curve is.
+    pub kind: BodeKind,
+    /// Gain and phase per input.
+    pub frf: FrfSummary,
+}
+
+/// The Bode plot of one identification: one gain and one phase panel per input.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BodeTrace {
+    /// Input channel names, one panel pair each.
+    pub inputs: Vec<String>,
+    /// Excited band of the truth measurement [Hz], shaded when present.
+    pub band_hz: Option<[f64; 2]>,
+    /// Data estimates first, then the truth, then the models.
+    pub curves: Vec<BodeCurve>,
 }
 
 /// One validation record: what was measured and what the models made of it.

@@ -56,6 +56,8 @@ pub(super) fn run_identify(
         pole_zero: chosen.pole_zero,
         hw_curves: hw.as_ref().map_or_else(Vec::new, |h| h.curves.clone()),
         correlation,
+        residuals: Vec::new(),
+        bode: None,
     };
     let (structure_bests, equal_orders) = compare_structures(&result);
     let (hammerstein_wiener, identified) = match hw {
