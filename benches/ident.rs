@@ -5,12 +5,17 @@
 //! (c) the tendon study's full grid (ARMAX na, nb, nc in 1..=10, nk in 1..=3: 3000 fits) for one
 //!     output of the shipped 3-spring record, on the machine's threads (2 here);
 //! (d) Hammerstein-Wiener training time: Silverbox (OE start, tanh networks on both sides)
-//!     and SCARA joint 1 (q1 from v1, v2; ARX start, networks on the inputs).
+//!     and SCARA joint 1 (q1 from v1, v2; ARX start, networks on the inputs);
+//! (e) residual analysis (M = 25) and `spa` on the data of (a), each against the ARX grid it
+//!     follows (target: below 5 % of it);
+//! (f) the truth measurement per robot against the estimation experiment's own simulation
+//!     (simulated seconds and wall time; target: within 3x by default).
 //!
 //!   cargo bench --bench ident            all sections
 //!   cargo bench --bench ident -- hw      only the sections whose key contains `hw`
 //!
-//! Section keys: `arx-grid`, `armax-pem`, `tendon-grid`, `hw-silverbox`, `hw-scara`.
+//! Section keys: `arx-grid`, `armax-pem`, `tendon-grid`, `hw-silverbox`, `hw-scara`,
+//! `validation`, `truth`.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 
 use std::time::Instant;
@@ -99,6 +104,92 @@ fn main() {
     }
     if selected("hw-scara") {
         hw_scara();
+    }
+    if selected("validation") {
+        validation_cost();
+    }
+    if selected("truth") {
+        truth_cost();
+    }
+}
+
+fn validation_cost() {
+    let data = armax_data(4000);
+    let grid = ArxGrid::new(1..=10, 1..=10, &[1, 1, 1]);
+    let grid_secs = best_of(5, || {
+        if let Err(e) = grid.run(&data) {
+            panic!("{e}");
+        }
+    });
+    let model = Arx::default()
+        .estimate(&data, &Orders::arx(4, &[4; 3], &[1; 3]))
+        .unwrap()
+        .model;
+    let options = plantbench::ident::resid::ResidOptions::default();
+    let resid_secs = best_of(20, || {
+        plantbench::ident::resid::residuals(&model, &data, options).unwrap();
+    });
+    let u: Vec<&[f64]> = data.inputs.iter().map(Vec::as_slice).collect();
+    let spa_secs = best_of(20, || {
+        plantbench::freq::spa(&data.output, &u, data.sample_time_secs, None).unwrap();
+    });
+    let pct = |s: f64| 100.0 * s / grid_secs;
+    println!(
+        "(e) N = 4000, 3 inputs: ARX grid {:.2} ms; residual analysis (M = 25) {:.3} ms = {:.2} % of it; spa (M = 30, 128 frequencies) {:.3} ms = {:.2} % (target < 5 % each)",
+        grid_secs * 1e3,
+        resid_secs * 1e3,
+        pct(resid_secs),
+        spa_secs * 1e3,
+        pct(spa_secs)
+    );
+}
+
+/// Per shipped robot: the estimation experiment's simulation against the truth measurement
+/// of the identification fitted on it.
+fn truth_cost() {
+    use plantbench::run::truth::{drives_of, measure};
+    for (file, experiment) in [
+        ("scenarios/servomotor_excitation.toml", "gcps"),
+        ("scenarios/scara_identification.toml", "estimation"),
+        ("scenarios/tendon1_aprbs.toml", "aprbs"),
+    ] {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let scenario = plantbench::run::Scenario::load(&root.join(file)).unwrap();
+        let Some(exp) = scenario.experiments.iter().find(|e| e.name == experiment) else {
+            panic!("{file} has no experiment `{experiment}`")
+        };
+        let spec = scenario
+            .file
+            .identify
+            .iter()
+            .find(|i| i.dataset == experiment)
+            .map(|i| i.truth.clone())
+            .unwrap_or_default();
+        let t = Instant::now();
+        let mut plant = scenario.build_plant(exp).unwrap();
+        let record =
+            plantbench::run::run_experiment(plant.as_mut(), exp, scenario.file.seed, |_, _| Ok(()))
+                .unwrap();
+        let sim_secs = t.elapsed().as_secs_f64();
+        let names = |c: &[plantbench::channel::Channel]| -> Vec<String> {
+            c.iter().map(|c| c.name.clone()).collect()
+        };
+        let drives = drives_of(exp, &record, &names(plant.inputs()), &names(plant.outputs())).unwrap();
+        let t = Instant::now();
+        let make = || scenario.build_twin(exp);
+        let streams = scenario.streams().experiment(&exp.name);
+        let run = measure(&make, &drives, exp.samples, &spec, &streams).unwrap();
+        let truth_secs = t.elapsed().as_secs_f64();
+        let record_secs = exp.samples as f64 * scenario.file.simulation.sample_time_secs;
+        println!(
+            "(f) {file} `{experiment}`: estimation {record_secs:.1} s simulated in {:.2} s wall; truth {:.1} s simulated ({:.2}x) in {:.2} s wall ({:.2}x, {} realisations in parallel)",
+            sim_secs,
+            run.simulated_secs(),
+            run.simulated_secs() / record_secs,
+            truth_secs,
+            truth_secs / sim_secs,
+            spec.realisations
+        );
     }
 }
 

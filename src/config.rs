@@ -13,6 +13,8 @@ pub const DEFAULT_PHYSICS_DT_SECS: f64 = 1e-3;
 
 /// Default sample time [s] of a scenario's `[simulation]` and of the arm plant.
 pub const DEFAULT_SAMPLE_TIME_SECS: f64 = 1e-2;
+/// Largest lag of a residual analysis (MATLAB `resid`'s default).
+pub const DEFAULT_RESID_LAGS: usize = 25;
 
 /// Default gravity [m/s^2]: standing on the earth, +z up.
 pub const DEFAULT_GRAVITY_M_S2: [f64; 3] = [0.0, 0.0, -9.81];

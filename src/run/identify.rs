@@ -17,15 +17,30 @@ use crate::report::traces::{
 use crate::scenario::identify::IdentifySpec;
 
 use super::control::IdentifiedModel;
+use super::truth::TruthRun;
+use judge::Judged;
+
+mod judge;
 use super::hammerstein_wiener::run_hammerstein_wiener;
 use super::progress_bar;
 
+/// What an identification is judged against beyond its records.
+pub(super) struct Context<'a> {
+    /// The truth measurement of the estimation experiment (simulated records only).
+    pub truth: Option<&'a TruthRun>,
+    /// The estimation input's period, when it is periodic (for `etfe`).
+    pub periodic: Option<crate::freq::Periodic>,
+}
+
 /// Run one `[[identify]]` search: fit every candidate on the estimation record, score it on
-/// the validation records, save the selected model and the table of all candidates. Returns
-/// the summary, the Hammerstein-Wiener model (if any) and the series the stage produced.
+/// the validation records, save the selected model and the table of all candidates, and
+/// judge the selected model and each structure's best (residuals, frequency responses,
+/// the truth). Returns the summary, the Hammerstein-Wiener model (if any) and the series
+/// the stage produced.
 pub(super) fn run_identify(
     spec: &IdentifySpec,
     records: &[&Dataset],
+    context: &Context<'_>,
     results: &ResultsDir,
     seed: u64,
     progress: bool,
@@ -39,10 +54,24 @@ pub(super) fn run_identify(
     let table = format!("models/{}_search.csv", spec.name);
     results.write(&table, result.to_csv(&sets.validation_names)?.as_bytes())?;
     let mut chosen = select(spec, &result, &data, &sets.validation_names, results)?;
-    let hw = hw_stage(spec, &result, &data, &sets.validation_names, seed, results)?;
+    let mut hw = hw_stage(spec, &result, &data, &sets.validation_names, seed, results)?;
     if let Some(hw) = &hw {
         hw.annotate(spec, &mut chosen);
     }
+    let (mut structure_bests, equal_orders) = compare_structures(&result);
+    let judged = Judged::new(spec, &sets, &data, context)?;
+    let (residuals, bode) = judged.apply(
+        spec,
+        &result,
+        &mut chosen,
+        &mut structure_bests,
+        hw.as_mut(),
+    )?;
+    let (spa, etfe, truth) = (
+        Some(judged.spa_summary(&spec.inputs)),
+        judged.etfe_summary(&spec.inputs),
+        judged.truth_summary(&spec.inputs),
+    );
     let traces = IdentifyTraces {
         name: spec.name.clone(),
         output: spec.output.clone(),
@@ -56,10 +85,9 @@ pub(super) fn run_identify(
         pole_zero: chosen.pole_zero,
         hw_curves: hw.as_ref().map_or_else(Vec::new, |h| h.curves.clone()),
         correlation,
-        residuals: Vec::new(),
-        bode: None,
+        residuals,
+        bode: Some(bode),
     };
-    let (structure_bests, equal_orders) = compare_structures(&result);
     let (hammerstein_wiener, identified) = match hw {
         Some(h) => (Some(h.summary), Some(h.identified)),
         None => (None, None),
@@ -70,7 +98,7 @@ pub(super) fn run_identify(
         equal_orders,
         name: spec.name.clone(),
         dataset: spec.dataset.clone(),
-        validation: sets.validation_names,
+        validation: sets.validation_names.clone(),
         output: spec.output.clone(),
         inputs: spec.inputs.clone(),
         candidates: result.candidates.len(),
@@ -87,9 +115,9 @@ pub(super) fn run_identify(
         search_table: table,
         correlation_delays: delays,
         selected: chosen.summary,
-        spa: None,
-        etfe: None,
-        truth: None,
+        spa,
+        etfe,
+        truth,
     };
     Ok((summary, identified, traces))
 }
@@ -102,6 +130,16 @@ struct Records {
     validation_names: Vec<String>,
     /// The validation records, in the same order.
     validation_sets: Vec<Dataset>,
+}
+
+impl Records {
+    /// Per validation record: whether it was taken under feedback (has a reference).
+    fn closed_loop(&self) -> Vec<bool> {
+        self.validation_sets
+            .iter()
+            .map(|d| d.series.iter().any(|s| s.role == crate::data::Role::Reference))
+            .collect()
+    }
 }
 
 impl Records {
@@ -246,6 +284,8 @@ fn roots(r: Result<Vec<Vec<nalgebra::Complex<f64>>>>) -> Result<Vec<Vec<[f64; 2]
 #[derive(Default)]
 struct Selection {
     summary: Option<SelectedModel>,
+    /// The selected model as scored (with the integrator of an integrating output).
+    model: Option<PolyModel>,
     label: Option<String>,
     validation_traces: Vec<ValidationTrace>,
     pole_zero: Vec<PoleZero>,
@@ -288,6 +328,7 @@ fn select(
         chosen.validation_traces.push(trace);
     }
     chosen.pole_zero = linear_pole_zero(spec, &model)?;
+    chosen.model = Some(model.clone());
     let c = e.criteria();
     chosen.label = Some(e.label());
     chosen.summary = Some(SelectedModel {

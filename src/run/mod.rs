@@ -1,11 +1,13 @@
 //! The experiment runner: scenario -> plant (+ controllers) -> datasets -> recording + results.
 
 pub mod budget;
+mod assess;
 mod control;
 mod hammerstein_wiener;
 mod identify;
 pub mod prepare;
 pub mod report;
+pub mod truth;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -364,8 +366,14 @@ fn identify_all(
     let mut identify = Vec::with_capacity(file.identify.len());
     let mut identified = BTreeMap::new();
     let mut traces = StudyTraces::default();
+    let mut twins = truth::TwinRuns::default();
     for spec in &file.identify {
-        let (summary, model, t) = run_identify(spec, records, results, file.seed, progress)?;
+        let context = identify::Context {
+            truth: twins.measure(scenario, spec, records)?,
+            periodic: truth::periodic_input(scenario, spec),
+        };
+        let (summary, model, t) =
+            run_identify(spec, records, &context, results, file.seed, progress)?;
         if let Some(m) = model {
             identified.insert(spec.name.clone(), m);
         }

@@ -78,6 +78,65 @@ pub struct IdentifySpec {
     /// Also estimate a Hammerstein-Wiener model from the selected linear model.
     #[serde(default)]
     pub hammerstein_wiener: Option<HwStageSpec>,
+    /// Largest lag M of the residual analysis (MATLAB `resid`): autocorrelation over 0..M,
+    /// cross-correlation over -M..M; default 25.
+    #[serde(default = "resid_lags")]
+    pub resid_lags: usize,
+    /// How the true plant's frequency response is measured when the estimation record was
+    /// simulated; `truth = { enabled = false }` skips it.
+    #[serde(default)]
+    pub truth: TruthSpec,
+}
+
+/// The truth measurement: random-phase multisines at the estimation excitation's level and
+/// band on a noise-free twin of the plant. Its cost is realisations x (settling + periods)
+/// periods; the period is chosen so that this is `cost_ratio` times the estimation record.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TruthSpec {
+    /// `false` skips the measurement (default true).
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// Independent random-phase realisations (at least as many as excited signals).
+    #[serde(default = "realisations")]
+    pub realisations: usize,
+    /// Periods averaged per realisation.
+    #[serde(default = "periods")]
+    pub periods: usize,
+    /// Periods run first and discarded so transients settle.
+    #[serde(default = "settling_periods")]
+    pub settling_periods: usize,
+    /// Simulated time of the measurement over the estimation record's (default 3).
+    #[serde(default = "cost_ratio")]
+    pub cost_ratio: f64,
+}
+
+impl Default for TruthSpec {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            realisations: realisations(),
+            periods: periods(),
+            settling_periods: settling_periods(),
+            cost_ratio: cost_ratio(),
+        }
+    }
+}
+
+fn resid_lags() -> usize {
+    crate::config::DEFAULT_RESID_LAGS
+}
+fn realisations() -> usize {
+    4
+}
+fn periods() -> usize {
+    2
+}
+fn settling_periods() -> usize {
+    1
+}
+fn cost_ratio() -> f64 {
+    3.0
 }
 
 fn one_range() -> [usize; 2] {
@@ -122,6 +181,10 @@ impl IdentifySpec {
             p.validate(check, &k("preprocess"))?;
         }
         self.validate_search(check, &k)?;
+        if self.resid_lags == 0 {
+            return Err(check.error(&k("resid_lags"), "must be >= 1 (MATLAB's default is 25)"));
+        }
+        self.truth.validate(check, &k("truth"))?;
         if self.integrating_output {
             self.validate_integrating(check, &k)?;
         }
@@ -203,6 +266,11 @@ impl IdentifySpec {
         Ok(())
     }
 
+    /// The truth measurement's settings, when it runs.
+    pub fn truth_spec(&self) -> Option<&TruthSpec> {
+        self.truth.enabled.then_some(&self.truth)
+    }
+
     /// The validation records' names, with `<dataset>_val` last when a tail is held out.
     pub fn validation_names(&self) -> Vec<String> {
         let mut v = self.validation.clone();
@@ -210,5 +278,20 @@ impl IdentifySpec {
             v.push(format!("{}_val", self.dataset));
         }
         v
+    }
+}
+
+impl TruthSpec {
+    /// Counts of at least 1 and a positive, finite cost ratio.
+    fn validate(&self, check: &Check, key: &str) -> Result<()> {
+        for (field, n) in [
+            ("realisations", self.realisations),
+            ("periods", self.periods),
+        ] {
+            if n == 0 {
+                return Err(check.error(&format!("{key}.{field}"), "must be >= 1"));
+            }
+        }
+        check.in_range(&format!("{key}.cost_ratio"), self.cost_ratio, 1e-3, 1e3)
     }
 }

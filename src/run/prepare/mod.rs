@@ -163,6 +163,21 @@ impl Scenario {
         )
     }
 
+    /// The experiment's plant with its noise off (the truth measurement's twin): same
+    /// mechanics and initial state, sensor, camera and random disturbance noise off.
+    pub fn build_twin(&self, experiment: &Experiment) -> Result<Box<dyn Plant>> {
+        let robot = self
+            .robot
+            .as_ref()
+            .ok_or_else(|| Error::invalid(&self.path, "robot", "the scenario names no robot"))?;
+        plant::build(
+            &super::truth::noise_free(robot),
+            &self.file,
+            &experiment.initial_positions,
+            &self.streams().experiment(&experiment.name),
+        )
+    }
+
     /// A fresh robot plant from initial joint positions [rad or m], its sensor noise drawn
     /// from `streams` (those of the record it runs).
     pub fn build_robot(
