@@ -49,10 +49,7 @@ fn sweep(dir: &Path, scenario: &str, overrides: &str) -> Comparison {
 
 /// The 95 % interval of the paired difference `a - b` of `figure` on `row`, printed.
 fn diff(c: &Comparison, figure: Figure, row: &str, a: &str, b: &str) -> (f64, f64) {
-    let t = match figure {
-        Figure::FitPercent => &c.fit,
-        Figure::ErrorPercent => &c.error,
-    };
+    let t = c.table(figure);
     let (p, sign) = t
         .pairs
         .iter()

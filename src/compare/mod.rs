@@ -1,12 +1,17 @@
-//! `plantbench compare`: one table of model structures across robots and outputs, one of
-//! controllers x metrics, with means, Student-t 95 % intervals over cases and paired
-//! differences, from any mix of run, sweep and shard folders; and regression checks of
-//! fresh results against a committed baseline.
+//! `plantbench compare`: tables of model structures across robots and outputs (fit, error,
+//! frequency-response error against the true plant or the data's `spa` estimate, residual
+//! tests), one of controllers x metrics, with means, Student-t 95 % intervals over cases and
+//! paired differences, from any mix of run, sweep and shard folders; and regression checks
+//! of fresh results against a committed baseline.
 
 pub mod baseline;
 pub mod collect;
 pub mod controllers;
+mod models;
+pub mod rankings;
 mod render;
+mod render_truth;
+pub mod residuals;
 pub mod stats;
 pub mod structures;
 
@@ -16,7 +21,9 @@ use serde::{Deserialize, Serialize};
 
 pub use collect::{collect, CaseResult};
 pub use controllers::{ControllerPair, ControllerRow};
+pub use rankings::Disagreement;
 pub use render::{chart_path, fits_chart, write_markdown};
+pub use residuals::{ResidualCell, ResidualTable};
 pub use stats::{Stats, Verdict};
 pub use structures::{Figure, StructureTable};
 
@@ -57,12 +64,33 @@ pub struct Comparison {
     pub fit: StructureTable,
     /// The SCARA study's error % (lower is better; linear models only), same layout.
     pub error: StructureTable,
+    /// Frequency-response error against the true plant % (lower is better; simulated
+    /// robots), same layout; empty when no folder has it.
+    #[serde(default = "empty_truth", skip_serializing_if = "StructureTable::is_empty")]
+    pub truth_frf: StructureTable,
+    /// The same error against the data's `spa` estimate, for the rows without a true plant.
+    #[serde(default = "empty_spa", skip_serializing_if = "StructureTable::is_empty")]
+    pub spa_frf: StructureTable,
+    /// Rows whose best structure by fit is not their best by the truth (or `spa`) error.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub rankings: Vec<Disagreement>,
+    /// Residual whiteness and independence pass rates by structure x robot/output.
+    #[serde(default, skip_serializing_if = "ResidualTable::is_empty")]
+    pub residuals: ResidualTable,
     /// Controller sets x metrics, mean and interval over cases.
     pub controllers: Vec<ControllerRow>,
     /// Paired differences between controller sets evaluated on the same cases.
     pub controller_pairs: Vec<ControllerPair>,
     /// Cases that failed, so a missing replicate is visible.
     pub failed: Vec<FailedCase>,
+}
+
+fn empty_truth() -> StructureTable {
+    StructureTable::empty(Figure::TruthFrfError)
+}
+
+fn empty_spa() -> StructureTable {
+    StructureTable::empty(Figure::SpaFrfError)
 }
 
 /// Output format of `compare`.
@@ -106,11 +134,21 @@ impl Comparison {
                 s.seeds.push(c.seed);
             }
         }
+        let fit = structures::structure_table(cases, Figure::FitPercent);
+        let truth_frf = structures::structure_table(cases, Figure::TruthFrfError);
+        let spa_frf =
+            structures::structure_table_without(cases, Figure::SpaFrfError, &truth_frf.rows);
+        let mut rankings = rankings::disagreements(&fit, &truth_frf);
+        rankings.extend(rankings::disagreements(&fit, &spa_frf));
         Self {
             cases: cases.len(),
             sources,
-            fit: structures::structure_table(cases, Figure::FitPercent),
             error: structures::structure_table(cases, Figure::ErrorPercent),
+            fit,
+            truth_frf,
+            spa_frf,
+            rankings,
+            residuals: residuals::residual_table(cases),
             controllers,
             controller_pairs,
             failed: cases
@@ -122,6 +160,16 @@ impl Comparison {
                     error: c.error.clone().unwrap_or_default(),
                 })
                 .collect(),
+        }
+    }
+
+    /// The structures table of `figure`.
+    pub fn table(&self, figure: Figure) -> &StructureTable {
+        match figure {
+            Figure::FitPercent => &self.fit,
+            Figure::ErrorPercent => &self.error,
+            Figure::TruthFrfError => &self.truth_frf,
+            Figure::SpaFrfError => &self.spa_frf,
         }
     }
 

@@ -3,7 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::structures::{Figure, StructureTable};
+use super::render_truth::{frf_md, residuals_md};
+use super::structures::StructureTable;
 use super::{Comparison, Stats};
 use serde::Serialize;
 
@@ -11,7 +12,7 @@ use crate::csv_table::{rows_to_csv, Shortest};
 use crate::error::{Error, Result};
 use crate::report::plots::{grouped_bars, Bar, BarGroup};
 
-fn interval(s: &Stats) -> String {
+pub(super) fn interval(s: &Stats) -> String {
     match s.half_width {
         Some(_) => format!("{:.2} [{:.2}, {:.2}]", s.mean, s.low(), s.high()),
         None => format!("{:.2}", s.mean),
@@ -26,11 +27,11 @@ fn bracket(s: &Stats, digits: usize) -> String {
     }
 }
 
-fn md_escape(s: &str) -> String {
+pub(super) fn md_escape(s: &str) -> String {
     s.replace('|', "\\|").replace(['\n', '\r'], " ")
 }
 
-fn structure_md(t: &StructureTable, md: &mut String) {
+pub(super) fn structure_md(t: &StructureTable, md: &mut String) {
     if t.cells.is_empty() {
         md.push_str("(no identification results)\n\n");
         return;
@@ -64,7 +65,7 @@ fn structure_md(t: &StructureTable, md: &mut String) {
     md.push('\n');
 }
 
-fn pairs_md(t: &StructureTable, md: &mut String) {
+pub(super) fn pairs_md(t: &StructureTable, md: &mut String) {
     if t.pairs.is_empty() {
         return;
     }
@@ -256,6 +257,8 @@ fn markdown_with_chart(c: &Comparison, chart: Option<&str>) -> String {
         md.push_str("### Paired differences of error % (points)\n\n");
         pairs_md(&c.error, &mut md);
     }
+    frf_md(c, &mut md);
+    residuals_md(&c.residuals, &mut md);
     if !c.controllers.is_empty() {
         controllers_md(c, &mut md);
     }
@@ -283,9 +286,9 @@ struct ComparisonRow<'a> {
     figure: &'a str,
     n: usize,
     mean: Shortest,
-    std: Shortest,
-    ci95_low: Shortest,
-    ci95_high: Shortest,
+    std: Option<Shortest>,
+    ci95_low: Option<Shortest>,
+    ci95_high: Option<Shortest>,
     orders: &'a str,
     orders_count: Option<usize>,
     best_count: Option<usize>,
@@ -301,9 +304,9 @@ impl<'a> ComparisonRow<'a> {
             figure,
             n: s.n,
             mean: Shortest(s.mean),
-            std: Shortest(s.std),
-            ci95_low: Shortest(s.low()),
-            ci95_high: Shortest(s.high()),
+            std: Some(Shortest(s.std)),
+            ci95_low: Some(Shortest(s.low())),
+            ci95_high: Some(Shortest(s.high())),
             orders: "",
             orders_count: None,
             best_count: None,
@@ -312,14 +315,49 @@ impl<'a> ComparisonRow<'a> {
     }
 }
 
+/// The residual rows of `COMPARISON.csv`: per cell the whiteness and the independence pass
+/// rate over n (case, validation record) pairs, without an interval.
+fn residual_rows(c: &Comparison) -> Vec<ComparisonRow<'static>> {
+    let mut rows = Vec::new();
+    for cell in &c.residuals.cells {
+        for (figure, rate) in [
+            ("whiteness_pass_rate", cell.whiteness_rate()),
+            ("independence_pass_rate", cell.independence_rate()),
+        ] {
+            let stats = Stats {
+                n: cell.records,
+                mean: rate,
+                std: 0.0,
+                half_width: None,
+            };
+            let unexpected = figure == "whiteness_pass_rate" && !cell.whiteness_expected;
+            rows.push(ComparisonRow {
+                std: None,
+                ci95_low: None,
+                ci95_high: None,
+                verdict: if unexpected {
+                    "whiteness not expected"
+                } else {
+                    ""
+                },
+                ..ComparisonRow::new(
+                    "residuals",
+                    cell.row.clone(),
+                    cell.column.clone(),
+                    figure,
+                    &stats,
+                )
+            });
+        }
+    }
+    rows
+}
+
 /// The comparison as long-format CSV: `table,row,column,figure,n,mean,std,low,high,...`.
 pub fn csv(c: &Comparison) -> Result<String> {
-    let fig = |f: Figure| match f {
-        Figure::FitPercent => "fit_percent",
-        Figure::ErrorPercent => "error_percent",
-    };
+    let fig = |f: super::Figure| f.name();
     let mut rows = Vec::new();
-    for t in [&c.fit, &c.error] {
+    for t in [&c.fit, &c.error, &c.truth_frf, &c.spa_frf] {
         for cell in &t.cells {
             rows.push(ComparisonRow {
                 orders: &cell.orders,
@@ -342,6 +380,7 @@ pub fn csv(c: &Comparison) -> Result<String> {
             });
         }
     }
+    rows.extend(residual_rows(c));
     for r in &c.controllers {
         let row = format!("{} {} {}", r.scenario, r.control, r.output);
         for (name, s) in &r.metrics {

@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::collect::CaseResult;
+use super::models::{located, models, rank};
 use super::stats::{paired, Stats, Verdict};
-use crate::record::summary::IdentifySummary;
 
 /// Which figure of a validation record a cell holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -17,6 +17,29 @@ pub enum Figure {
     FitPercent,
     /// The SCARA study's error % (lower is better); linear models only.
     ErrorPercent,
+    /// Frequency-response error against the true plant [%]: 100 x the mean over inputs of
+    /// the mean relative error over the excited band (lower is better; simulated robots).
+    TruthFrfError,
+    /// The same error against the estimation record's `spa` estimate [%] (lower is better),
+    /// tabled for rows without a true plant (measured data).
+    SpaFrfError,
+}
+
+impl Figure {
+    /// Whether a higher value is the better one.
+    pub fn higher_is_better(self) -> bool {
+        self == Self::FitPercent
+    }
+
+    /// The figure's name in `COMPARISON.csv`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::FitPercent => "fit_percent",
+            Self::ErrorPercent => "error_percent",
+            Self::TruthFrfError => "truth_frf_error_percent",
+            Self::SpaFrfError => "spa_frf_error_percent",
+        }
+    }
 }
 
 /// One model's figure in one case: the mean over its validation records.
@@ -83,145 +106,28 @@ pub struct StructureTable {
     pub pairs: Vec<Pair>,
 }
 
-/// Where a structure sorts among the columns: the polynomial family in MATLAB's order,
-/// then the rest, then Hammerstein-Wiener variants.
-fn rank(column: &str) -> (usize, String) {
-    let head = column.split_whitespace().next().unwrap_or("");
-    let r = ["ARX", "ARMAX", "ARIMAX", "OE", "BJ", "FIR"]
-        .iter()
-        .position(|s| *s == head)
-        .unwrap_or(if head == "HW" { 8 } else { 7 });
-    (r, column.to_string())
-}
-
-/// `HW dead_zone/identity` from `HW nb=[..] nf=[..] nk=[..] in=[dead_zone, identity] out=identity`.
-fn hw_variant(label: &str) -> (String, String) {
-    let (inputs, output) = match (label.find("in=["), label.find("out=")) {
-        (Some(i), Some(o)) => {
-            let ins = &label[i + 4..];
-            let ins = &ins[..ins.find(']').unwrap_or(ins.len())];
-            let out = label[o + 4..].split_whitespace().next().unwrap_or("");
-            (ins.to_string(), out.to_string())
-        }
-        _ => (String::new(), String::new()),
-    };
-    let mut kinds: Vec<&str> = inputs
-        .split(',')
-        .map(str::trim)
-        .filter(|k| !k.is_empty() && *k != "identity")
-        .collect();
-    kinds.dedup();
-    let ins = if kinds.is_empty() {
-        "identity".to_string()
-    } else {
-        kinds.join("+")
-    };
-    let body = label.strip_prefix("HW").unwrap_or(label);
-    let orders = body[..body.find("in=[").unwrap_or(body.len())]
-        .trim()
-        .to_string();
-    (format!("HW {ins}/{output}"), orders)
-}
-
-fn mean(v: &[f64]) -> Option<f64> {
-    (!v.is_empty()).then(|| crate::linsys::mean(v))
-}
-
-/// The row of an identification: robot (or the dataset, for measured data), output, and
-/// the case's configuration.
-fn row_of(case: &CaseResult, robot: &str, id: &IdentifySummary) -> String {
-    let who = if robot == "none" { &id.dataset } else { robot };
-    if case.group.is_empty() {
-        format!("{who} {}", id.output)
-    } else {
-        format!("{who} {} [{}]", id.output, case.group)
-    }
-}
-
 fn entries(cases: &[CaseResult], figure: Figure) -> Vec<Entry> {
     let mut out = Vec::new();
-    for case in cases {
-        let Some(s) = &case.summary else { continue };
-        let folder = case.folder.display().to_string();
-        // Fits of one output and structure on several estimation records are told apart.
-        let structure = |id: &IdentifySummary| {
-            id.selected
-                .as_ref()
-                .map(|m| m.label.split_whitespace().next().unwrap_or("").to_string())
-        };
-        let several = |id: &IdentifySummary| {
-            s.identify.iter().any(|o| {
-                o.output == id.output && structure(o) == structure(id) && o.dataset != id.dataset
-            })
-        };
-        for id in &s.identify {
-            let row = row_of(case, &s.robot, id);
-            let suffix = if several(id) {
-                format!(" on {}", id.dataset)
-            } else {
-                String::new()
-            };
-            // A search over several structures reports the best of each; its selection is
-            // one of them.
-            let bests = figure == Figure::FitPercent && !id.structure_bests.is_empty();
-            if bests {
-                for b in &id.structure_bests {
-                    if let Some(v) = b.validation_fit_percent.filter(|v| v.is_finite()) {
-                        let orders = b.label.split_once(' ').map_or("", |(_, o)| o);
-                        out.push(Entry {
-                            row: row.clone(),
-                            column: format!("{}{suffix}", b.structure),
-                            case: folder.clone(),
-                            value: v,
-                            orders: orders.to_string(),
-                        });
-                    }
-                }
-            }
-            if let (Some(m), false) = (&id.selected, bests) {
-                let values: Vec<f64> = m
-                    .validation
-                    .iter()
-                    .map(|v| match figure {
-                        Figure::FitPercent => v.fit_percent,
-                        Figure::ErrorPercent => v.error_percent,
-                    })
-                    .collect();
-                if let Some(v) = mean(&values) {
-                    let mut parts = m.label.splitn(2, ' ');
-                    let head = parts.next().unwrap_or("").to_string();
-                    out.push(Entry {
-                        row: row.clone(),
-                        column: format!("{head}{suffix}"),
-                        case: folder.clone(),
-                        value: v,
-                        orders: parts.next().unwrap_or("").to_string(),
-                    });
-                }
-            }
-            if let (Some(hw), Figure::FitPercent) = (&id.hammerstein_wiener, figure) {
-                let values: Vec<f64> = hw.validation.iter().map(|v| v.hw_fit_percent).collect();
-                if let Some(v) = mean(&values) {
-                    let (variant, orders) = hw_variant(&hw.label);
-                    out.push(Entry {
-                        row: row.clone(),
-                        column: format!("{variant}{suffix}"),
-                        case: folder.clone(),
-                        value: v,
-                        orders,
-                    });
-                }
-            }
+    for l in located(cases) {
+        for (head, orders, value) in models(l.id, figure) {
+            out.push(Entry {
+                row: l.row.clone(),
+                column: format!("{head}{}", l.suffix),
+                case: l.folder.clone(),
+                value,
+                orders,
+            });
         }
     }
     out
 }
 
 /// Whether `a` is a better `figure` than `b`.
-fn better(figure: Figure, a: f64, b: f64) -> bool {
-    match figure {
-        Figure::FitPercent => a > b,
-        Figure::ErrorPercent => a < b,
+pub(super) fn better(figure: Figure, a: f64, b: f64) -> bool {
+    if figure.higher_is_better() {
+        a > b
+    } else {
+        a < b
     }
 }
 
@@ -246,7 +152,39 @@ fn best_per_case(
 
 /// Build the table of `figure` over `cases`.
 pub fn structure_table(cases: &[CaseResult], figure: Figure) -> StructureTable {
-    let best = best_per_case(cases, figure);
+    table_of(best_per_case(cases, figure), figure)
+}
+
+/// The table of `figure` over `cases` without the rows `skip` (e.g. those a truth table has).
+pub fn structure_table_without(
+    cases: &[CaseResult],
+    figure: Figure,
+    skip: &[String],
+) -> StructureTable {
+    let mut best = best_per_case(cases, figure);
+    best.retain(|(row, _, _), _| !skip.contains(row));
+    table_of(best, figure)
+}
+
+impl StructureTable {
+    /// A table of `figure` with no rows.
+    pub fn empty(figure: Figure) -> Self {
+        Self {
+            figure,
+            rows: Vec::new(),
+            columns: Vec::new(),
+            cells: Vec::new(),
+            pairs: Vec::new(),
+        }
+    }
+
+    /// Whether no cell is filled (e.g. no result folder has the figure).
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+}
+
+fn table_of(best: BTreeMap<(String, String, String), Entry>, figure: Figure) -> StructureTable {
     let mut rows: Vec<String> = best.keys().map(|(r, _, _)| r.clone()).collect();
     rows.dedup();
     let mut columns: Vec<String> = best.keys().map(|(_, c, _)| c.clone()).collect();
@@ -348,43 +286,4 @@ fn row_pairs(row: &str, in_row: &[&Entry], present: &[&String], figure: Figure) 
         }
     }
     pairs
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn hw_columns_name_their_nonlinearities() {
-        let (v, o) =
-            hw_variant("HW nb=[2, 2] nf=[4, 4] nk=[2, 2] in=[dead_zone, identity] out=identity");
-        assert_eq!(v, "HW dead_zone/identity");
-        assert_eq!(o, "nb=[2, 2] nf=[4, 4] nk=[2, 2]");
-        let (v, _) = hw_variant("HW nb=[1] nf=[1] nk=[1] in=[identity] out=saturation");
-        assert_eq!(v, "HW identity/saturation");
-    }
-
-    #[test]
-    fn columns_sort_as_the_polynomial_family() {
-        let mut c = vec![
-            "HW network/identity",
-            "OE",
-            "ARMAX",
-            "BJ",
-            "ARX",
-            "ARX on rbs",
-        ];
-        c.sort_by_key(|c| rank(c));
-        assert_eq!(
-            c,
-            [
-                "ARX",
-                "ARX on rbs",
-                "ARMAX",
-                "OE",
-                "BJ",
-                "HW network/identity"
-            ]
-        );
-    }
 }

@@ -8,6 +8,9 @@ use serde::{Deserialize, Serialize};
 
 use super::plan::SweepPlan;
 use crate::error::{Error, Result};
+use crate::freq::FrfError;
+use crate::ident::resid::Residuals;
+use crate::record::summary::ValidationScore;
 use crate::record::Summary;
 
 /// `case.json`, written last into every case folder: its presence marks the case complete.
@@ -55,7 +58,59 @@ pub struct SweepTable {
     pub rows: Vec<Vec<String>>,
 }
 
-/// The figures of one completed case, as (column, value) in the summary's order.
+/// The selected model's residual columns, per validation record with an analysis:
+/// `<id>:whiteness_expected` (1 when its structure has a noise model), then
+/// `<id>:whiteness_passed:<record>` and `<id>:independence_passed:<record>` (1 or 0) and
+/// `<id>:ljung_box_p:<record>`. None without any analysis (older folders).
+fn residual_columns(name: &str, validation: &[ValidationScore]) -> Vec<(String, String)> {
+    let scored: Vec<(&str, &Residuals)> = validation
+        .iter()
+        .filter_map(|v| v.residuals.as_ref().map(|r| (v.record.as_str(), r)))
+        .collect();
+    let flag = |b: bool| u8::from(b).to_string();
+    let mut out = Vec::new();
+    if !scored.is_empty() {
+        let expected = scored.iter().any(|(_, r)| r.whiteness_expected);
+        out.push((format!("{name}:whiteness_expected"), flag(expected)));
+    }
+    let figures: [(&str, fn(&Residuals) -> String); 3] = [
+        ("whiteness_passed", |r| u8::from(r.whiteness_passed).to_string()),
+        ("independence_passed", |r| {
+            u8::from(r.independence_passed).to_string()
+        }),
+        ("ljung_box_p", |r| r.ljung_box_p.to_string()),
+    ];
+    for (figure, value) in figures {
+        for (record, r) in &scored {
+            out.push((format!("{name}:{figure}:{record}"), value(r)));
+        }
+    }
+    out
+}
+
+/// The selected model's frequency-response error against `reference` (`truth` or `spa`),
+/// per input: `<id>:<reference>_frf_mean_relative_error:<input>` (a fraction) and
+/// `<id>:<reference>_frf_worst_gain_error_db:<input>`. Per input, as fits are per record,
+/// so a multi-input model's worst input stays visible; none when not computed.
+fn frf_columns(name: &str, reference: &str, errors: &[FrfError]) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for e in errors {
+        out.push((
+            format!("{name}:{reference}_frf_mean_relative_error:{}", e.input),
+            e.mean_relative_error.to_string(),
+        ));
+    }
+    for e in errors {
+        out.push((
+            format!("{name}:{reference}_frf_worst_gain_error_db:{}", e.input),
+            e.worst_gain_error_db.to_string(),
+        ));
+    }
+    out
+}
+
+/// The figures of one completed case, as (column, value) in the summary's order. Columns
+/// of figures a folder lacks are absent, so folders of older versions still merge.
 fn figures(summary: &Summary) -> Vec<(String, String)> {
     let mut out = Vec::new();
     for id in &summary.identify {
@@ -68,6 +123,9 @@ fn figures(summary: &Summary) -> Vec<(String, String)> {
                         v.fit_percent.to_string(),
                     ));
                 }
+                out.extend(residual_columns(&id.name, &m.validation));
+                out.extend(frf_columns(&id.name, "truth", &m.truth_frf_error));
+                out.extend(frf_columns(&id.name, "spa", &m.spa_frf_error));
             }
             None => out.push((format!("{}:selected", id.name), "no model".into())),
         }
