@@ -8,7 +8,8 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use plantbench::sweep::{run_sweep, Shard, SweepOptions, SweepPlan};
+use common::summaries::{frf, identify, residuals, summary, write_case};
+use plantbench::sweep::{merge, run_sweep, Shard, SweepOptions, SweepPlan};
 
 /// The servomotor study scenario (fast: exact ZOH) with a `[sweep]` appended, in `dir`.
 fn servo_scenario(dir: &Path, sweep: &str) -> PathBuf {
@@ -155,6 +156,101 @@ fn an_invalid_and_a_diverging_case_fail_with_their_reasons_and_the_rest_is_kept(
             "recording off by default"
         );
     }
+}
+
+#[test]
+fn residual_and_frequency_response_columns_appear_where_a_folder_has_them() {
+    let dir = common::tempdir();
+    let plan =
+        SweepPlan::load(&servo_scenario(dir.path(), "[sweep]\nseeds = [1, 2, 3]\n")).unwrap();
+    let ids: Vec<&str> = plan.cases.iter().map(|c| c.id.as_str()).collect();
+    assert_eq!(ids, ["seed=1", "seed=2", "seed=3"]);
+    // seed=1 as an older version wrote it, seed=2 with every new figure, seed=3 pending.
+    let old = identify("arx", "theta", "ARX na=1 nb=[1 1] nk=[1 1]", &[70.0, 71.0]);
+    let mut new = identify("arx", "theta", "ARX na=1 nb=[1 1] nk=[1 1]", &[72.0, 73.0]);
+    let m = new.selected.as_mut().unwrap();
+    m.validation[0].residuals = Some(residuals(true, true, true, 0.5));
+    m.validation[1].residuals = Some(residuals(false, true, true, 0.004));
+    m.truth_frf_error = vec![frf("u1", 0.1, 1.5), frf("u2", 0.3, 2.5)];
+    m.spa_frf_error = vec![frf("u1", 0.2, 0.5), frf("u2", 0.4, 4.0)];
+    let root = dir.path().join("sweep");
+    let cases = root.join("cases");
+    write_case(
+        &cases,
+        "seed=1",
+        1,
+        &summary("servo", "servomotor", 1, vec![old], Vec::new()),
+    );
+    let base = [
+        "case",
+        "seed",
+        "status",
+        "error",
+        "arx:selected",
+        "arx:fit_percent:v0",
+        "arx:fit_percent:v1",
+    ];
+    assert_eq!(
+        merge(&plan, &root).unwrap().header,
+        base,
+        "old folders: no new columns"
+    );
+    write_case(
+        &cases,
+        "seed=2",
+        2,
+        &summary("servo", "servomotor", 2, vec![new], Vec::new()),
+    );
+    let table = merge(&plan, &root).unwrap();
+    let added = [
+        ("arx:whiteness_expected", "1"),
+        ("arx:whiteness_passed:v0", "1"),
+        ("arx:whiteness_passed:v1", "0"),
+        ("arx:independence_passed:v0", "1"),
+        ("arx:independence_passed:v1", "1"),
+        ("arx:ljung_box_p:v0", "0.5"),
+        ("arx:ljung_box_p:v1", "0.004"),
+        ("arx:truth_frf_mean_relative_error:u1", "0.1"),
+        ("arx:truth_frf_mean_relative_error:u2", "0.3"),
+        ("arx:truth_frf_worst_gain_error_db:u1", "1.5"),
+        ("arx:truth_frf_worst_gain_error_db:u2", "2.5"),
+        ("arx:spa_frf_mean_relative_error:u1", "0.2"),
+        ("arx:spa_frf_mean_relative_error:u2", "0.4"),
+        ("arx:spa_frf_worst_gain_error_db:u1", "0.5"),
+        ("arx:spa_frf_worst_gain_error_db:u2", "4"),
+    ];
+    let mut header: Vec<&str> = base.to_vec();
+    header.extend(added.iter().map(|(c, _)| *c));
+    assert_eq!(table.header, header);
+    let mut row = vec![
+        "seed=2",
+        "2",
+        "ok",
+        "",
+        "ARX na=1 nb=[1 1] nk=[1 1]",
+        "72",
+        "73",
+    ];
+    row.extend(added.iter().map(|(_, v)| *v));
+    assert_eq!(table.rows[1], row);
+    // The older case leaves the new cells empty; the pending one has none.
+    assert!(
+        table.rows[0][7..].iter().all(String::is_empty),
+        "{:?}",
+        table.rows[0]
+    );
+    assert_eq!(table.rows[2][2], "pending");
+    // A pure function of the folders: copied in the other order, the same bytes.
+    let copy = dir.path().join("copy");
+    for id in ["seed=2", "seed=1"] {
+        let to = copy.join("cases").join(id);
+        std::fs::create_dir_all(&to).unwrap();
+        for f in ["case.json", "summary.json"] {
+            std::fs::copy(cases.join(id).join(f), to.join(f)).unwrap();
+        }
+    }
+    let again = merge(&plan, &copy).unwrap();
+    assert_eq!(again.to_csv().unwrap(), table.to_csv().unwrap());
 }
 
 /// Column `channel` (header `<channel> [<unit>]`) of a dataset CSV a case wrote.

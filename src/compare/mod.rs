@@ -66,10 +66,16 @@ pub struct Comparison {
     pub error: StructureTable,
     /// Frequency-response error against the true plant % (lower is better; simulated
     /// robots), same layout; empty when no folder has it.
-    #[serde(default = "empty_truth", skip_serializing_if = "StructureTable::is_empty")]
+    #[serde(
+        default = "empty_truth",
+        skip_serializing_if = "StructureTable::is_empty"
+    )]
     pub truth_frf: StructureTable,
     /// The same error against the data's `spa` estimate, for the rows without a true plant.
-    #[serde(default = "empty_spa", skip_serializing_if = "StructureTable::is_empty")]
+    #[serde(
+        default = "empty_spa",
+        skip_serializing_if = "StructureTable::is_empty"
+    )]
     pub spa_frf: StructureTable,
     /// Rows whose best structure by fit is not their best by the truth (or `spa`) error.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

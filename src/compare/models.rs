@@ -111,7 +111,10 @@ pub fn located(cases: &[CaseResult]) -> Vec<Located<'_>> {
 
 /// 100 x the mean over inputs of the mean relative error; `None` when not computed.
 pub fn frf_percent(errors: &[FrfError]) -> Option<f64> {
-    let v: Vec<f64> = errors.iter().map(|e| 100.0 * e.mean_relative_error).collect();
+    let v: Vec<f64> = errors
+        .iter()
+        .map(|e| 100.0 * e.mean_relative_error)
+        .collect();
     mean(&v).filter(|v| v.is_finite())
 }
 
@@ -153,9 +156,12 @@ pub fn models(id: &IdentifySummary, figure: Figure) -> Vec<(String, String, f64)
     }
     if let Some(hw) = &id.hammerstein_wiener {
         let v = match figure {
-            Figure::FitPercent => {
-                mean(&hw.validation.iter().map(|v| v.hw_fit_percent).collect::<Vec<_>>())
-            }
+            Figure::FitPercent => mean(
+                &hw.validation
+                    .iter()
+                    .map(|v| v.hw_fit_percent)
+                    .collect::<Vec<_>>(),
+            ),
             Figure::ErrorPercent => None,
             Figure::TruthFrfError => frf_percent(&hw.truth_frf_error),
             Figure::SpaFrfError => frf_percent(&hw.spa_frf_error),

@@ -77,7 +77,11 @@ fn analysed(id: &IdentifySummary) -> Vec<(String, f64, Vec<&Residuals>)> {
     } else if let Some(m) = &id.selected {
         let head = m.label.split_whitespace().next().unwrap_or("").to_string();
         let fits: Vec<f64> = m.validation.iter().map(|v| v.fit_percent).collect();
-        out.push((head, mean(&fits).unwrap_or(f64::NAN), analyses(&m.validation)));
+        out.push((
+            head,
+            mean(&fits).unwrap_or(f64::NAN),
+            analyses(&m.validation),
+        ));
     }
     if let Some(hw) = &id.hammerstein_wiener {
         let fits: Vec<f64> = hw.validation.iter().map(|v| v.hw_fit_percent).collect();
@@ -98,7 +102,11 @@ pub fn residual_table(cases: &[CaseResult]) -> ResidualTable {
     let mut best: BTreeMap<(String, String, String), (f64, Vec<&Residuals>)> = BTreeMap::new();
     for l in located(cases) {
         for (head, fit, rs) in analysed(l.id) {
-            let key = (l.row.clone(), format!("{head}{}", l.suffix), l.folder.clone());
+            let key = (
+                l.row.clone(),
+                format!("{head}{}", l.suffix),
+                l.folder.clone(),
+            );
             match best.get(&key) {
                 Some((old, _)) if !better(Figure::FitPercent, fit, *old) => {}
                 _ => {

@@ -73,16 +73,14 @@ fn residual_columns(name: &str, validation: &[ValidationScore]) -> Vec<(String, 
         let expected = scored.iter().any(|(_, r)| r.whiteness_expected);
         out.push((format!("{name}:whiteness_expected"), flag(expected)));
     }
-    let figures: [(&str, fn(&Residuals) -> String); 3] = [
-        ("whiteness_passed", |r| u8::from(r.whiteness_passed).to_string()),
-        ("independence_passed", |r| {
-            u8::from(r.independence_passed).to_string()
-        }),
-        ("ljung_box_p", |r| r.ljung_box_p.to_string()),
-    ];
-    for (figure, value) in figures {
+    for figure in ["whiteness_passed", "independence_passed", "ljung_box_p"] {
         for (record, r) in &scored {
-            out.push((format!("{name}:{figure}:{record}"), value(r)));
+            let value = match figure {
+                "whiteness_passed" => flag(r.whiteness_passed),
+                "independence_passed" => flag(r.independence_passed),
+                _ => r.ljung_box_p.to_string(),
+            };
+            out.push((format!("{name}:{figure}:{record}"), value));
         }
     }
     out
