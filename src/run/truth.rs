@@ -33,7 +33,7 @@ pub struct TruthDrive {
     pub channel: String,
     /// Mean of the estimation signal [channel unit].
     pub offset: f64,
-    /// RMS about the mean [channel unit].
+    /// RMS about the mean [channel unit]; 0 holds the signal at its offset (not excited).
     pub rms: f64,
     /// Band of the estimation signal [Hz].
     pub band_hz: (f64, f64),
@@ -56,7 +56,8 @@ pub struct TruthRun {
     pub sample_time_secs: f64,
     /// The measurement's settings.
     pub spec: TruthSpec,
-    /// Per realisation: the excited signals, the plant inputs and outputs (whole records).
+    /// Per realisation: the excited signals (drives with rms > 0, in drive order) and the
+    /// trace of the plant's inputs and outputs (whole records).
     pub records: Vec<(Vec<Vec<f64>>, engine::Trace)>,
 }
 
@@ -122,14 +123,19 @@ pub fn drives_of(
                 .map(|v| (v - offset).powi(2))
                 .sum::<f64>()
                 / values.len().max(1) as f64;
-            let rms = rms.sqrt();
+            let rms = if rms.is_finite() { rms.sqrt() } else { 0.0 };
+            let band_hz = if rms > 0.0 {
+                freq::excitation_band(values, ts, BAND_POWER_FRACTION)?
+            } else {
+                (0.0, 0.0)
+            };
             Ok(TruthDrive {
                 input: d.input,
                 track: d.track.clone(),
                 channel,
                 offset,
-                rms: if rms.is_finite() { rms } else { 0.0 },
-                band_hz: freq::excitation_band(values, ts, BAND_POWER_FRACTION)?,
+                rms,
+                band_hz,
             })
         })
         .collect()
@@ -173,12 +179,15 @@ pub fn measure(
     streams: &RecordStreams,
 ) -> Result<TruthRun> {
     let record = streams.record().to_string();
-    if drives.len() > spec.realisations {
+    let excited = drives.iter().filter(|d| d.rms > 0.0).count();
+    if excited == 0 {
+        return Err(truth_err(&record, "the estimation record excites no signal (every drive is constant)"));
+    }
+    if excited > spec.realisations {
         return Err(truth_err(
             &record,
             format!(
-                "{} excited signals need at least as many realisations, got {}; raise truth.realisations",
-                drives.len(),
+                "{excited} excited signals need at least as many realisations, got {}; raise truth.realisations",
                 spec.realisations
             ),
         ));
@@ -199,6 +208,9 @@ pub fn measure(
             let signals: Vec<Vec<f64>> = drives
                 .iter()
                 .map(|d| {
+                    if d.rms <= 0.0 {
+                        return vec![d.offset; n];
+                    }
                     let mut rng = streams.rng(&format!("truth/{r}/{}", d.channel));
                     let one = freq::random_phase_multisine(p, &bins, d.rms, d.offset, &mut rng);
                     one.iter().cycle().take(n).copied().collect()
@@ -209,7 +221,14 @@ pub fn measure(
             let trace = engine::run(plant.as_mut(), plan, |_, _| Ok(()), |k, e| {
                 truth_err(&record, format!("realisation {r}, sample {k}: {e}"))
             })?;
-            Ok((signals, trace))
+            // Only the excited signals are references of the BLA.
+            let references = drives
+                .iter()
+                .zip(signals)
+                .filter(|(d, _)| d.rms > 0.0)
+                .map(|(_, s)| s)
+                .collect();
+            Ok((references, trace))
         })
         .collect::<Result<Vec<_>>>()?;
     Ok(TruthRun {
@@ -329,6 +348,7 @@ impl TruthRun {
             excited: self
                 .drives
                 .iter()
+                .filter(|d| d.rms > 0.0)
                 .map(|d| ExcitedSignal {
                     channel: d.channel.clone(),
                     kind: if d.track.is_some() { "reference" } else { "input" }.into(),

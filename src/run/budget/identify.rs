@@ -193,6 +193,7 @@ impl ResourceEstimate {
                 .of(cost.operations, Grain::Fixed),
             );
         }
+        self.add_truth(&entry);
         let working = working_part(&entry, &data, m, &search, &filters, hw.as_ref());
         let working_bytes = working.amount;
         self.working.push(working);
@@ -366,5 +367,31 @@ fn hw_cost(hw: &HwStageSpec, key: &str, spec: &IdentifySpec, rows: u64, m: u64) 
         bytes,
         operations,
         key,
+    }
+}
+
+impl ResourceEstimate {
+    /// The truth measurement's physics steps: `cost_ratio` times its simulated estimation
+    /// record's (counted per entry, an upper bound: entries sharing a record share one).
+    fn add_truth(&mut self, entry: &Entry<'_>) {
+        let Some(truth) = entry.spec.truth_spec() else {
+            return;
+        };
+        let Some(record) = self
+            .records
+            .iter()
+            .find(|r| r.kept && r.name == entry.spec.dataset && r.physics_steps > 0)
+        else {
+            return;
+        };
+        let steps = (record.physics_steps as f64 * truth.cost_ratio).ceil();
+        self.steps.push(
+            Part::new(
+                entry.field("truth.cost_ratio"),
+                entry.what(" (truth measurement)"),
+                "lower truth.cost_ratio, or set truth = { enabled = false }",
+            )
+            .of(steps.min(u64::MAX as f64) as u64, Grain::Fixed),
+        );
     }
 }
