@@ -5,6 +5,19 @@
 use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 
+mod bla;
+mod dft;
+mod error;
+mod etfe;
+mod multisine;
+mod spa;
+
+pub use bla::{bla, Realisation};
+pub use error::{frf_error, model_response};
+pub use etfe::{etfe, Periodic};
+pub use multisine::{excitation_band, multisine_bins, random_phase_multisine};
+pub use spa::spa;
+
 /// A frequency response estimate of a MISO system (one output, one response per input).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frf {
@@ -16,6 +29,13 @@ pub struct Frf {
     pub response: Vec<Vec<Complex<f64>>>,
     /// Squared coherence in 0..=1 per input and frequency; empty where not defined.
     pub coherence: Vec<Vec<f64>>,
+}
+
+impl Frf {
+    /// The response to input `input`, one value per frequency (`None` past the last input).
+    pub fn at(&self, input: usize) -> Option<&[Complex<f64>]> {
+        self.response.get(input).map(Vec::as_slice)
+    }
 }
 
 /// One model's frequency-response error against a reference response, for one input, over
