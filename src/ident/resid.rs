@@ -16,7 +16,7 @@ use crate::error::{Error, Result};
 const Z_99: f64 = 2.576;
 
 /// Default number of lags M (MATLAB `resid`).
-pub const DEFAULT_LAGS: usize = 25;
+pub const DEFAULT_LAGS: usize = crate::config::DEFAULT_RESID_LAGS;
 
 /// How a residual analysis is done.
 #[derive(Clone, Copy, Debug, PartialEq)]
