@@ -168,10 +168,10 @@ pub(super) fn assess_linear(
     }
     let at = |f: &[f64]| freq::model_response(model, f);
     let truth_frf_error = match &refs.truth {
-        Some(t) => freq::frf_error(&at(&t.frf.frequencies_hz), &t.frf, t.band_hz, &names),
+        Some(t) => frf_error(&at(&t.frf.frequencies_hz), &t.frf, t.band_hz, &names),
         None => Vec::new(),
     };
-    let spa_frf_error = freq::frf_error(
+    let spa_frf_error = frf_error(
         &at(&refs.spa.frequencies_hz),
         &refs.spa,
         refs.spa_band_hz,
@@ -189,6 +189,19 @@ pub(super) fn assess_linear(
         spa_frf_error,
         curve: curve(&model.label(), BodeKind::Model, &bode, &names),
     })
+}
+
+/// [`freq::frf_error`] without the inputs no reference frequency fell in the band for
+/// (a band below the reference's grid): those have no figure, not a NaN one.
+fn frf_error(
+    model: &[Vec<nalgebra::Complex<f64>>],
+    reference: &Frf,
+    band_hz: (f64, f64),
+    names: &[String],
+) -> Vec<FrfError> {
+    let mut out = freq::frf_error(model, reference, band_hz, names);
+    out.retain(|e| e.frequencies > 0);
+    out
 }
 
 fn in_record(record: &str, e: Error) -> Error {
@@ -242,13 +255,13 @@ pub(super) fn assess_hw(
         None => None,
     };
     let truth_frf_error = match (&refs.truth, &bla) {
-        (Some(t), Some(g)) => freq::frf_error(&g.response, &t.frf, t.band_hz, &names),
+        (Some(t), Some(g)) => frf_error(&g.response, &t.frf, t.band_hz, &names),
         _ => Vec::new(),
     };
     let u: Vec<&[f64]> = estimation.inputs.iter().map(Vec::as_slice).collect();
     let sim = model.simulate(&estimation.inputs)?;
     let own_spa = freq::spa(&sim, &u, estimation.sample_time_secs, None)?;
-    let spa_frf_error = freq::frf_error(&own_spa.response, &refs.spa, refs.spa_band_hz, &names);
+    let spa_frf_error = frf_error(&own_spa.response, &refs.spa, refs.spa_band_hz, &names);
     let label = model.label();
     let curve_frf = bla.unwrap_or(own_spa);
     Ok(Assessment {
