@@ -158,6 +158,14 @@ pub struct SearchResult {
 }
 
 impl SearchResult {
+    /// How many candidates failed to estimate.
+    pub fn failed_count(&self) -> usize {
+        self.candidates
+            .iter()
+            .filter(|c| c.estimate.is_err())
+            .count()
+    }
+
     /// The selected candidate, if any succeeded.
     pub fn best(&self) -> Option<&Candidate> {
         self.best.map(|i| &self.candidates[i])

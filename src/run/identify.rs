@@ -102,15 +102,8 @@ pub(super) fn run_identify(
         output: spec.output.clone(),
         inputs: spec.inputs.clone(),
         candidates: result.candidates.len(),
-        failed: result
-            .candidates
-            .iter()
-            .filter(|c| c.estimate.is_err())
-            .count(),
-        selection: serde_json::to_value(spec.select)
-            .ok()
-            .and_then(|v| v.as_str().map(String::from))
-            .unwrap_or_default(),
+        failed: result.failed_count(),
+        selection: selection_name(spec),
         scoring: scoring(spec, horizon),
         search_table: table,
         correlation_delays: delays,
@@ -120,6 +113,14 @@ pub(super) fn run_identify(
         truth,
     };
     Ok((summary, identified, traces))
+}
+
+/// The selection rule as the scenario file spells it.
+fn selection_name(spec: &IdentifySpec) -> String {
+    serde_json::to_value(spec.select)
+        .ok()
+        .and_then(|v| v.as_str().map(String::from))
+        .unwrap_or_default()
 }
 
 /// The records an identification fits and validates on, after preprocessing.
