@@ -83,6 +83,8 @@ pub enum ViewKind {
     TimeSeries,
     /// A Markdown document.
     TextDocument,
+    /// Bar charts over their own x axis (the residual correlations against lag).
+    BarChart,
 }
 
 impl ViewKind {
@@ -92,6 +94,7 @@ impl ViewKind {
             Self::Spatial2D => "2D",
             Self::TimeSeries => "TimeSeries",
             Self::TextDocument => "TextDocument",
+            Self::BarChart => "BarChart",
         }
     }
 }

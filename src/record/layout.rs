@@ -27,6 +27,19 @@ pub struct IdentifyViews {
     pub plots: Vec<(String, String, Option<[f64; 4]>)>,
     /// The entry's text summary.
     pub summary: String,
+    /// The selected model's residual analysis per validation record.
+    pub residuals: Vec<ResidualViews>,
+    /// Bode plots per input: the gain plot, then the phase plot (title, entity, area).
+    pub bode: Vec<[(String, String, Option<[f64; 4]>); 2]>,
+}
+
+/// The bar charts of one record's residual analysis.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ResidualViews {
+    /// Title and entity (its bar charts beneath) of the autocorrelation.
+    pub autocorrelation: (String, String),
+    /// Title and entity of the cross-correlations with the inputs (absent without inputs).
+    pub cross_correlation: Option<(String, String)>,
 }
 
 /// The views of one `[[control]]` entry (its runs overlay).
@@ -256,11 +269,70 @@ fn identify_entry(v: &IdentifyViews) -> Node {
             bounds2d: *bounds,
         });
     }
-    Node::Container {
+    let fits = Node::Container {
         kind: Arrange::Grid,
         name: v.name.clone(),
         children,
+    };
+    if v.residuals.is_empty() && v.bode.is_empty() {
+        return fits;
     }
+    // Diagnostics get tabs of their own beside the fits, where they have room.
+    let fits = match fits {
+        Node::Container { kind, children, .. } => Node::Container {
+            kind,
+            name: "Fits".into(),
+            children,
+        },
+        view => view,
+    };
+    let mut tabs = vec![fits];
+    tabs.extend(residuals_tab(&v.residuals));
+    tabs.extend(bode_tab(&v.bode));
+    Node::Container {
+        kind: Arrange::Tabs,
+        name: v.name.clone(),
+        children: tabs,
+    }
+}
+
+/// Per record, the autocorrelation above the cross-correlations; records in a grid.
+fn residuals_tab(records: &[ResidualViews]) -> Option<Node> {
+    let columns = records
+        .iter()
+        .filter_map(|r| {
+            let mut views = vec![r.autocorrelation.clone()];
+            views.extend(r.cross_correlation.clone());
+            let views = views
+                .into_iter()
+                .map(|(title, entity)| Node::view(ViewKind::BarChart, title, &[entity]))
+                .collect();
+            Node::container(Arrange::Vertical, r.autocorrelation.0.clone(), views)
+        })
+        .collect();
+    Node::container(Arrange::Grid, "Residuals", columns)
+}
+
+/// Per input, the gain plot above the phase plot; inputs side by side.
+fn bode_tab(inputs: &[[(String, String, Option<[f64; 4]>); 2]]) -> Option<Node> {
+    let columns = inputs
+        .iter()
+        .filter_map(|pair| {
+            let views = pair
+                .iter()
+                .map(|(title, entity, bounds)| Node::View {
+                    class: ViewKind::Spatial2D,
+                    name: title.clone(),
+                    origin: entity.clone(),
+                    contents: vec!["+ $origin/**".into()],
+                    eye: None,
+                    bounds2d: *bounds,
+                })
+                .collect();
+            Node::container(Arrange::Vertical, pair[0].0.clone(), views)
+        })
+        .collect();
+    Node::container(Arrange::Horizontal, "Bode", columns)
 }
 
 fn control_entry(v: &ControlViews) -> Option<Node> {

@@ -3,6 +3,7 @@
 pub mod blueprint;
 mod common;
 pub mod control_summary;
+mod diagnostics;
 pub mod frequency_summary;
 pub mod hw_summary;
 pub mod inspect;

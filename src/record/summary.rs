@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::common::format_roots;
 use super::control_summary::{control_markdown, LoopMetrics};
+use super::diagnostics::{frequency_markdown, residuals_markdown};
 use super::frequency_summary::{FrfSummary, TruthSummary};
 use super::hw_summary::HwSummary;
 use super::structure_comparison::{structures_markdown, EqualOrders, StructureBest};
@@ -362,6 +363,8 @@ fn identify_markdown(id: &IdentifySummary, links: &IdentifyLinks) -> String {
     if let Some(hw) = &id.hammerstein_wiener {
         md.push_str(&hw.to_markdown());
     }
+    md.push_str(&residuals_markdown(id, links));
+    md.push_str(&frequency_markdown(id, links));
     md
 }
 

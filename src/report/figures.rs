@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 
 use super::plots::{self, Line, Panel, RootSet, Stroke};
-use super::traces::{ControlTraces, IdentifyTraces, StudyTraces};
+use super::traces::{BodeTrace, ControlTraces, IdentifyTraces, StudyTraces};
 use crate::error::Result;
 
 /// Folder of the plots, beside `report.md`.
@@ -37,6 +37,10 @@ pub struct IdentifyLinks {
     pub poles: Vec<PlotLink>,
     /// Fit against total order over every candidate.
     pub landscape: Option<PlotLink>,
+    /// The selected model's residual analysis, per validation record: `(record, plot)`.
+    pub residuals: Vec<(String, PlotLink)>,
+    /// Gain and phase of the data estimates, the truth and the models.
+    pub bode: Option<PlotLink>,
 }
 
 /// Every plot of a report, by section.
@@ -59,6 +63,13 @@ enum Kind {
         model: &'static str,
     },
     Landscape {
+        identify: usize,
+    },
+    Residuals {
+        identify: usize,
+        trace: usize,
+    },
+    Bode {
         identify: usize,
     },
     Responses {
@@ -182,6 +193,44 @@ impl Planner {
                 );
             }
         }
+        self.diagnostics(i, t, &id);
+    }
+
+    /// The selected model's residual analysis per record, and the Bode plot.
+    fn diagnostics(&mut self, i: usize, t: &IdentifyTraces, id: &str) {
+        for (trace, r) in t.residuals.iter().enumerate() {
+            if !r.selected || !drawable(&r.residuals.autocorrelation) {
+                continue;
+            }
+            self.push(
+                format!(
+                    "{}: residual analysis of {} on {}",
+                    t.name, r.model, r.record
+                ),
+                format!("residuals_{id}_{}", file_stem(&r.record)),
+                Kind::Residuals { identify: i, trace },
+            );
+        }
+        let drawable_bode = t.bode.as_ref().is_some_and(|b| {
+            !b.inputs.is_empty()
+                && b.curves.iter().any(|c| {
+                    c.frf
+                        .frequencies_hz
+                        .iter()
+                        .any(|f| f.is_finite() && *f > 0.0)
+                        && c.frf.gain_db.iter().any(|g| drawable(g))
+                })
+        });
+        if drawable_bode {
+            self.push(
+                format!(
+                    "{}: gain and phase of the data estimates, the truth and the models",
+                    t.name
+                ),
+                format!("bode_{id}"),
+                Kind::Bode { identify: i },
+            );
+        }
     }
 
     /// One responses plot per `[[control]]` entry with a drawable run, in first-run order.
@@ -219,14 +268,18 @@ fn links(traces: &StudyTraces, planned: &[Planned]) -> ReportLinks {
         match &p.kind {
             Kind::Fit { identify, .. }
             | Kind::Poles { identify, .. }
-            | Kind::Landscape { identify } => {
-                let entry = links
-                    .identify
-                    .entry(traces.identify[*identify].name.clone())
-                    .or_default();
+            | Kind::Landscape { identify }
+            | Kind::Residuals { identify, .. }
+            | Kind::Bode { identify } => {
+                let t = &traces.identify[*identify];
+                let entry = links.identify.entry(t.name.clone()).or_default();
                 match p.kind {
                     Kind::Fit { .. } => entry.fits.push(link),
                     Kind::Poles { .. } => entry.poles.push(link),
+                    Kind::Residuals { trace, .. } => entry
+                        .residuals
+                        .push((t.residuals[trace].record.clone(), link)),
+                    Kind::Bode { .. } => entry.bode = Some(link),
                     _ => entry.landscape = Some(link),
                 }
             }
@@ -276,6 +329,15 @@ impl Figures {
                             &t.landscape,
                         )?
                     }
+                    Kind::Residuals { identify, trace } => {
+                        let t = &traces.identify[*identify];
+                        let r = &t.residuals[*trace];
+                        plots::residual_panels(
+                            &format!("{}: residuals of {} on {}", t.name, r.model, r.record),
+                            &r.residuals,
+                        )?
+                    }
+                    Kind::Bode { identify } => bode_plot(&traces.identify[*identify])?,
                     Kind::Responses { control } => responses_plot(traces, control)?,
                 };
                 Ok((p.link.file.clone(), svg))
@@ -341,6 +403,19 @@ fn fit_plot(t: &IdentifyTraces, record: usize) -> Result<String> {
         &format!("{}: {} on {}", t.name, t.output, v.record),
         &time,
         &[panel],
+    )
+}
+
+/// The Bode plot of an entry (planned only when it has one; without, the plot's error).
+fn bode_plot(t: &IdentifyTraces) -> Result<String> {
+    let empty = BodeTrace {
+        inputs: Vec::new(),
+        band_hz: None,
+        curves: Vec::new(),
+    };
+    plots::bode(
+        &format!("{}: Bode plot", t.name),
+        t.bode.as_ref().unwrap_or(&empty),
     )
 }
 

@@ -7,11 +7,14 @@
 //!   and each from 0 on `run_time`;
 //! - `summary`: a Markdown table of the fits, the selected model and the delays;
 //! - `landscape`, `pole_zero`, `nonlinearities`, `correlation`: static 2D plots drawn with
-//!   their own axes (`<plot>/series/<name>` holds each curve or point set).
+//!   their own axes (`<plot>/series/<name>` holds each curve or point set);
+//! - `residuals/<record>/...` and `bode/<input>/...`: the model diagnostics (see
+//!   `diagnostics`).
 //!
 //! Control runs are datasets (`/outputs/<run>`, `/inputs/<run>`, `/references/<run>`,
 //! `/controller/<run>`); this module only records which of them the Control tab overlays.
 
+mod diagnostics;
 mod plot;
 
 use crate::error::Result;
@@ -76,6 +79,8 @@ impl Recorder {
             let bounds = self.log_plot(&entity, &plot)?;
             views.plots.push((title, entity, bounds));
         }
+        views.residuals = self.log_residuals(&root, t)?;
+        views.bode = self.log_bode(&root, t)?;
         if let Some(rec) = &self.rec {
             rec.log_static(
                 views.summary.as_str(),
@@ -180,6 +185,7 @@ fn landscape(t: &IdentifyTraces) -> Plot {
         series,
         equal: false,
         include: Vec::new(),
+        log_x: false,
     }
 }
 
@@ -231,6 +237,7 @@ fn pole_zero(t: &IdentifyTraces) -> Plot {
         series,
         equal: true,
         include: vec![[-1.1, -1.1], [1.1, 1.1]],
+        log_x: false,
     }
 }
 
@@ -247,6 +254,7 @@ fn nonlinearity(i: usize, c: &Curve) -> Plot {
         }],
         equal: false,
         include: Vec::new(),
+        log_x: false,
     }
 }
 
@@ -279,6 +287,7 @@ fn correlation(t: &IdentifyTraces) -> Plot {
         series,
         equal: false,
         include: vec![[0.0, 0.0]],
+        log_x: false,
     }
 }
 
@@ -395,6 +404,7 @@ fn identify_summary(t: &IdentifyTraces) -> String {
             c.input, t.output, c.delay_samples, c.delay_secs, c.coefficient
         ));
     }
+    md.push_str(&diagnostics::residual_summary(t));
     md.push_str(&format!(
         "{} candidates fitted. Overlays: records follow each other on `sim_time`; each starts at 0 on `run_time`.\n",
         t.landscape.len()

@@ -13,7 +13,15 @@ const PLOT_H: f64 = 260.0;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Style {
     Line,
+    /// A line half as wide: a rough estimate behind the others.
+    Thin,
+    /// A line more than twice as wide: the reference the others are judged against.
+    Thick,
+    /// Small points (many of them, e.g. a raw estimate at every frequency).
+    Dots,
     Points,
+    /// Separate segments, the points taken in pairs.
+    Segments,
 }
 
 pub(super) struct PlotSeries {
@@ -31,6 +39,8 @@ pub(super) struct Plot {
     pub equal: bool,
     /// Points the axes must include.
     pub include: Vec<[f64; 2]>,
+    /// A log scale on x (positive x only), ticks at 1, 2 and 5 of each decade.
+    pub log_x: bool,
 }
 
 /// Round tick positions covering `[lo, hi]`.
@@ -62,8 +72,33 @@ fn fmt_tick(v: f64) -> String {
     }
 }
 
-/// A plot's data range (padded) mapped onto its canvas of `w` x `h`, y growing upwards.
+/// Tick positions and labels of a log axis over `[lo, hi]` (in log10 units): 1, 2 and 5 of
+/// each decade when there are few decades, else the decades alone.
+fn log_ticks(lo: f64, hi: f64) -> Vec<(f64, String)> {
+    let mantissas: &[f64] = if hi - lo <= 2.5 {
+        &[1.0, 2.0, 5.0]
+    } else {
+        &[1.0]
+    };
+    let mut out = Vec::new();
+    let mut decade = lo.floor();
+    while decade <= hi && out.len() < 24 {
+        for m in mantissas {
+            let v = m * 10f64.powf(decade);
+            if (lo..=hi).contains(&v.log10()) {
+                let decimals = (-decade).max(0.0) as usize;
+                out.push((v.log10(), format!("{v:.decimals$}")));
+            }
+        }
+        decade += 1.0;
+    }
+    out
+}
+
+/// A plot's data range (padded) mapped onto its canvas of `w` x `h`, y growing upwards; on
+/// a log x axis `x` is in log10 units.
 struct Canvas {
+    log_x: bool,
     x: (f64, f64),
     y: (f64, f64),
     w: f64,
@@ -73,11 +108,13 @@ struct Canvas {
 impl Canvas {
     /// The canvas for the plot's finite points, or `None` when it has none.
     fn fit(plot: &Plot) -> Option<Self> {
+        let tx = |x: f64| if plot.log_x { x.log10() } else { x };
         let all = plot
             .series
             .iter()
             .flat_map(|s| s.points.iter())
             .chain(&plot.include)
+            .map(|p| [tx(p[0]), p[1]])
             .filter(|p| p[0].is_finite() && p[1].is_finite());
         let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
         for p in all {
@@ -103,6 +140,7 @@ impl Canvas {
             (PLOT_W, PLOT_H)
         };
         Some(Self {
+            log_x: plot.log_x,
             x: (x0, x1),
             y: (y0, y1),
             w,
@@ -110,10 +148,19 @@ impl Canvas {
         })
     }
 
+    /// `x` in the canvas's units (log10 on a log axis).
+    fn tx(&self, x: f64) -> f64 {
+        if self.log_x {
+            x.log10()
+        } else {
+            x
+        }
+    }
+
     fn map(&self, p: [f64; 2]) -> [f32; 2] {
         let ((x0, x1), (y0, y1)) = (self.x, self.y);
         [
-            ((p[0] - x0) / (x1 - x0) * self.w) as f32,
+            ((self.tx(p[0]) - x0) / (x1 - x0) * self.w) as f32,
             (self.h - (p[1] - y0) / (y1 - y0) * self.h) as f32,
         ]
     }
@@ -157,11 +204,20 @@ fn log_axes(
     let mut tick_lines = Vec::new();
     let mut tick_pos = Vec::new();
     let mut tick_labels = Vec::new();
-    for x in &ticks(x0, x1) {
-        let [px, _] = canvas.map([*x, y0]);
+    let x_ticks: Vec<(f64, String)> = if canvas.log_x {
+        log_ticks(x0, x1)
+    } else {
+        ticks(x0, x1)
+            .into_iter()
+            .map(|x| (x, fmt_tick(x)))
+            .collect()
+    };
+    for (x, label) in x_ticks {
+        // In canvas units already: map from x0 directly.
+        let px = ((x - x0) / (x1 - x0) * canvas.w) as f32;
         tick_lines.push(vec![[px, hf], [px, hf + 4.0]]);
         tick_pos.push([px, hf + 12.0]);
-        tick_labels.push(fmt_tick(*x));
+        tick_labels.push(label);
     }
     for y in &ticks(y0, y1) {
         let [_, py] = canvas.map([x0, *y]);
@@ -210,23 +266,30 @@ fn log_series(
     let pts: Vec<[f32; 2]> = s
         .points
         .iter()
-        .filter(|p| p[0].is_finite() && p[1].is_finite())
         .map(|p| canvas.map(*p))
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
         .collect();
     let path = format!("{entity}/series/{}", super::entity_name(&s.name));
+    let strips = |strips: Vec<Vec<[f32; 2]>>, radius: f32| {
+        rerun::LineStrips2D::new(strips)
+            .with_colors([color])
+            .with_radii([rerun::Radius::new_ui_points(radius)])
+    };
+    let points = |radius: f32| {
+        rerun::Points2D::new(pts.clone())
+            .with_colors([color])
+            .with_radii([rerun::Radius::new_ui_points(radius)])
+    };
     match s.style {
-        Style::Line => rec.log_static(
+        Style::Line => rec.log_static(path.as_str(), &strips(vec![pts.clone()], 1.5)),
+        Style::Thin => rec.log_static(path.as_str(), &strips(vec![pts.clone()], 0.75)),
+        Style::Thick => rec.log_static(path.as_str(), &strips(vec![pts.clone()], 3.5)),
+        Style::Segments => rec.log_static(
             path.as_str(),
-            &rerun::LineStrips2D::new([pts])
-                .with_colors([color])
-                .with_radii([rerun::Radius::new_ui_points(1.5)]),
+            &strips(pts.chunks_exact(2).map(<[_]>::to_vec).collect(), 1.0),
         ),
-        Style::Points => rec.log_static(
-            path.as_str(),
-            &rerun::Points2D::new(pts)
-                .with_colors([color])
-                .with_radii([rerun::Radius::new_ui_points(4.0)]),
-        ),
+        Style::Dots => rec.log_static(path.as_str(), &points(2.0)),
+        Style::Points => rec.log_static(path.as_str(), &points(4.0)),
     }
     .map_err(rec_err)?;
     // Legend right of the frame, one line per series, clear of the data.

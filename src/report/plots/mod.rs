@@ -19,14 +19,20 @@ use super::traces::LandscapePoint;
 use crate::error::{Error, Result};
 
 mod bars;
+mod bode;
 mod landscape;
 mod log_scatter;
+mod resid;
 mod roots;
 mod time;
 
 pub use bars::grouped_bars;
+pub use bode::{bode, bode_points, bode_value_range, BodeQuantity};
 pub use landscape::{best_per_order, landscape, LANDSCAPE_FLOOR_PERCENT, LANDSCAPE_MAX_DOTS};
 pub use log_scatter::{log_scatter, LogPanel, LogSeries};
+pub use resid::{
+    format_p, independence_verdict, residual_panels, whiteness_verdict, CLOSED_LOOP_NOTE,
+};
 #[cfg(test)]
 use roots::root_extent;
 pub use roots::{pole_zero, ROOT_VIEW_LIMIT};
