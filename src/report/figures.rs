@@ -414,7 +414,7 @@ fn bode_plot(t: &IdentifyTraces) -> Result<String> {
         curves: Vec::new(),
     };
     plots::bode(
-        &format!("{}: Bode plot", t.name),
+        &format!("{}: frequency response of {}", t.name, t.output),
         t.bode.as_ref().unwrap_or(&empty),
     )
 }

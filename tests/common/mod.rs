@@ -2,6 +2,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test code may fail loudly
 #![allow(dead_code)]
 
+pub mod diagnostics;
 pub mod two_link;
 
 use std::path::{Path, PathBuf};

@@ -185,8 +185,9 @@ fn bode_panel(
         }
         draw_curve(&mut c, title, curve, pts, &y, colour_index)?;
     }
+    // Gains mostly fall with frequency: the lower left is where the curves are not.
     if with_legend {
-        legend(&mut c, title, SeriesLabelPosition::UpperRight)?;
+        legend(&mut c, title, SeriesLabelPosition::LowerLeft)?;
     }
     Ok(())
 }

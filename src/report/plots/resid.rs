@@ -69,6 +69,18 @@ pub fn independence_verdict(r: &Residuals) -> String {
 /// The note a closed-loop record's independence verdict carries.
 pub const CLOSED_LOOP_NOTE: &str = " (lags >= 0 judged: closed loop)";
 
+/// The independence verdict with its closed-loop note, without the per-input counts when
+/// both would not fit on a title line.
+fn independence_title(r: &Residuals) -> String {
+    let note = if r.closed_loop { CLOSED_LOOP_NOTE } else { "" };
+    let full = format!("{}{note}", independence_verdict(r));
+    if fit_text(&full, TITLE_PX, WIDTH_PX - 2 * MARGIN_PX) == full {
+        return full;
+    }
+    let total: usize = r.cross_correlation_outside_band.values().sum();
+    with_note(&format!("independence: failed; {total} lags outside"), note)
+}
+
 /// Two stacked panels: the autocorrelation of the residuals at lags 0..=M with its band
 /// ±`band_99`, and the cross-correlation with each input (one colour each) at lags -M..=M
 /// with each input's ±`cross_band_99`. One marker per lag; bands as horizontal lines over a
@@ -79,7 +91,7 @@ pub fn residual_panels(title: &str, r: &Residuals) -> Result<String> {
     }
     let m = r.lags as i64;
     let auto = [Stems {
-        label: "residual autocorrelation".into(),
+        label: format!("residual autocorrelation, 99 % band ±{:.3}", r.band_99),
         first_lag: 0,
         values: &r.autocorrelation,
         band: r.band_99,
@@ -91,17 +103,20 @@ pub fn residual_panels(title: &str, r: &Residuals) -> Result<String> {
         .cross_correlation
         .iter()
         .enumerate()
-        .map(|(i, (u, values))| Stems {
-            label: format!("with {u}"),
-            first_lag: -m,
-            values,
-            band: r.cross_band_99.get(u).copied().unwrap_or(f64::NAN),
-            colour: colour(i),
-            shift: if n > 1 {
-                (i as f64 - (n - 1) as f64 / 2.0) * 0.6 / n as f64
-            } else {
-                0.0
-            },
+        .map(|(i, (u, values))| {
+            let band = r.cross_band_99.get(u).copied().unwrap_or(f64::NAN);
+            Stems {
+                label: format!("with {u}, 99 % band ±{band:.3}"),
+                first_lag: -m,
+                values,
+                band,
+                colour: colour(i),
+                shift: if n > 1 {
+                    (i as f64 - (n - 1) as f64 / 2.0) * 0.6 / n as f64
+                } else {
+                    0.0
+                },
+            }
         })
         .collect();
     let panels = if cross.is_empty() { 1 } else { 2 };
@@ -117,11 +132,7 @@ pub fn residual_panels(title: &str, r: &Residuals) -> Result<String> {
         let top = whiteness_verdict(r);
         stem_panel(&areas[0], &top, "autocorrelation", (0, m), &auto, None)?;
         if let Some(area) = areas.get(1) {
-            let bottom = if r.closed_loop {
-                with_note(&independence_verdict(r), CLOSED_LOOP_NOTE)
-            } else {
-                independence_verdict(r)
-            };
+            let bottom = independence_title(r);
             let unjudged = r.closed_loop.then_some(-m);
             stem_panel(
                 area,
@@ -153,6 +164,9 @@ fn stem_panel(
             .flat_map(|s| s.values.iter().copied().chain([s.band, -s.band]))
             .chain([0.0]),
     );
+    // Headroom for the legend's rows above the data (about 22 px each of a ~190 px area).
+    let rows = stems.len() + usize::from(unjudged.is_some());
+    let y = y.start..y.end + (y.end - y.start) * 0.12 * rows as f64;
     let mut c = chart(area, title, "lag (samples)", y_label, x0..x1, y.clone())?;
     if let Some(from) = unjudged {
         let grey = RGBColor(120, 120, 120).mix(0.12);
@@ -203,14 +217,7 @@ fn band(c: &mut Chart<'_, '_>, title: &str, s: &Stems<'_>, x: (f64, f64)) -> Res
     .map_err(|e| draw_err(title, e))?;
     for level in [b, -b] {
         let line = LineSeries::new([(x.0, level), (x.1, level)], col.stroke_width(1));
-        let drawn = c.draw_series(line).map_err(|e| draw_err(title, e))?;
-        if level > 0.0 {
-            drawn
-                .label(format!("99 % band ±{b:.3}"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 24, y)], col.stroke_width(1))
-                });
-        }
+        c.draw_series(line).map_err(|e| draw_err(title, e))?;
     }
     Ok(())
 }
