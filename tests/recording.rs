@@ -539,3 +539,160 @@ fn same_seed_gives_the_same_recorded_content() {
     let same_bytes = std::fs::read(&fa).expect("a") == std::fs::read(&fb).expect("b");
     println!("byte-identical files: {same_bytes}");
 }
+
+/// The first static value of `C` at `entity` (component `component`), decoded.
+fn static_batch<C: rerun::Component>(
+    rrd: &Path,
+    entity: &str,
+    component: rerun::ComponentDescriptor,
+) -> Vec<C> {
+    let bytes = std::fs::read(rrd).expect("rrd");
+    let decoder = re_log_encoding::DecoderApp::decode_eager(std::io::BufReader::new(&bytes[..]))
+        .expect("decodes");
+    for msg in decoder {
+        if let re_log_types::LogMsg::ArrowMsg(_, arrow) = msg.expect("message") {
+            let chunk = re_chunk::Chunk::from_arrow_msg(&arrow).expect("chunk");
+            if chunk.entity_path().to_string() != entity {
+                continue;
+            }
+            if let Some(batch) = chunk.component_batch::<C>(component.component, 0) {
+                return batch.expect("deserialises");
+            }
+        }
+    }
+    panic!("no {} at {entity}", component.component)
+}
+
+/// Length of each 1-D tensor of a bar chart: its values and its abscissa.
+fn bar_lengths(rrd: &Path, entity: &str) -> (usize, usize) {
+    let len = |d: rerun::ComponentDescriptor| {
+        let t = static_batch::<rerun::components::TensorData>(rrd, entity, d);
+        assert_eq!(t.len(), 1, "{entity}");
+        assert_eq!(t[0].0.shape.len(), 1, "{entity}: one-dimensional");
+        t[0].0.shape[0] as usize
+    };
+    (
+        len(rerun::BarChart::descriptor_values()),
+        len(rerun::BarChart::descriptor_abscissa()),
+    )
+}
+
+/// Points of each strip of a 2D plot series.
+fn strip_lengths(rrd: &Path, entity: &str) -> Vec<usize> {
+    static_batch::<rerun::components::LineStrip2D>(
+        rrd,
+        entity,
+        rerun::LineStrips2D::descriptor_strips(),
+    )
+    .iter()
+    .map(|s| s.0.len())
+    .collect()
+}
+
+#[test]
+fn residual_and_bode_diagnostics_are_recorded_with_every_value() {
+    use common::diagnostics;
+    use plantbench::record::{Recorder, Sink};
+    let dir = common::tempdir();
+    let rrd = dir.path().join("diag.rrd");
+    let inputs = ["r", "u2"];
+    let mut t = diagnostics::traces("servo", &inputs);
+    let selected = "ARMAX na=2 nb=[2] nc=1 nk=[1]";
+    diagnostics::fill(&mut t, &["smooth", "prbs"], selected, false);
+    for r in t.residuals.iter_mut().filter(|r| r.record == "prbs") {
+        r.residuals.closed_loop = true;
+    }
+    {
+        let mut rec = Recorder::new(
+            plantbench::record::rerun_log::APP_ID,
+            "diag-seed1",
+            &Sink::File(rrd.clone()),
+            ("diag", 1, "name = \"diag\""),
+            true,
+        )
+        .expect("opens");
+        rec.log_identify(&t).expect("logs");
+        rec.finish().expect("closes");
+    }
+    // To look at it: PLANTBENCH_KEEP_RRD=/tmp/diag.rrd, then render it with the viewer.
+    if let Ok(keep) = std::env::var("PLANTBENCH_KEEP_RRD") {
+        std::fs::copy(&rrd, keep).expect("kept");
+    }
+    let info = inspect(&rrd).expect("decodes");
+    let lags = 25;
+    // The selected model's correlations only: autocorrelation 0..=M, each input's
+    // cross-correlation -M..=M, and each band as two bars (up and down).
+    let resid: Vec<&str> = info
+        .entities
+        .iter()
+        .map(|e| e.path.as_str())
+        .filter(|p| p.starts_with("/identify/servo/residuals/"))
+        .collect();
+    assert_eq!(resid.len(), 2 * (2 + 2 * inputs.len()), "{resid:?}");
+    for record in ["smooth", "prbs"] {
+        let base = format!("/identify/servo/residuals/{record}");
+        let auto = format!("{base}/autocorrelation");
+        assert_eq!(
+            bar_lengths(&rrd, &format!("{auto}/r_e")),
+            (lags + 1, lags + 1)
+        );
+        assert_eq!(bar_lengths(&rrd, &format!("{auto}/band_99")), (2, 2));
+        for u in inputs {
+            let cross = format!("{base}/cross_correlation/{u}");
+            assert_eq!(
+                bar_lengths(&rrd, &format!("{cross}/r_eu")),
+                (2 * lags + 1, 2 * lags + 1)
+            );
+            assert_eq!(bar_lengths(&rrd, &format!("{cross}/band_99")), (2, 2));
+        }
+    }
+    // Bode: per input a gain and a phase plot holding every curve's points; etfe's point at
+    // -200 dB is left off the gain plot.
+    let bode = t.bode.as_ref().expect("bode");
+    for u in inputs {
+        for q in ["gain", "phase"] {
+            let plot = format!("/identify/servo/bode/{u}/{q}/series");
+            for c in &bode.curves {
+                // Models are named by their structure, short beside the plot.
+                let name = match c.kind {
+                    plantbench::report::traces::BodeKind::Model => {
+                        c.label.split(' ').next().expect("a word")
+                    }
+                    _ => c.label.as_str(),
+                };
+                let entity = format!("{plot}/{}", entity_name(name));
+                let n = c.frf.frequencies_hz.len();
+                if c.kind == plantbench::report::traces::BodeKind::Etfe {
+                    let label = if q == "gain" {
+                        "etfe (1 off scale)"
+                    } else {
+                        "etfe"
+                    };
+                    let dots = static_batch::<rerun::components::Position2D>(
+                        &rrd,
+                        &format!("{plot}/{}", entity_name(label)),
+                        rerun::Points2D::descriptor_positions(),
+                    );
+                    assert_eq!(dots.len(), n - usize::from(q == "gain"), "{entity}");
+                } else {
+                    assert_eq!(strip_lengths(&rrd, &entity), vec![n], "{entity}");
+                }
+            }
+            let band = format!("{plot}/{}", entity_name("excited band 0.100 - 10.000 Hz"));
+            assert_eq!(
+                strip_lengths(&rrd, &band),
+                vec![2, 2],
+                "the band's two edges"
+            );
+        }
+    }
+    // The layout has bar chart views for them, in tabs beside the fits.
+    let rows = content(&rrd);
+    for want in ["BarChart", "Residuals", "Bode", "Fits"] {
+        assert!(
+            rows.iter()
+                .any(|r| r.starts_with("Blueprint") && r.contains(want)),
+            "no {want} in the layout"
+        );
+    }
+}

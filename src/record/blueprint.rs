@@ -12,7 +12,7 @@ use rerun::blueprint::components::{
 };
 use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg};
 use rerun::external::re_sdk_types::blueprint::archetypes::{
-    ContainerBlueprint, EyeControls3D, TimePanelBlueprint, ViewBlueprint, ViewContents,
+    ContainerBlueprint, EyeControls3D, PlotLegend, TimePanelBlueprint, ViewBlueprint, ViewContents,
     ViewportBlueprint, VisualBounds2D,
 };
 use rerun::external::uuid::Uuid;
@@ -180,6 +180,14 @@ fn log_node(
                             y_range: rerun::datatypes::Range1D([*y0, *y1]),
                         },
                     )),
+                )?;
+            }
+            // Each bar chart holds one correlation and its band, which its title names; a
+            // legend of entity paths would only cover the bars.
+            if *class == ViewKind::BarChart {
+                stream.log(
+                    format!("{path}/PlotLegend"),
+                    &PlotLegend::new().with_visible(false),
                 )?;
             }
             if let Some(eye) = eye {

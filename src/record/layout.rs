@@ -38,8 +38,8 @@ pub struct IdentifyViews {
 pub struct ResidualViews {
     /// Title and entity (its bar charts beneath) of the autocorrelation.
     pub autocorrelation: (String, String),
-    /// Title and entity of the cross-correlations with the inputs (absent without inputs).
-    pub cross_correlation: Option<(String, String)>,
+    /// Title and entity of the cross-correlation with each input.
+    pub cross_correlation: Vec<(String, String)>,
 }
 
 /// The views of one `[[control]]` entry (its runs overlay).
@@ -296,7 +296,8 @@ fn identify_entry(v: &IdentifyViews) -> Node {
     }
 }
 
-/// Per record, the autocorrelation above the cross-correlations; records in a grid.
+/// Per record, the autocorrelation above the cross-correlation with each input (as MATLAB's
+/// `resid` stacks them); records in a grid.
 fn residuals_tab(records: &[ResidualViews]) -> Option<Node> {
     let columns = records
         .iter()

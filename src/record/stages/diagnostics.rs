@@ -1,7 +1,7 @@
 //! The identification's model diagnostics in the recording:
-//! - `residuals/<record>/autocorrelation/{band_99, r_e}` and
-//!   `residuals/<record>/cross_correlation/{band_99_<input>, r_eu_<input>}`: the selected
-//!   model's residual correlations as bar charts against lag, over the shaded 99 % band;
+//! - `residuals/<record>/autocorrelation/{r_e, band_99}` and
+//!   `residuals/<record>/cross_correlation/<input>/{r_eu, band_99}`: the selected model's
+//!   residual correlations as bar charts against lag, with the 99 % band shaded;
 //! - `bode/<input>/{gain, phase}`: 2D plots against log frequency of the data estimates, the
 //!   truth and the models, the excited band marked.
 
@@ -13,7 +13,7 @@ use crate::record::layout::ResidualViews;
 use crate::record::rerun_log::rec_err;
 use crate::record::Recorder;
 use crate::report::plots::{
-    bode_points, bode_value_range, independence_verdict, whiteness_verdict, BodeQuantity,
+    bode_points, bode_value_range, format_p, independence_verdict, whiteness_verdict, BodeQuantity,
     CLOSED_LOOP_NOTE,
 };
 use crate::report::traces::{BodeKind, BodeTrace, IdentifyTraces};
@@ -62,18 +62,12 @@ impl Recorder {
         };
         let mut views = Vec::new();
         for r in t.residuals.iter().filter(|r| r.selected) {
-            let base = format!("{root}/residuals/{}", entity_name(&r.record));
             let res = &r.residuals;
             if res.autocorrelation.is_empty() {
                 continue;
             }
+            let base = format!("{root}/residuals/{}", entity_name(&r.record));
             let auto = format!("{base}/autocorrelation");
-            let m = res.lags as i64;
-            rec.log_static(
-                format!("{auto}/band_99"),
-                &band_bars(res.band_99, 0, m, SPA),
-            )
-            .map_err(rec_err)?;
             let [cr, cg, cb] = color(0);
             let lags = (0..res.autocorrelation.len()).map(|k| k as f64);
             rec.log_static(
@@ -81,63 +75,64 @@ impl Recorder {
                 &bars(&res.autocorrelation, lags, 0.4, [cr, cg, cb, 255]),
             )
             .map_err(rec_err)?;
-            let title = format!(
-                "{}: residual autocorrelation; {}",
-                r.record,
-                whiteness_verdict(res)
-            );
-            let cross = self.log_cross(&format!("{base}/cross_correlation"), res)?;
-            let cross_title = format!(
-                "{}: residual-input cross-correlation; {}{}",
-                r.record,
-                independence_verdict(res),
-                if res.closed_loop {
-                    CLOSED_LOOP_NOTE
-                } else {
-                    ""
-                }
-            );
+            let m = res.lags as i64;
+            rec.log_static(
+                format!("{auto}/band_99"),
+                &band_bars(res.band_99, 0, m, SPA),
+            )
+            .map_err(rec_err)?;
             views.push(ResidualViews {
-                autocorrelation: (title, auto),
-                cross_correlation: cross.map(|e| (cross_title, e)),
+                autocorrelation: (autocorrelation_title(&r.record, res), auto),
+                cross_correlation: self.log_cross(&base, &r.record, res)?,
             });
         }
         Ok(views)
     }
 
-    /// Each input's cross-correlation over -M..=M beside the others, over its band (on the
-    /// judged lags only when closed loop); the entity, or `None` without inputs.
-    fn log_cross(&self, entity: &str, res: &Residuals) -> Result<Option<String>> {
+    /// Each input's cross-correlation over -M..=M over its band (the judged lags only, when
+    /// closed loop), under `<base>/cross_correlation/<input>`: title and entity of each.
+    fn log_cross(
+        &self,
+        base: &str,
+        record: &str,
+        res: &Residuals,
+    ) -> Result<Vec<(String, String)>> {
         let Some(rec) = &self.rec else {
-            return Ok(None);
+            return Ok(Vec::new());
         };
-        let n = res.cross_correlation.len();
-        if n == 0 {
-            return Ok(None);
-        }
         let m = res.lags as i64;
-        let width = 0.8 / n as f64;
+        let mut views = Vec::new();
         for (i, (u, values)) in res.cross_correlation.iter().enumerate() {
-            let u_name = entity_name(u);
-            let c = color(i);
-            if let Some(b) = res.cross_band_99.get(u) {
+            let entity = format!("{base}/cross_correlation/{}", entity_name(u));
+            let [r, g, b] = color(i);
+            let lags = (0..values.len()).map(|k| (k as i64 - m) as f64);
+            rec.log_static(
+                format!("{entity}/r_eu"),
+                &bars(values, lags, 0.4, [r, g, b, 255]),
+            )
+            .map_err(rec_err)?;
+            let band = res.cross_band_99.get(u).copied().unwrap_or(f64::NAN);
+            if band.is_finite() {
                 let from = if res.closed_loop { 0 } else { -m };
                 rec.log_static(
-                    format!("{entity}/band_99_{u_name}"),
-                    &band_bars(*b, from, m, c),
+                    format!("{entity}/band_99"),
+                    &band_bars(band, from, m, [r, g, b]),
                 )
                 .map_err(rec_err)?;
             }
-            let shift = -0.4 + width * (i as f64 + 0.5);
-            let lags = (0..values.len()).map(|k| (k as i64 - m) as f64 + shift);
-            let [r, g, b] = c;
-            rec.log_static(
-                format!("{entity}/r_eu_{u_name}"),
-                &bars(values, lags, width, [r, g, b, 255]),
-            )
-            .map_err(rec_err)?;
+            let outside = res
+                .cross_correlation_outside_band
+                .get(u)
+                .copied()
+                .unwrap_or(0);
+            let judged = if res.closed_loop { m + 1 } else { 2 * m + 1 };
+            let title = format!(
+                "{record}: cross-correlation with {u}, {outside}/{judged} lags outside ±{band:.3}{}",
+                if res.closed_loop { CLOSED_LOOP_NOTE } else { "" }
+            );
+            views.push((title, entity));
         }
-        Ok(Some(entity.to_string()))
+        Ok(views)
     }
 
     /// The Bode plots: per input, gain and phase against log frequency.
@@ -154,10 +149,7 @@ impl Recorder {
                 (BodeQuantity::Phase, "phase", "deg"),
             ] {
                 let entity = format!("{base}/{leaf}");
-                let bounds = self.log_plot(
-                    &entity,
-                    &bode_plot(bode, input, q, &format!("{leaf} [{unit}]")),
-                )?;
+                let bounds = self.log_plot(&entity, &bode_plot(bode, input, q, unit))?;
                 let title = format!("{}: {leaf} {input} -> {} [{unit}]", t.name, t.output);
                 pair.push((title, entity, bounds));
             }
@@ -201,9 +193,13 @@ fn bode_plot(bode: &BodeTrace, input: &str, q: BodeQuantity, y_label: &str) -> P
             .filter(|p| c.kind != BodeKind::Etfe || range.contains(&p.1))
             .map(|(f, v)| [f, v])
             .collect();
+        let label = match c.kind {
+            BodeKind::Model => model_name(bode, &c.label),
+            _ => c.label.clone(),
+        };
         let name = match total - points.len() {
-            0 => c.label.clone(),
-            off => format!("{} ({off} off scale)", c.label),
+            0 => label,
+            off => format!("{label} ({off} off scale)"),
         };
         series.push(PlotSeries {
             name,
@@ -219,6 +215,43 @@ fn bode_plot(bode: &BodeTrace, input: &str, q: BodeQuantity, y_label: &str) -> P
         equal: false,
         include: Vec::new(),
         log_x: true,
+        legend_step: 26.0,
+    }
+}
+
+/// The autocorrelation view's title: the whiteness verdict in short.
+fn autocorrelation_title(record: &str, res: &Residuals) -> String {
+    let outside = format!(
+        "{}/{} lags outside ±{:.3}",
+        res.autocorrelation_outside_band, res.lags, res.band_99
+    );
+    let p = format_p(res.ljung_box_p);
+    if res.whiteness_expected {
+        let verdict = if res.whiteness_passed {
+            "passed"
+        } else {
+            "failed"
+        };
+        format!("{record}: autocorrelation, whiteness p = {p} {verdict}, {outside}")
+    } else {
+        format!("{record}: autocorrelation (no noise model: whiteness not expected), {outside}")
+    }
+}
+
+/// A model's legend name: its structure (the label's first word) when no other model
+/// shares it, else the whole label; legend lines must stay short beside a small plot.
+fn model_name(bode: &BodeTrace, label: &str) -> String {
+    let structure = label.split(' ').next().unwrap_or(label);
+    let sharing = bode
+        .curves
+        .iter()
+        .filter(|c| c.kind == BodeKind::Model)
+        .filter(|c| c.label.split(' ').next() == Some(structure))
+        .count();
+    if sharing == 1 {
+        structure.to_string()
+    } else {
+        label.to_string()
     }
 }
 

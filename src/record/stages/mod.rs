@@ -186,6 +186,7 @@ fn landscape(t: &IdentifyTraces) -> Plot {
         equal: false,
         include: Vec::new(),
         log_x: false,
+        legend_step: 14.0,
     }
 }
 
@@ -238,6 +239,7 @@ fn pole_zero(t: &IdentifyTraces) -> Plot {
         equal: true,
         include: vec![[-1.1, -1.1], [1.1, 1.1]],
         log_x: false,
+        legend_step: 14.0,
     }
 }
 
@@ -255,6 +257,7 @@ fn nonlinearity(i: usize, c: &Curve) -> Plot {
         equal: false,
         include: Vec::new(),
         log_x: false,
+        legend_step: 14.0,
     }
 }
 
@@ -288,6 +291,7 @@ fn correlation(t: &IdentifyTraces) -> Plot {
         equal: false,
         include: vec![[0.0, 0.0]],
         log_x: false,
+        legend_step: 14.0,
     }
 }
 

@@ -41,6 +41,9 @@ pub(super) struct Plot {
     pub include: Vec<[f64; 2]>,
     /// A log scale on x (positive x only), ticks at 1, 2 and 5 of each decade.
     pub log_x: bool,
+    /// Distance between legend lines [scene units]: wider for a plot of many series, whose
+    /// view shows the canvas small.
+    pub legend_step: f32,
 }
 
 /// Round tick positions covering `[lo, hi]`.
@@ -178,7 +181,7 @@ impl Recorder {
         };
         log_axes(rec, entity, plot, &canvas)?;
         for (i, s) in plot.series.iter().enumerate() {
-            log_series(rec, entity, i, s, &canvas)?;
+            log_series(rec, entity, plot.legend_step * i as f32, s, &canvas)?;
         }
         Ok(Some(plot_bounds(canvas.w, canvas.h)))
     }
@@ -253,11 +256,12 @@ fn log_axes(
     Ok(())
 }
 
-/// Series `i` under `series/<name>` and its legend line right of the frame.
+/// A series under `series/<name>` and its legend line right of the frame, `legend_y` below
+/// the first.
 fn log_series(
     rec: &rerun::RecordingStream,
     entity: &str,
-    i: usize,
+    legend_y: f32,
     s: &PlotSeries,
     canvas: &Canvas,
 ) -> Result<()> {
@@ -293,7 +297,7 @@ fn log_series(
     }
     .map_err(rec_err)?;
     // Legend right of the frame, one line per series, clear of the data.
-    let y = 6.0 + 14.0 * i as f32;
+    let y = 6.0 + legend_y;
     rec.log_static(
         format!("{entity}/legend/{}", super::entity_name(&s.name)),
         &rerun::Points2D::new([[canvas.w as f32 + 14.0, y]])
