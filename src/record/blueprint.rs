@@ -145,6 +145,46 @@ fn path_of(node: &Node, id: Uuid) -> String {
     }
 }
 
+/// A view's settings beyond its class and contents: a 2D view's area, a bar chart's hidden
+/// legend, a 3D view's eye.
+fn log_view_settings(
+    stream: &RecordingStream,
+    path: &str,
+    class: ViewKind,
+    eye: Option<&Eye>,
+    bounds2d: Option<&[f64; 4]>,
+) -> rerun::RecordingStreamResult<()> {
+    if let Some([x0, x1, y0, y1]) = bounds2d {
+        stream.log(
+            format!("{path}/VisualBounds2D"),
+            &VisualBounds2D::new(rerun::blueprint::components::VisualBounds2D(
+                rerun::datatypes::Range2D {
+                    x_range: rerun::datatypes::Range1D([*x0, *x1]),
+                    y_range: rerun::datatypes::Range1D([*y0, *y1]),
+                },
+            )),
+        )?;
+    }
+    // Each bar chart holds one correlation and its band, which its title names; a
+    // legend of entity paths would only cover the bars.
+    if class == ViewKind::BarChart {
+        stream.log(
+            format!("{path}/PlotLegend"),
+            &PlotLegend::new().with_visible(false),
+        )?;
+    }
+    if let Some(eye) = eye {
+        stream.log(
+            format!("{path}/EyeControls3D"),
+            &EyeControls3D::new()
+                .with_position(eye.position)
+                .with_look_target(eye.look_target)
+                .with_eye_up(eye.up),
+        )?;
+    }
+    Ok(())
+}
+
 fn log_node(
     stream: &RecordingStream,
     node: &Node,
@@ -171,34 +211,7 @@ fn log_node(
                     .with_display_name(name.as_str())
                     .with_space_origin(origin.as_str()),
             )?;
-            if let Some([x0, x1, y0, y1]) = bounds2d {
-                stream.log(
-                    format!("{path}/VisualBounds2D"),
-                    &VisualBounds2D::new(rerun::blueprint::components::VisualBounds2D(
-                        rerun::datatypes::Range2D {
-                            x_range: rerun::datatypes::Range1D([*x0, *x1]),
-                            y_range: rerun::datatypes::Range1D([*y0, *y1]),
-                        },
-                    )),
-                )?;
-            }
-            // Each bar chart holds one correlation and its band, which its title names; a
-            // legend of entity paths would only cover the bars.
-            if *class == ViewKind::BarChart {
-                stream.log(
-                    format!("{path}/PlotLegend"),
-                    &PlotLegend::new().with_visible(false),
-                )?;
-            }
-            if let Some(eye) = eye {
-                stream.log(
-                    format!("{path}/EyeControls3D"),
-                    &EyeControls3D::new()
-                        .with_position(eye.position)
-                        .with_look_target(eye.look_target)
-                        .with_eye_up(eye.up),
-                )?;
-            }
+            log_view_settings(stream, &path, *class, eye.as_ref(), bounds2d.as_ref())?;
         }
         Node::Container {
             kind,

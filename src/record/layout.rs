@@ -16,6 +16,9 @@ pub struct SeriesGroup {
     pub entity: String,
 }
 
+/// A hand-drawn 2D plot's view: title, entity and the area to show.
+pub type PlotView = (String, String, Option<[f64; 4]>);
+
 /// The views of one `[[identify]]` entry.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct IdentifyViews {
@@ -29,8 +32,8 @@ pub struct IdentifyViews {
     pub summary: String,
     /// The selected model's residual analysis per validation record.
     pub residuals: Vec<ResidualViews>,
-    /// Bode plots per input: the gain plot, then the phase plot (title, entity, area).
-    pub bode: Vec<[(String, String, Option<[f64; 4]>); 2]>,
+    /// Bode plots per input: the gain plot, then the phase plot.
+    pub bode: Vec<[PlotView; 2]>,
 }
 
 /// The bar charts of one record's residual analysis.
@@ -315,7 +318,7 @@ fn residuals_tab(records: &[ResidualViews]) -> Option<Node> {
 }
 
 /// Per input, the gain plot above the phase plot; inputs side by side.
-fn bode_tab(inputs: &[[(String, String, Option<[f64; 4]>); 2]]) -> Option<Node> {
+fn bode_tab(inputs: &[[PlotView; 2]]) -> Option<Node> {
     let columns = inputs
         .iter()
         .filter_map(|pair| {

@@ -5,8 +5,11 @@
 use std::collections::BTreeMap;
 
 use super::plots::{self, Line, Panel, RootSet, Stroke};
-use super::traces::{BodeTrace, ControlTraces, IdentifyTraces, StudyTraces};
+use super::traces::{ControlTraces, IdentifyTraces, StudyTraces};
 use crate::error::Result;
+
+mod diagnostics;
+use diagnostics::{bode_plot, residuals_plot};
 
 /// Folder of the plots, beside `report.md`.
 pub const PLOTS_DIR: &str = "plots";
@@ -196,43 +199,6 @@ impl Planner {
         self.diagnostics(i, t, &id);
     }
 
-    /// The selected model's residual analysis per record, and the Bode plot.
-    fn diagnostics(&mut self, i: usize, t: &IdentifyTraces, id: &str) {
-        for (trace, r) in t.residuals.iter().enumerate() {
-            if !r.selected || !drawable(&r.residuals.autocorrelation) {
-                continue;
-            }
-            self.push(
-                format!(
-                    "{}: residual analysis of {} on {}",
-                    t.name, r.model, r.record
-                ),
-                format!("residuals_{id}_{}", file_stem(&r.record)),
-                Kind::Residuals { identify: i, trace },
-            );
-        }
-        let drawable_bode = t.bode.as_ref().is_some_and(|b| {
-            !b.inputs.is_empty()
-                && b.curves.iter().any(|c| {
-                    c.frf
-                        .frequencies_hz
-                        .iter()
-                        .any(|f| f.is_finite() && *f > 0.0)
-                        && c.frf.gain_db.iter().any(|g| drawable(g))
-                })
-        });
-        if drawable_bode {
-            self.push(
-                format!(
-                    "{}: gain and phase of the data estimates, the truth and the models",
-                    t.name
-                ),
-                format!("bode_{id}"),
-                Kind::Bode { identify: i },
-            );
-        }
-    }
-
     /// One responses plot per `[[control]]` entry with a drawable run, in first-run order.
     fn controls(&mut self, control: &[ControlTraces]) {
         let mut controls: Vec<&str> = Vec::new();
@@ -330,12 +296,7 @@ impl Figures {
                         )?
                     }
                     Kind::Residuals { identify, trace } => {
-                        let t = &traces.identify[*identify];
-                        let r = &t.residuals[*trace];
-                        plots::residual_panels(
-                            &format!("{}: residuals of {} on {}", t.name, r.model, r.record),
-                            &r.residuals,
-                        )?
+                        residuals_plot(&traces.identify[*identify], *trace)?
                     }
                     Kind::Bode { identify } => bode_plot(&traces.identify[*identify])?,
                     Kind::Responses { control } => responses_plot(traces, control)?,
@@ -403,19 +364,6 @@ fn fit_plot(t: &IdentifyTraces, record: usize) -> Result<String> {
         &format!("{}: {} on {}", t.name, t.output, v.record),
         &time,
         &[panel],
-    )
-}
-
-/// The Bode plot of an entry (planned only when it has one; without, the plot's error).
-fn bode_plot(t: &IdentifyTraces) -> Result<String> {
-    let empty = BodeTrace {
-        inputs: Vec::new(),
-        band_hz: None,
-        curves: Vec::new(),
-    };
-    plots::bode(
-        &format!("{}: frequency response of {}", t.name, t.output),
-        t.bode.as_ref().unwrap_or(&empty),
     )
 }
 

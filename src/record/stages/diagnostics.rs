@@ -9,7 +9,7 @@ use super::plot::{Plot, PlotSeries, Style};
 use super::{color, entity_name};
 use crate::error::Result;
 use crate::ident::resid::Residuals;
-use crate::record::layout::ResidualViews;
+use crate::record::layout::{PlotView, ResidualViews};
 use crate::record::rerun_log::rec_err;
 use crate::record::Recorder;
 use crate::report::plots::{
@@ -17,9 +17,6 @@ use crate::report::plots::{
     CLOSED_LOOP_NOTE,
 };
 use crate::report::traces::{BodeKind, BodeTrace, IdentifyTraces};
-
-/// A Bode plot view: title, entity and the area to show.
-type PlotView = (String, String, Option<[f64; 4]>);
 
 /// Colours of the data estimates and the truth on the viewer's dark background.
 const SPA: [u8; 3] = [150, 150, 150];

@@ -315,3 +315,19 @@ pub fn plot_bounds(w: f64, h: f64) -> [f64; 4] {
     // Room for the tick labels left and below, the legend on the right.
     [-60.0, w + 190.0, -30.0, h + 45.0]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_ticks_are_decades_and_their_halves_and_fifths_when_few() {
+        let few: Vec<String> = log_ticks(-1.1, 0.5).into_iter().map(|t| t.1).collect();
+        assert_eq!(few, ["0.1", "0.2", "0.5", "1", "2"]);
+        let many: Vec<String> = log_ticks(-2.0, 2.2).into_iter().map(|t| t.1).collect();
+        assert_eq!(many, ["0.01", "0.1", "1", "10", "100"]);
+        assert!(log_ticks(-1.1, 0.5)
+            .iter()
+            .all(|t| (-1.1..=0.5).contains(&t.0)));
+    }
+}

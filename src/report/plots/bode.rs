@@ -237,3 +237,37 @@ fn draw_curve(
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frequency_ticks_label_1_2_5_of_each_decade_as_plain_numbers() {
+        let labels: Vec<String> = [0.05, 0.1, 0.3, 2.0, 10.0, 500.0]
+            .iter()
+            .map(hz_tick)
+            .collect();
+        assert_eq!(labels, ["0.05", "0.1", "", "2", "10", "500"]);
+        assert_eq!(
+            (hz_label(0.123), hz_label(12.5)),
+            ("0.123".into(), "12.5".into())
+        );
+    }
+
+    #[test]
+    fn the_frequency_axis_holds_every_curve_and_the_band() {
+        let trace = BodeTrace {
+            inputs: vec!["u".into()],
+            band_hz: Some([0.01, 1.0]),
+            curves: Vec::new(),
+        };
+        let r = frequency_range(&trace).expect("the band alone");
+        assert!(r.start < 0.01 && r.end > 1.0);
+        let empty = BodeTrace {
+            band_hz: None,
+            ..trace
+        };
+        assert!(bode("none", &empty).is_err());
+    }
+}

@@ -221,3 +221,66 @@ fn band(c: &mut Chart<'_, '_>, title: &str, s: &Stems<'_>, x: (f64, f64)) -> Res
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeMap;
+
+    fn analysis() -> Residuals {
+        Residuals {
+            method: "one-step".into(),
+            samples: 100,
+            dropped_samples: 2,
+            lags: 10,
+            autocorrelation: vec![1.0; 11],
+            cross_correlation: BTreeMap::from([("u".to_string(), vec![0.0; 21])]),
+            band_99: 0.2576,
+            cross_band_99: BTreeMap::from([("u".to_string(), 0.3)]),
+            autocorrelation_outside_band: 3,
+            cross_correlation_outside_band: BTreeMap::from([("u".to_string(), 0)]),
+            ljung_box_q: 40.0,
+            ljung_box_dof: 9,
+            ljung_box_p: 0.0004,
+            whiteness_expected: true,
+            whiteness_passed: false,
+            independence_passed: true,
+            closed_loop: false,
+        }
+    }
+
+    #[test]
+    fn verdicts_name_the_test_its_figure_and_the_outcome() {
+        let mut r = analysis();
+        assert_eq!(
+            whiteness_verdict(&r),
+            "whiteness: Ljung-Box p = 4.0e-4, failed; 3/10 lags outside"
+        );
+        assert_eq!(independence_verdict(&r), "independence: passed");
+        r.whiteness_expected = false;
+        r.ljung_box_p = 0.5;
+        assert_eq!(
+            whiteness_verdict(&r),
+            "no noise model: whiteness not expected (p = 0.50); 3/10 lags outside"
+        );
+        r.independence_passed = false;
+        r.cross_correlation_outside_band.insert("u".into(), 2);
+        r.closed_loop = true;
+        assert_eq!(
+            independence_title(&r),
+            "independence: failed; 2 lags outside (lags >= 0 judged: closed loop)"
+        );
+        assert_eq!(format_p(0.0), "0.00");
+    }
+
+    #[test]
+    fn a_residual_plot_needs_an_autocorrelation() {
+        let mut r = analysis();
+        assert!(residual_panels("ok", &r).is_ok());
+        r.cross_correlation.clear();
+        let one_panel = residual_panels("ok", &r).expect("draws");
+        assert!(!one_panel.contains("independence"));
+        r.autocorrelation.clear();
+        assert!(residual_panels("empty", &r).is_err());
+    }
+}
