@@ -152,6 +152,28 @@ fn check_recording(s: &Scenario, outcome: &RunOutcome) {
         if let Some(sel) = t.landscape.iter().find(|p| p.selected) {
             assert_eq!(Some(&sel.label), t.selected.as_ref());
         }
+        // The selected model's residual analysis per record; the Bode plot per input.
+        for r in t.residuals.iter().filter(|r| r.selected) {
+            let base = format!("{root}/residuals/{}", entity_name(&r.record));
+            assert!(
+                info.entity(&format!("{base}/autocorrelation/r_e"))
+                    .is_some(),
+                "{name}: {base}"
+            );
+            for u in r.residuals.cross_correlation.keys() {
+                let e = format!("{base}/cross_correlation/{}/r_eu", entity_name(u));
+                assert!(info.entity(&e).is_some(), "{name}: {e}");
+            }
+        }
+        for u in t.bode.iter().flat_map(|b| &b.inputs) {
+            for q in ["gain", "phase"] {
+                let plot = format!("{root}/bode/{}/{q}/", entity_name(u));
+                assert!(
+                    info.entities.iter().any(|e| e.path.starts_with(&plot)),
+                    "{name}: {plot}"
+                );
+            }
+        }
     }
     // Control: every run on run_time from 0, reference, output, gains where present.
     for (c, run) in outcome.traces.control.iter().zip(&s.controls) {
