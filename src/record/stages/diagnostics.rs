@@ -148,7 +148,10 @@ impl Recorder {
                 let entity = format!("{base}/{leaf}");
                 let bounds = self.log_plot(&entity, &bode_plot(bode, input, q, unit))?;
                 let title = format!("{}: {leaf} {input} -> {} [{unit}]", t.name, t.output);
-                pair.push((title, entity, bounds));
+                // A plot with no finite point is not drawn: no view for it.
+                if bounds.is_some() {
+                    pair.push((title, entity, bounds));
+                }
             }
             if let Ok(pair) = <[PlotView; 2]>::try_from(pair) {
                 views.push(pair);
