@@ -218,6 +218,9 @@ fn draw_curve(
                 .filter(|p| y.start <= p.1 && p.1 <= y.end)
                 .collect();
             let off = total - shown.len();
+            // A long record's etfe has thousands of points: keep each run's extremes.
+            let (f, v): (Vec<f64>, Vec<f64>) = shown.into_iter().unzip();
+            let shown = thin(&f, &v, MAX_POINTS);
             let label = if off > 0 {
                 format!("{} ({off} off scale)", curve.label)
             } else {
