@@ -32,13 +32,26 @@ pub struct IdentifyViews {
     pub summary: String,
     /// The selected model's residual analysis per validation record.
     pub residuals: Vec<ResidualViews>,
-    /// Bode plots per input: the gain plot, then the phase plot.
-    pub bode: Vec<[PlotView; 2]>,
+    /// Bode plots per input.
+    pub bode: Vec<BodeViews>,
+}
+
+/// The Bode plots of one input.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BodeViews {
+    /// The input's name.
+    pub input: String,
+    /// Gain against log frequency.
+    pub gain: PlotView,
+    /// Phase against log frequency.
+    pub phase: PlotView,
 }
 
 /// The bar charts of one record's residual analysis.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ResidualViews {
+    /// The validation record.
+    pub record: String,
     /// Title and entity (its bar charts beneath) of the autocorrelation.
     pub autocorrelation: (String, String),
     /// Title and entity of the cross-correlation with each input.
@@ -311,19 +324,19 @@ fn residuals_tab(records: &[ResidualViews]) -> Option<Node> {
                 .into_iter()
                 .map(|(title, entity)| Node::view(ViewKind::BarChart, title, &[entity]))
                 .collect();
-            Node::container(Arrange::Vertical, r.autocorrelation.0.clone(), views)
+            Node::container(Arrange::Vertical, r.record.clone(), views)
         })
         .collect();
     Node::container(Arrange::Grid, "Residuals", columns)
 }
 
 /// Per input, the gain plot above the phase plot; inputs side by side.
-fn bode_tab(inputs: &[[PlotView; 2]]) -> Option<Node> {
+fn bode_tab(inputs: &[BodeViews]) -> Option<Node> {
     let columns = inputs
         .iter()
-        .filter_map(|pair| {
-            let views = pair
-                .iter()
+        .filter_map(|b| {
+            let views = [&b.gain, &b.phase]
+                .into_iter()
                 .map(|(title, entity, bounds)| Node::View {
                     class: ViewKind::Spatial2D,
                     name: title.clone(),
@@ -333,7 +346,7 @@ fn bode_tab(inputs: &[[PlotView; 2]]) -> Option<Node> {
                     bounds2d: *bounds,
                 })
                 .collect();
-            Node::container(Arrange::Vertical, pair[0].0.clone(), views)
+            Node::container(Arrange::Vertical, b.input.clone(), views)
         })
         .collect();
     Node::container(Arrange::Horizontal, "Bode", columns)

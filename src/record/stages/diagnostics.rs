@@ -9,7 +9,7 @@ use super::plot::{Plot, PlotSeries, Style};
 use super::{color, entity_name};
 use crate::error::Result;
 use crate::ident::resid::Residuals;
-use crate::record::layout::{PlotView, ResidualViews};
+use crate::record::layout::{BodeViews, ResidualViews};
 use crate::record::rerun_log::rec_err;
 use crate::record::Recorder;
 use crate::report::plots::{
@@ -79,6 +79,7 @@ impl Recorder {
             )
             .map_err(rec_err)?;
             views.push(ResidualViews {
+                record: r.record.clone(),
                 autocorrelation: (autocorrelation_title(&r.record, res), auto),
                 cross_correlation: self.log_cross(&base, &r.record, res)?,
             });
@@ -133,7 +134,7 @@ impl Recorder {
     }
 
     /// The Bode plots: per input, gain and phase against log frequency.
-    pub(super) fn log_bode(&self, root: &str, t: &IdentifyTraces) -> Result<Vec<[PlotView; 2]>> {
+    pub(super) fn log_bode(&self, root: &str, t: &IdentifyTraces) -> Result<Vec<BodeViews>> {
         let Some(bode) = &t.bode else {
             return Ok(Vec::new());
         };
@@ -153,8 +154,12 @@ impl Recorder {
                     pair.push((title, entity, bounds));
                 }
             }
-            if let Ok(pair) = <[PlotView; 2]>::try_from(pair) {
-                views.push(pair);
+            if let Ok([gain, phase]) = <[_; 2]>::try_from(pair) {
+                views.push(BodeViews {
+                    input: input.clone(),
+                    gain,
+                    phase,
+                });
             }
         }
         Ok(views)
