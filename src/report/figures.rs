@@ -8,6 +8,9 @@ use super::plots::{self, Line, Panel, RootSet, Stroke};
 use super::traces::{ControlTraces, IdentifyTraces, StudyTraces};
 use crate::error::Result;
 
+mod diagnostics;
+use diagnostics::{bode_plot, residuals_plot};
+
 /// Folder of the plots, beside `report.md`.
 pub const PLOTS_DIR: &str = "plots";
 
@@ -37,6 +40,10 @@ pub struct IdentifyLinks {
     pub poles: Vec<PlotLink>,
     /// Fit against total order over every candidate.
     pub landscape: Option<PlotLink>,
+    /// The selected model's residual analysis, per validation record: `(record, plot)`.
+    pub residuals: Vec<(String, PlotLink)>,
+    /// Gain and phase of the data estimates, the truth and the models.
+    pub bode: Option<PlotLink>,
 }
 
 /// Every plot of a report, by section.
@@ -59,6 +66,13 @@ enum Kind {
         model: &'static str,
     },
     Landscape {
+        identify: usize,
+    },
+    Residuals {
+        identify: usize,
+        trace: usize,
+    },
+    Bode {
         identify: usize,
     },
     Responses {
@@ -182,6 +196,7 @@ impl Planner {
                 );
             }
         }
+        self.diagnostics(i, t, &id);
     }
 
     /// One responses plot per `[[control]]` entry with a drawable run, in first-run order.
@@ -219,14 +234,18 @@ fn links(traces: &StudyTraces, planned: &[Planned]) -> ReportLinks {
         match &p.kind {
             Kind::Fit { identify, .. }
             | Kind::Poles { identify, .. }
-            | Kind::Landscape { identify } => {
-                let entry = links
-                    .identify
-                    .entry(traces.identify[*identify].name.clone())
-                    .or_default();
+            | Kind::Landscape { identify }
+            | Kind::Residuals { identify, .. }
+            | Kind::Bode { identify } => {
+                let t = &traces.identify[*identify];
+                let entry = links.identify.entry(t.name.clone()).or_default();
                 match p.kind {
                     Kind::Fit { .. } => entry.fits.push(link),
                     Kind::Poles { .. } => entry.poles.push(link),
+                    Kind::Residuals { trace, .. } => entry
+                        .residuals
+                        .push((t.residuals[trace].record.clone(), link)),
+                    Kind::Bode { .. } => entry.bode = Some(link),
                     _ => entry.landscape = Some(link),
                 }
             }
@@ -276,6 +295,10 @@ impl Figures {
                             &t.landscape,
                         )?
                     }
+                    Kind::Residuals { identify, trace } => {
+                        residuals_plot(&traces.identify[*identify], *trace)?
+                    }
+                    Kind::Bode { identify } => bode_plot(&traces.identify[*identify])?,
                     Kind::Responses { control } => responses_plot(traces, control)?,
                 };
                 Ok((p.link.file.clone(), svg))
