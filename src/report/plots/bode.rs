@@ -110,12 +110,19 @@ pub fn bode(title: &str, trace: &BodeTrace) -> Result<String> {
     })
 }
 
-/// The value range of a panel: every curve but `etfe`, unless `etfe` is all there is.
+/// The value range of a panel: every curve but `etfe`, unless `etfe` is all there is. A
+/// phase panel with a truth or a model takes its range from those alone: a data estimate's
+/// phase, unwrapped through the noise above the excited band, runs off by thousands of
+/// degrees and would flatten the curves that matter.
 pub fn bode_value_range(trace: &BodeTrace, input: &str, q: BodeQuantity) -> Range<f64> {
+    let parametric = |k: BodeKind| matches!(k, BodeKind::Truth | BodeKind::Model);
+    let phase_by_models =
+        matches!(q, BodeQuantity::Phase) && trace.curves.iter().any(|c| parametric(c.kind));
     let others: Vec<f64> = trace
         .curves
         .iter()
         .filter(|c| c.kind != BodeKind::Etfe)
+        .filter(|c| !phase_by_models || parametric(c.kind))
         .flat_map(|c| bode_points(c, input, q).into_iter().map(|p| p.1))
         .collect();
     if others.is_empty() {
