@@ -5,6 +5,7 @@
 use nalgebra::{Complex, DMatrix};
 
 use super::dft::{period_mean, PeriodDft};
+use super::spa::MAX_SVD_ITERATIONS;
 use super::Frf;
 use crate::error::{Error, Result};
 
@@ -94,7 +95,16 @@ pub fn bla(
 
 /// `M^+ = M^H (M M^H)^-1` of a full-row-rank `M` (by SVD), or an error naming `hz`.
 fn right_inverse(m: DMatrix<Complex<f64>>, hz: f64) -> Result<DMatrix<Complex<f64>>> {
-    let svd = m.svd(true, true);
+    let finite = m.iter().all(|z| z.re.is_finite() && z.im.is_finite());
+    let svd = finite
+        .then(|| m.try_svd(true, true, f64::EPSILON, MAX_SVD_ITERATIONS))
+        .flatten()
+        .ok_or_else(|| {
+            Error::signal(
+                "bla",
+                format!("Phi_ur at {hz:.6} Hz is not finite or its SVD did not converge"),
+            )
+        })?;
     let (lo, hi) = svd
         .singular_values
         .iter()
@@ -195,8 +205,8 @@ mod tests {
             inputs: vec![vec![1.0; 64]],
             ..r.clone()
         };
-        assert!(bla(&[one.clone()], 32, 2, &[1], 0.1).is_err());
-        assert!(bla(&[one.clone()], 32, 0, &[17], 0.1).is_err());
+        assert!(bla(std::slice::from_ref(&one), 32, 2, &[1], 0.1).is_err());
+        assert!(bla(std::slice::from_ref(&one), 32, 0, &[17], 0.1).is_err());
         assert!(bla(&[], 32, 0, &[1], 0.1).is_err());
         // A constant reference excites nothing at bin 1: singular, named by frequency.
         let e = bla(&[one], 32, 0, &[1], 0.1).unwrap_err().to_string();

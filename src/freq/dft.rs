@@ -222,14 +222,19 @@ mod tests {
         for (k, z) in bins.iter().zip(folded_dft(&x, 256, &bins)) {
             assert!((z - sum(*k, 256, x.len())).norm() < 1e-9 * (1.0 + z.norm()));
         }
-        // Bluestein (1000, 997 prime), radix 2 (1024, and 1 and 2), against the direct sum.
+        // Bluestein (1000, 997 prime), radix 2 (1024, and 1 and 2), against the direct sum,
+        // relative to the round-off's scale sum |x|.
+        let scale: f64 = x.iter().map(|v| v.abs()).sum();
         for n in [1000, 997, 1024] {
             let dft = PeriodDft::new(n);
             let bins: Vec<usize> = (0..n).step_by(37).collect();
-            for (k, z) in bins.iter().zip(dft.at(&x, &bins)) {
-                let d = sum(*k, n, n);
-                assert!((z - d).norm() < 1e-11 * (1.0 + d.norm()), "{n}: {k}");
-            }
+            let worst = bins
+                .iter()
+                .zip(dft.at(&x, &bins))
+                .map(|(k, z)| (z - sum(*k, n, n)).norm() / scale)
+                .fold(0.0, f64::max);
+            // Measured: 1.0e-14 (1000), 9.3e-15 (997), 7.7e-15 (1024).
+            assert!(worst < 1e-13, "{n}: {worst}");
         }
         assert_eq!(PeriodDft::new(1).full(&[3.0]), [Complex::new(3.0, 0.0)]);
         let two = PeriodDft::new(2).full(&[3.0, 1.0]);

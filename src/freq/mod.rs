@@ -1,6 +1,7 @@
 //! Frequency responses: non-parametric estimates from data (`spa`, `etfe`), the best linear
-//! approximation of a plant from periodic multisine experiments, the response of a
-//! parametric model, and the error of one response against another.
+//! approximation of a plant from periodic multisine experiments (and the random-phase
+//! multisines and excited bands those need), the response of a parametric model, and the
+//! error of one response against another.
 
 use nalgebra::Complex;
 use serde::{Deserialize, Serialize};

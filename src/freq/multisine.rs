@@ -121,17 +121,17 @@ mod tests {
         let x = random_phase_multisine(512, &bins, 0.3, 1.5, &mut rng);
         let mean = x.iter().sum::<f64>() / 512.0;
         let rms = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 512.0).sqrt();
-        // Measured: |mean - 1.5| ~ 1e-16, |rms - 0.3| ~ 1e-16.
-        assert!((mean - 1.5).abs() < 1e-12 && (rms - 0.3).abs() < 1e-12);
+        // Measured: |mean - 1.5| 8.9e-16, |rms - 0.3| 5.6e-17.
+        assert!((mean - 1.5).abs() < 1e-14 && (rms - 0.3).abs() < 1e-15);
         let spectrum = PeriodDft::new(512).full(&x);
         let line = spectrum[bins[0]].norm();
         for (k, z) in spectrum.iter().enumerate().take(256).skip(1) {
             if bins.contains(&k) {
-                // Equal amplitudes, to round-off (measured 1e-15 relative).
-                assert!((z.norm() - line).abs() < 1e-10 * line, "bin {k}");
+                // Equal amplitudes, to round-off (measured 5.3e-15 relative).
+                assert!((z.norm() - line).abs() < 5e-14 * line, "bin {k}");
             } else {
-                // No energy elsewhere (measured 1e-14 of a line).
-                assert!(z.norm() < 1e-10 * line, "bin {k}: {}", z.norm());
+                // No energy elsewhere (measured 1.3e-15 of a line).
+                assert!(z.norm() < 1e-14 * line, "bin {k}: {}", z.norm());
             }
         }
         // A different draw gives different phases, the same RMS.
@@ -175,8 +175,8 @@ mod tests {
             })
             .copied()
             .unwrap();
-        // Measured: truth 1.63 Hz, estimate within 3 % of it.
-        assert!((hi / truth - 1.0).abs() < 0.2, "{hi} vs {truth}");
+        // Measured: truth 1.501 Hz, estimate 1.49 Hz (0.7 % low).
+        assert!((hi / truth - 1.0).abs() < 0.07, "{hi} vs {truth}");
         assert!(excitation_band(&[2.0; 100], 0.01, 0.95).is_err());
         assert!(excitation_band(&x, 0.01, 1.5).is_err());
     }

@@ -16,6 +16,9 @@ pub(crate) const GRID: usize = 128;
 /// fraction of its largest (round-off of a rank-deficient matrix sits near 1e-16).
 const SINGULAR: f64 = 1e-12;
 
+/// Sweeps allowed to a small SVD (they converge in a few dozen).
+pub(crate) const MAX_SVD_ITERATIONS: usize = 1000;
+
 /// MATLAB `spa`: Blackman-Tukey spectral analysis of output `y` against inputs `u` with a Hann
 /// lag window of size `M = lag_size` (default MATLAB's `min(30, N/10)`), at MATLAB's 128
 /// frequencies `(1..=128)/128 * pi/Ts` rad/s, returned in Hz. The covariances are the biased
@@ -81,27 +84,57 @@ pub fn spa(y: &[f64], u: &[&[f64]], ts_secs: f64, lag_size: Option<usize>) -> Re
 fn solve_at(s: &Spectra, w: usize, nu: usize) -> (Vec<Complex<f64>>, f64) {
     let y = nu;
     let phi_uu = DMatrix::from_fn(nu, nu, |j, i| s.at(j, i, w));
-    let phi_yu = DMatrix::from_fn(1, nu, |_, i| s.at(y, i, w));
+    // G Phi_uu = Phi_yu with Phi_uu Hermitian, so Phi_uu G^H = Phi_yu^H.
+    let phi_uy = DMatrix::from_fn(nu, 1, |i, _| s.at(i, y, w));
     let phi_yy = s.at(y, y, w).re;
-    let sv = phi_uu.clone().svd(true, true);
-    let (lo, hi) = sv
-        .singular_values
-        .iter()
-        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| {
-            (lo.min(*v), hi.max(*v))
-        });
-    let inverse = match sv.pseudo_inverse(0.0) {
-        Ok(inv) if hi > 0.0 && lo > SINGULAR * hi => inv,
-        _ => return (vec![Complex::new(f64::NAN, f64::NAN); nu], f64::NAN),
+    let Some(g_adjoint) = hermitian_solve(phi_uu, &phi_uy) else {
+        return (vec![Complex::new(f64::NAN, f64::NAN); nu], f64::NAN);
     };
-    let g = &phi_yu * inverse;
-    let explained = (&g * phi_yu.adjoint())[(0, 0)].re;
+    let explained = (g_adjoint.adjoint() * &phi_uy)[(0, 0)].re;
     let c = if phi_yy > 0.0 {
         (explained / phi_yy).clamp(0.0, 1.0)
     } else {
         f64::NAN
     };
-    (g.iter().copied().collect(), c)
+    (g_adjoint.iter().map(|z| z.conj()).collect(), c)
+}
+
+/// `A^-1 b` for a Hermitian `A`: by Cholesky when it is positive definite (the usual case:
+/// a lag-windowed spectrum of inputs), else by SVD; `None` when `A` is singular.
+fn hermitian_solve(
+    a: DMatrix<Complex<f64>>,
+    b: &DMatrix<Complex<f64>>,
+) -> Option<DMatrix<Complex<f64>>> {
+    if a.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+        return None;
+    }
+    if let Some(chol) = a.clone().cholesky() {
+        let d: Vec<f64> = chol
+            .l_dirty()
+            .diagonal()
+            .iter()
+            .map(|z| z.norm_sqr())
+            .collect();
+        let (lo, hi) = range(&d);
+        if hi > 0.0 && lo > SINGULAR * hi {
+            return Some(chol.solve(b));
+        }
+        return None;
+    }
+    // A bounded iteration count: an SVD that does not converge is read as singular.
+    let sv = a.try_svd(true, true, f64::EPSILON, MAX_SVD_ITERATIONS)?;
+    let (lo, hi) = range(sv.singular_values.as_slice());
+    if !(hi > 0.0 && lo > SINGULAR * hi) {
+        return None;
+    }
+    sv.pseudo_inverse(0.0).ok().map(|inv| inv * b)
+}
+
+/// The smallest and largest of `v`.
+fn range(v: &[f64]) -> (f64, f64) {
+    v.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), x| {
+        (lo.min(*x), hi.max(*x))
+    })
 }
 
 /// The windowed cross spectra `Phi_ab(w) = sum_{|k| <= M} W(k) R_ab(k) e^{-i w k}` of every
@@ -115,29 +148,34 @@ struct Spectra {
 impl Spectra {
     fn new(signals: &[&[f64]], m: usize) -> Self {
         let n = signals.first().map_or(0, |s| s.len()) as f64;
-        let window: Vec<f64> = (0..=m)
-            .map(|k| 0.5 * (1.0 + (PI * k as f64 / m as f64).cos()))
-            .collect();
-        // e^{-i w k} for each grid frequency w_j = pi j / GRID and lag k <= M.
-        let phase: Vec<Vec<Complex<f64>>> = (1..=GRID)
+        // W(k) / N at lags -M..=M (index k + M).
+        let window: Vec<f64> = (0..=2 * m)
             .map(|j| {
-                (0..=m)
-                    .map(|k| Complex::from_polar(1.0, -PI * (j * k) as f64 / GRID as f64))
-                    .collect()
+                let k = j.abs_diff(m) as f64;
+                0.5 * (1.0 + (PI * k / m as f64).cos()) / n
             })
+            .collect();
+        // cos and sin of pi j k / GRID, by (j k) mod 2 GRID so that the angles stay exact.
+        let table: Vec<(f64, f64)> = (0..2 * GRID)
+            .map(|r| (PI * r as f64 / GRID as f64).sin_cos())
+            .map(|(sin, cos)| (cos, sin))
             .collect();
         let mut upper = Vec::new();
         for (a, sa) in signals.iter().enumerate() {
-            for sb in &signals[a..] {
-                // R_ab(k) and R_ab(-k) = R_ba(k), windowed.
-                let plus: Vec<f64> = (0..=m).map(|k| window[k] * dot(&sa[k..], sb) / n).collect();
-                let minus: Vec<f64> = (0..=m).map(|k| window[k] * dot(&sb[k..], sa) / n).collect();
-                let spectrum = phase
-                    .iter()
-                    .map(|e| {
-                        (1..=m).fold(Complex::new(plus[0], 0.0), |acc, k| {
-                            acc + e[k] * plus[k] + e[k].conj() * minus[k]
-                        })
+            for (b, sb) in signals.iter().enumerate().skip(a) {
+                let r = windowed_covariance(sa, sb, a == b, &window);
+                // R(k) e^{-iwk} + R(-k) e^{iwk} = (R(k) + R(-k)) cos wk - i (R(k) - R(-k)) sin wk.
+                let even: Vec<f64> = (1..=m).map(|k| r[m + k] + r[m - k]).collect();
+                let odd: Vec<f64> = (1..=m).map(|k| r[m + k] - r[m - k]).collect();
+                let spectrum = (1..=GRID)
+                    .map(|j| {
+                        let (mut re, mut im) = (r[m], 0.0);
+                        for (k, (e, o)) in even.iter().zip(&odd).enumerate() {
+                            let (cos, sin) = table[j * (k + 1) % (2 * GRID)];
+                            re += e * cos;
+                            im -= o * sin;
+                        }
+                        Complex::new(re, im)
                     })
                     .collect();
                 upper.push(spectrum);
@@ -168,25 +206,60 @@ impl Spectra {
     }
 }
 
-/// `sum_t a_t b_t` over the shorter of the two, in four lanes (the compiler keeps strict
-/// order for one accumulator, which would make `spa` several times slower).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
+/// `W(k) R_ab(k)` at lags `-M..=M` (entry `k + M`) for `window[k + M] = W(k) / N`. The Hann
+/// window is zero at `|k| = M`, so those lags are not summed; an auto-covariance is even, so
+/// only its lags `k >= 0` are.
+fn windowed_covariance(a: &[f64], b: &[f64], auto: bool, window: &[f64]) -> Vec<f64> {
+    let m = window.len() / 2;
+    let inner = m.saturating_sub(1);
+    let lag = |j: usize| -> usize { j.abs_diff(m) };
+    let raw: Vec<f64> = if auto {
+        let half = cross_covariance(a, b, 0, inner);
+        (0..=2 * m)
+            .map(|j| if lag(j) < m { half[lag(j)] } else { 0.0 })
+            .collect()
+    } else {
+        let full = cross_covariance(a, b, inner, inner);
+        (0..=2 * m)
+            .map(|j| if lag(j) < m { full[j - 1] } else { 0.0 })
+            .collect()
+    };
+    raw.iter().zip(window).map(|(c, w)| c * w).collect()
+}
+
+/// `N R_ab(k) = sum_t a(t+k) b(t)` for `k = -back..=ahead` (entry `k + back`), over the
+/// samples both records hold. The inner loops run over the lags, contiguous in `a` and
+/// independent of each other, so they vectorise; four samples of `b` share one pass over the
+/// accumulators, which halves the memory traffic. The cost is `(back + ahead + 1) N`.
+fn cross_covariance(a: &[f64], b: &[f64], back: usize, ahead: usize) -> Vec<f64> {
     let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut lanes = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    for (x, y) in ca.zip(cb) {
-        for l in 0..4 {
-            lanes[l] += x[l] * y[l];
+    let width = back + ahead + 1;
+    let mut acc = vec![0.0; width];
+    let mut t = 0;
+    while t < n {
+        // Samples whose whole window a[t-back ..= t+ahead] (and the next three's) is inside.
+        if t >= back && t + 3 + ahead < n {
+            let (b0, b1, b2, b3) = (b[t], b[t + 1], b[t + 2], b[t + 3]);
+            let w = &a[t - back..t + ahead + 4];
+            let lanes = acc.iter_mut().zip(w).zip(&w[1..]).zip(&w[2..]).zip(&w[3..]);
+            for ((((c, x0), x1), x2), x3) in lanes {
+                *c += x0 * b0 + x1 * b1 + x2 * b2 + x3 * b3;
+            }
+            t += 4;
+            continue;
         }
+        // Lags with 0 <= t + k < n: entries lo..=hi, reading a from t + lo - back.
+        let lo = back.saturating_sub(t);
+        let hi = (n - 1 - t + back).min(width - 1);
+        let start = t + lo - back;
+        if let (Some(out), Some(window)) = (acc.get_mut(lo..=hi), a.get(start..=start + hi - lo)) {
+            for (c, x) in out.iter_mut().zip(window) {
+                *c += x * b[t];
+            }
+        }
+        t += 1;
     }
-    lanes.iter().sum::<f64>() + tail
+    acc
 }
 
 #[cfg(test)]
@@ -194,10 +267,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn pair_indexing_and_dot() {
-        let a = [1.0, 2.0, 3.0, 4.0, 5.0];
-        assert_eq!(dot(&a, &a), 55.0);
-        assert_eq!(dot(&a[1..], &a), 40.0);
+    fn covariances_and_pair_indexing() {
+        // Small integers: every sum is exact, whatever the order.
+        let a: Vec<f64> = (0..23).map(|t| ((t * 7) % 5) as f64 - 2.0).collect();
+        let b: Vec<f64> = (0..23).map(|t| ((t * 3) % 7) as f64 - 3.0).collect();
+        // sum_t a(t+k) b(t) by hand for k = -3..=3.
+        let direct = |k: i64| -> f64 {
+            (0..23_i64)
+                .filter(|t| (0..23).contains(&(t + k)))
+                .map(|t| a[(t + k) as usize] * b[t as usize])
+                .sum()
+        };
+        let r = cross_covariance(&a, &b, 3, 3);
+        for (j, k) in (-3..=3).enumerate() {
+            assert_eq!(r[j], direct(k), "lag {k}");
+        }
+        assert_eq!(cross_covariance(&a, &b, 1, 2), r[2..6]);
         let s: Vec<Vec<f64>> = (0..3)
             .map(|i| (0..50).map(|t| ((t * (i + 3)) % 7) as f64).collect())
             .collect();
