@@ -12,8 +12,9 @@ use crate::error::{Error, Result};
 /// MATLAB's frequency grid: `(1..=128)/128 * pi/Ts` rad/s.
 pub(crate) const GRID: usize = 128;
 
-/// A per-frequency matrix is singular when its smallest singular value is below this
-/// fraction of its largest (round-off of a rank-deficient matrix sits near 1e-16).
+/// A per-frequency matrix is singular when its smallest singular value (or Cholesky pivot)
+/// is below this fraction of its largest (round-off of a rank-deficient matrix sits near
+/// 1e-16).
 const SINGULAR: f64 = 1e-12;
 
 /// Sweeps allowed to a small SVD (they converge in a few dozen).
@@ -56,9 +57,9 @@ pub fn spa(y: &[f64], u: &[&[f64]], ts_secs: f64, lag_size: Option<usize>) -> Re
             coherence[i].push(c);
         }
     }
-    if coherence
+    if response
         .first()
-        .is_some_and(|c| c.iter().all(|v| v.is_nan()))
+        .is_some_and(|g| g.iter().all(|v| v.re.is_nan()))
     {
         return Err(Error::signal(
             "spa",
@@ -301,5 +302,10 @@ mod tests {
         assert!(spa(&[1.0; 5], &[&[1.0; 5]], 0.1, None).is_err());
         assert!(spa(&[1.0; 100], &[&[0.0; 100]], 0.1, None).is_err());
         assert!(spa(&[1.0; 100], &[], 0.1, None).is_err());
+        // A zero output is a zero response, its coherence undefined.
+        let u: Vec<f64> = (0..100).map(|t| ((t * 37) % 11) as f64 - 5.0).collect();
+        let frf = spa(&[0.0; 100], &[&u], 0.1, None).unwrap();
+        assert!(frf.response[0].iter().all(|g| g.norm() == 0.0));
+        assert!(frf.coherence[0].iter().all(|c| c.is_nan()));
     }
 }
