@@ -1,7 +1,7 @@
 //! The frequency-response part of `summary.json`: the data estimates (`spa`, `etfe`), the
 //! true plant's best linear approximation, and how it was measured.
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::freq::Frf;
 
@@ -15,12 +15,28 @@ pub struct FrfSummary {
     /// Input channel names, in the order of `gain_db` and `phase_deg`.
     pub inputs: Vec<String>,
     /// `20 log10 |G_i|` per input and frequency [dB].
+    #[serde(deserialize_with = "nan_for_null")]
     pub gain_db: Vec<Vec<f64>>,
     /// Phase of `G_i`, unwrapped along frequency, per input [deg].
+    #[serde(deserialize_with = "nan_for_null")]
     pub phase_deg: Vec<Vec<f64>>,
     /// Squared coherence per input and frequency (empty where not defined).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "Vec::is_empty",
+        deserialize_with = "nan_for_null"
+    )]
     pub coherence: Vec<Vec<f64>>,
+}
+
+/// JSON has no NaN: serde_json writes a non-finite value (an undefined coherence, the gain
+/// of a zero response) as `null`; read it back as NaN.
+fn nan_for_null<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec<f64>>, D::Error> {
+    let rows: Vec<Vec<Option<f64>>> = Deserialize::deserialize(d)?;
+    Ok(rows
+        .into_iter()
+        .map(|r| r.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+        .collect())
 }
 
 impl FrfSummary {
