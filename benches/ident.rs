@@ -174,7 +174,13 @@ fn truth_cost() {
         let names = |c: &[plantbench::channel::Channel]| -> Vec<String> {
             c.iter().map(|c| c.name.clone()).collect()
         };
-        let drives = drives_of(exp, &record, &names(plant.inputs()), &names(plant.outputs())).unwrap();
+        let drives = drives_of(
+            exp,
+            &record,
+            &names(plant.inputs()),
+            &names(plant.outputs()),
+        )
+        .unwrap();
         let t = Instant::now();
         let make = || scenario.build_twin(exp);
         let streams = scenario.streams().experiment(&exp.name);

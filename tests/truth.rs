@@ -95,13 +95,20 @@ fn the_truth_recovers_a_coupled_two_by_two_plant_under_feedback() {
     let make = || -> Result<Box<dyn Plant>> { Ok(Box::new(Coupled::new())) };
     let spec = TruthSpec::default();
     let run = measure(&make, &drives, 4000, &spec, &RecordStreams::default()).unwrap();
-    assert_eq!(run.period_samples, 1000, "3 x 4000 samples over 4 x 3 periods");
+    assert_eq!(
+        run.period_samples, 1000,
+        "3 x 4000 samples over 4 x 3 periods"
+    );
     let inputs = vec!["u1".to_string(), "u2".to_string()];
     let mut worst: f64 = 0.0;
     for (i, y) in ["y1", "y2"].iter().enumerate() {
         let r = run.realisations(y, &inputs, &[0.0, 0.0]).unwrap();
         let g = run.bla(&r).unwrap();
-        assert!(g.frequencies_hz.len() > 100, "{} bins", g.frequencies_hz.len());
+        assert!(
+            g.frequencies_hz.len() > 100,
+            "{} bins",
+            g.frequencies_hz.len()
+        );
         for (j, resp) in g.response.iter().enumerate() {
             for (f, z) in g.frequencies_hz.iter().zip(resp) {
                 let c = closed_form(i, j, *f, 0.01);
@@ -123,8 +130,9 @@ fn servo_zoh(r: [f64; 5], f_hz: f64, ts: f64) -> Complex<f64> {
     let monic: Vec<f64> = den.iter().map(|c| c / r1).collect();
     let poles = plantbench::linsys::analysis::roots(&monic).unwrap();
     let eval = |p: &[f64], s: Complex<f64>| {
-        p.iter()
-            .fold(Complex::new(0.0, 0.0), |acc, c| acc * s + Complex::new(*c, 0.0))
+        p.iter().fold(Complex::new(0.0, 0.0), |acc, c| {
+            acc * s + Complex::new(*c, 0.0)
+        })
     };
     let d_den = [4.0 * r1, 3.0 * r2, 2.0 * r3, r4];
     let num = [r4, r5];
@@ -158,10 +166,21 @@ fn the_servomotor_truth_equals_equation_9_with_its_zero_order_hold() {
     )
     .unwrap();
     assert_eq!(drives.len(), 1);
-    assert!((drives[0].rms - 0.5).abs() < 0.05, "PRBS +-0.5: {}", drives[0].rms);
+    assert!(
+        (drives[0].rms - 0.5).abs() < 0.05,
+        "PRBS +-0.5: {}",
+        drives[0].rms
+    );
     let make = || scenario.build_twin(experiment);
     let streams = scenario.streams().experiment(&experiment.name);
-    let run = measure(&make, &drives, experiment.samples, &TruthSpec::default(), &streams).unwrap();
+    let run = measure(
+        &make,
+        &drives,
+        experiment.samples,
+        &TruthSpec::default(),
+        &streams,
+    )
+    .unwrap();
     let g = run
         .bla(&run.realisations("theta", &["r".into()], &[0.0]).unwrap())
         .unwrap();
@@ -181,5 +200,9 @@ fn the_servomotor_truth_equals_equation_9_with_its_zero_order_hold() {
         .fold(0.0, f64::max);
     // Measured: 2.5e-7 over the 148 excited bins (the plant is linear and noise-free; the
     // rest is the transient left after one settling period).
-    assert!(worst < 2.5e-6, "worst relative error {worst:e} over {} bins", g.frequencies_hz.len());
+    assert!(
+        worst < 2.5e-6,
+        "worst relative error {worst:e} over {} bins",
+        g.frequencies_hz.len()
+    );
 }

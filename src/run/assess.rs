@@ -93,7 +93,11 @@ impl<'a> References<'a> {
             None => None,
         };
         let nyquist = 0.5 / ts;
-        let lo = spa.frequencies_hz.first().copied().unwrap_or(nyquist / 128.0);
+        let lo = spa
+            .frequencies_hz
+            .first()
+            .copied()
+            .unwrap_or(nyquist / 128.0);
         let lo = truth
             .as_ref()
             .and_then(|t| t.frf.frequencies_hz.first().copied())
@@ -162,9 +166,7 @@ pub(super) fn assess_linear(
             closed_loop: v.closed_loop,
             ..refs.resid
         };
-        residuals.push(
-            resid::residuals(model, v.data, options).map_err(|e| in_record(v.name, e))?,
-        );
+        residuals.push(resid::residuals(model, v.data, options).map_err(|e| in_record(v.name, e))?);
     }
     let at = |f: &[f64]| freq::model_response(model, f);
     let truth_frf_error = match &refs.truth {

@@ -59,14 +59,17 @@ pub(super) fn run_identify(
         hw.annotate(spec, &mut chosen);
     }
     let (mut structure_bests, equal_orders) = compare_structures(&result);
-    let judged = Judged::new(spec, &sets, &data, context)?;
-    let (residuals, bode) = judged.apply(
-        spec,
-        &result,
-        &mut chosen,
-        &mut structure_bests,
-        hw.as_mut(),
-    )?;
+    let in_entry = |e| Error::context(format!("[[identify]] `{}`", spec.name), e);
+    let judged = Judged::new(spec, &sets, &data, context).map_err(in_entry)?;
+    let (residuals, bode) = judged
+        .apply(
+            spec,
+            &result,
+            &mut chosen,
+            &mut structure_bests,
+            hw.as_mut(),
+        )
+        .map_err(in_entry)?;
     let (spa, etfe, truth) = (
         Some(judged.spa_summary(&spec.inputs)),
         judged.etfe_summary(&spec.inputs),
@@ -138,7 +141,11 @@ impl Records {
     fn closed_loop(&self) -> Vec<bool> {
         self.validation_sets
             .iter()
-            .map(|d| d.series.iter().any(|s| s.role == crate::data::Role::Reference))
+            .map(|d| {
+                d.series
+                    .iter()
+                    .any(|s| s.role == crate::data::Role::Reference)
+            })
             .collect()
     }
 }

@@ -1,7 +1,7 @@
 //! The experiment runner: scenario -> plant (+ controllers) -> datasets -> recording + results.
 
-pub mod budget;
 mod assess;
+pub mod budget;
 mod control;
 mod hammerstein_wiener;
 mod identify;

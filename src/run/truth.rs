@@ -118,10 +118,7 @@ pub fn drives_of(
                     truth_err(&experiment.name, format!("no {role:?} series `{channel}`"))
                 })?;
             let offset = crate::linsys::mean(values);
-            let rms = values
-                .iter()
-                .map(|v| (v - offset).powi(2))
-                .sum::<f64>()
+            let rms = values.iter().map(|v| (v - offset).powi(2)).sum::<f64>()
                 / values.len().max(1) as f64;
             let rms = if rms.is_finite() { rms.sqrt() } else { 0.0 };
             let band_hz = if rms > 0.0 {
@@ -181,7 +178,10 @@ pub fn measure(
     let record = streams.record().to_string();
     let excited = drives.iter().filter(|d| d.rms > 0.0).count();
     if excited == 0 {
-        return Err(truth_err(&record, "the estimation record excites no signal (every drive is constant)"));
+        return Err(truth_err(
+            &record,
+            "the estimation record excites no signal (every drive is constant)",
+        ));
     }
     if excited > spec.realisations {
         return Err(truth_err(
@@ -218,9 +218,12 @@ pub fn measure(
                 .collect();
             let mut plant = make_plant()?;
             let plan = plan(drives, &signals, n, ts)?;
-            let trace = engine::run(plant.as_mut(), plan, |_, _| Ok(()), |k, e| {
-                truth_err(&record, format!("realisation {r}, sample {k}: {e}"))
-            })?;
+            let trace = engine::run(
+                plant.as_mut(),
+                plan,
+                |_, _| Ok(()),
+                |k, e| truth_err(&record, format!("realisation {r}, sample {k}: {e}")),
+            )?;
             // Only the excited signals are references of the BLA.
             let references = drives
                 .iter()
@@ -351,7 +354,12 @@ impl TruthRun {
                 .filter(|d| d.rms > 0.0)
                 .map(|d| ExcitedSignal {
                     channel: d.channel.clone(),
-                    kind: if d.track.is_some() { "reference" } else { "input" }.into(),
+                    kind: if d.track.is_some() {
+                        "reference"
+                    } else {
+                        "input"
+                    }
+                    .into(),
                     rms: d.rms,
                     offset: d.offset,
                 })
@@ -388,8 +396,7 @@ impl TwinRuns {
         let Some(truth) = spec.truth_spec() else {
             return Ok(None);
         };
-        let Some(experiment) = scenario.experiments.iter().find(|e| e.name == spec.dataset)
-        else {
+        let Some(experiment) = scenario.experiments.iter().find(|e| e.name == spec.dataset) else {
             return Ok(None);
         };
         let key = format!("{}/{truth:?}", experiment.name);
@@ -410,9 +417,12 @@ impl TwinRuns {
             )?;
             let make = || scenario.build_twin(experiment);
             let streams = scenario.streams().experiment(&experiment.name);
-            let run = measure(&make, &drives, experiment.samples, truth, &streams)
-                .map_err(|e| {
-                    Error::context(format!("truth measurement for [[identify]] `{}`", spec.name), e)
+            let run =
+                measure(&make, &drives, experiment.samples, truth, &streams).map_err(|e| {
+                    Error::context(
+                        format!("truth measurement for [[identify]] `{}`", spec.name),
+                        e,
+                    )
                 })?;
             self.runs.insert(key.clone(), run);
         }
@@ -427,10 +437,17 @@ pub(super) fn periodic_input(
     spec: &crate::scenario::identify::IdentifySpec,
 ) -> Option<freq::Periodic> {
     use crate::scenario::signal::SignalSpec;
-    if spec.preprocess.as_ref().is_some_and(|p| p.decimate.unwrap_or(1) > 1) {
+    if spec
+        .preprocess
+        .as_ref()
+        .is_some_and(|p| p.decimate.unwrap_or(1) > 1)
+    {
         return None;
     }
-    let experiment = scenario.experiments.iter().find(|e| e.name == spec.dataset)?;
+    let experiment = scenario
+        .experiments
+        .iter()
+        .find(|e| e.name == spec.dataset)?;
     let ts = scenario.file.simulation.sample_time_secs;
     let mut period = None;
     for d in &experiment.drives {

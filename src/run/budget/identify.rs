@@ -372,11 +372,16 @@ fn hw_cost(hw: &HwStageSpec, key: &str, spec: &IdentifySpec, rows: u64, m: u64) 
 
 impl ResourceEstimate {
     /// The truth measurement's physics steps: `cost_ratio` times its simulated estimation
-    /// record's (counted per entry, an upper bound: entries sharing a record share one).
+    /// record's, once per record and settings (the run measures each once).
     fn add_truth(&mut self, entry: &Entry<'_>) {
         let Some(truth) = entry.spec.truth_spec() else {
             return;
         };
+        let key = (entry.spec.dataset.clone(), format!("{truth:?}"));
+        if self.truths.contains(&key) {
+            return;
+        }
+        self.truths.push(key);
         let Some(record) = self
             .records
             .iter()

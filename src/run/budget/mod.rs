@@ -32,7 +32,8 @@ pub const MAX_MEMORY_BYTES: u64 = 2 * GIB;
 
 /// Default [`Limits::max_physics_steps`]: 1e9 Rapier steps over all records, 6 to 7 hours at
 /// the 20-25 us per step the shipped arm and tendon chains take on one core; the shipped
-/// scenarios need at most 1.8e5 (`scara_control`).
+/// scenarios need at most 3.6e5 (`tendon3_disturbance_colour`, its truth measurement
+/// included).
 pub const MAX_PHYSICS_STEPS: u64 = 1_000_000_000;
 
 /// Default [`Limits::max_candidates`]: 1e5 models in one `[[identify]]` search. Each is a fit
@@ -261,6 +262,9 @@ pub struct ResourceEstimate {
     identify_ops: Vec<Part>,
     candidates: Vec<Part>,
     recording: Vec<Part>,
+    /// The (record, truth settings) pairs whose truth measurement is counted: entries
+    /// sharing one share its measurement.
+    truths: Vec<(String, String)>,
 }
 
 /// Saturating product.
@@ -336,6 +340,7 @@ impl ResourceEstimate {
             identify_ops: Vec::new(),
             candidates: Vec::new(),
             recording: Vec::new(),
+            truths: Vec::new(),
         }
     }
 

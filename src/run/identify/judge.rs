@@ -97,7 +97,13 @@ impl<'a> Judged<'a> {
             }
             summary.truth_frf_error = a.truth_frf_error.clone();
             summary.spa_frf_error = a.spa_frf_error.clone();
-            self.collect(&a, model.structure().label(), true, &mut traces, &mut curves);
+            self.collect(
+                &a,
+                model.structure().label(),
+                true,
+                &mut traces,
+                &mut curves,
+            );
         }
         for best in bests.iter_mut() {
             let Some(model) = best_model(result, &best.label, spec.integrating_output)? else {
@@ -111,7 +117,12 @@ impl<'a> Judged<'a> {
             }
         }
         if let Some(hw) = hw {
-            let a = assess_hw(&hw.identified.model, &self.refs, &self.data.estimation, &records)?;
+            let a = assess_hw(
+                &hw.identified.model,
+                &self.refs,
+                &self.data.estimation,
+                &records,
+            )?;
             for (v, r) in hw.summary.validation.iter_mut().zip(&a.residuals) {
                 v.residuals = Some(r.clone());
             }
@@ -134,7 +145,12 @@ impl<'a> Judged<'a> {
         a: &Assessment,
     ) -> Result<Vec<ValidationScore>> {
         let mut out = Vec::with_capacity(self.names.len());
-        for ((name, d), r) in self.names.iter().zip(&self.data.validation).zip(&a.residuals) {
+        for ((name, d), r) in self
+            .names
+            .iter()
+            .zip(&self.data.validation)
+            .zip(&a.residuals)
+        {
             let s = score(model, d, spec.horizon())?;
             out.push(ValidationScore {
                 record: name.clone(),
@@ -194,11 +210,7 @@ fn errors(a: &Assessment) -> (Vec<FrfError>, Vec<FrfError>) {
 
 /// The fitted model of the candidate labelled `label`, as scored (integrated back for an
 /// integrating output).
-fn best_model(
-    result: &SearchResult,
-    label: &str,
-    integrating: bool,
-) -> Result<Option<PolyModel>> {
+fn best_model(result: &SearchResult, label: &str, integrating: bool) -> Result<Option<PolyModel>> {
     let found = result
         .candidates
         .iter()
