@@ -202,6 +202,22 @@ fn bad_identify_requests_are_errors_naming_the_key() {
             "dataset = \"d\"\nselect = \"aic\"\nstructures2 = 1\n",
             "unknown field `structures2`",
         ),
+        (
+            "dataset = \"d\"\nselect = \"aic\"\nresid_lags = 0\n",
+            "identify[0].resid_lags",
+        ),
+        (
+            "dataset = \"d\"\nselect = \"aic\"\ntruth = { realisations = 0 }\n",
+            "identify[0].truth.realisations",
+        ),
+        (
+            "dataset = \"d\"\nselect = \"aic\"\ntruth = { cost_ratio = nan }\n",
+            "identify[0].truth.cost_ratio",
+        ),
+        (
+            "dataset = \"d\"\nselect = \"aic\"\ntruth = { periodz = 2 }\n",
+            "unknown field `periodz`",
+        ),
     ] {
         let path = common::write(dir.path(), "b.toml", &format!("{base}{extra}"));
         let err = Scenario::load(&path).expect_err("rejected").to_string();
@@ -281,4 +297,34 @@ fn k_step_prediction_scoring_is_available_and_stated() {
         fit > 75.0,
         "one-step prediction is much easier than simulation: {fit}"
     );
+}
+
+#[test]
+fn residual_lags_beyond_the_record_are_an_error_naming_the_key_and_entry() {
+    let dir = common::tempdir();
+    let mut csv = String::from("u,y\n");
+    for k in 0..40 {
+        let u = if (k * 7) % 5 < 2 { 1.0 } else { -1.0 };
+        csv.push_str(&format!("{u},{}\n", 0.5 * u + 0.01 * ((k * 13) % 7) as f64));
+    }
+    common::write(dir.path(), "d.csv", &csv);
+    let text = "name = \"lags\"\n[[datasets]]\nname = \"d\"\nfile = \"d.csv\"\ninputs = [\"u\"]\noutputs = [\"y\"]\nsample_time_secs = 1.0\n[[identify]]\nname = \"m\"\ndataset = \"d\"\nestimation_fraction = 0.5\noutput = \"y\"\ninputs = [\"u\"]\nstructures = [\"arx\"]\nselect = \"aic\"\nresid_lags = 25\n";
+    let path = common::write(dir.path(), "lags.toml", text);
+    let scenario = Scenario::load(&path).expect("loads");
+    let out = common::tempdir();
+    let options = plantbench::run::RunOptions {
+        out_dir: out.path().to_path_buf(),
+        sink: Some(plantbench::record::Sink::None),
+        progress: false,
+    };
+    let err = plantbench::run::run_scenario(&scenario, &options).expect_err("20 samples < 27");
+    let mut chain = err.to_string();
+    let mut cause = std::error::Error::source(&err);
+    while let Some(c) = cause {
+        chain.push_str(&format!(": {c}"));
+        cause = c.source();
+    }
+    for needle in ["[[identify]] `m`", "resid_lags", "d_val"] {
+        assert!(chain.contains(needle), "{needle}: {chain}");
+    }
 }

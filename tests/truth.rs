@@ -206,3 +206,64 @@ fn the_servomotor_truth_equals_equation_9_with_its_zero_order_hold() {
         g.frequencies_hz.len()
     );
 }
+
+fn run(name: &str) -> plantbench::record::Summary {
+    let path = common::root().join(format!("scenarios/{name}.toml"));
+    let scenario = plantbench::run::Scenario::load(&path).unwrap();
+    let out = common::tempdir();
+    let options = plantbench::run::RunOptions {
+        out_dir: out.path().to_path_buf(),
+        sink: Some(plantbench::record::Sink::None),
+        progress: false,
+    };
+    plantbench::run::run_scenario(&scenario, &options)
+        .unwrap()
+        .summary
+}
+
+#[test]
+fn every_identification_is_judged_by_residuals_spa_and_the_truth() {
+    let s = run("servomotor_excitation");
+    for i in &s.identify {
+        let truth = i.truth.as_ref().expect("simulated: a truth");
+        // 3x the 20 s estimation record by default.
+        assert!(
+            (truth.simulated_secs - 60.0).abs() < 1e-9,
+            "{}",
+            truth.simulated_secs
+        );
+        assert!(truth.frf.frequencies_hz.len() >= 10);
+        assert_eq!(i.spa.as_ref().unwrap().frequencies_hz.len(), 128);
+        let sel = i.selected.as_ref().unwrap();
+        assert_eq!(sel.truth_frf_error.len(), 1);
+        assert!(sel.truth_frf_error[0].frequencies > 0);
+        assert!(sel.truth_frf_error[0].mean_relative_error.is_finite());
+        for v in &sel.validation {
+            let r = v
+                .residuals
+                .as_ref()
+                .expect("residuals per validation record");
+            assert_eq!(r.autocorrelation.len(), 26);
+            assert_eq!(r.cross_correlation["r"].len(), 51);
+            assert!((r.autocorrelation[0] - 1.0).abs() < 1e-12);
+            assert!(
+                !r.closed_loop,
+                "the servo's set-point is an open-loop input"
+            );
+        }
+    }
+    let measured = run("measured_data");
+    let dryer = measured
+        .identify
+        .iter()
+        .find(|i| i.name == "dryer")
+        .unwrap();
+    assert!(dryer.truth.is_none(), "measured data has no true plant");
+    assert_eq!(dryer.structure_bests.len(), 3, "ARX, ARMAX and OE");
+    for b in &dryer.structure_bests {
+        assert_eq!(b.spa_frf_error.len(), 1, "{}", b.label);
+        assert!(b.truth_frf_error.is_empty());
+        let r = b.validation[0].residuals.as_ref().unwrap();
+        assert_eq!(r.whiteness_expected, b.structure != "OE", "{}", b.structure);
+    }
+}
