@@ -133,14 +133,42 @@ fn validation_cost() {
     let spa_secs = best_of(20, || {
         plantbench::freq::spa(&data.output, &u, data.sample_time_secs, None).unwrap();
     });
-    let pct = |s: f64| 100.0 * s / grid_secs;
+    // What an `[[identify]]` entry runs before judging its models: the same grid as a
+    // search, every candidate fitted and scored by free-run simulation on a validation record.
+    let validation = armax_data(4000);
+    let space = SearchSpace {
+        structures: vec![Structure::Arx],
+        na: 1..=10,
+        nb: 1..=10,
+        nc: 0..=0,
+        nd: 0..=0,
+        nf: 0..=0,
+        nk: 1..=1,
+    };
+    let search_secs = best_of(3, || {
+        let v = std::slice::from_ref(&validation);
+        if let Err(e) = search(
+            &space,
+            &data,
+            v,
+            Selection::ValidationFit,
+            Horizon::Simulation,
+            &|| (),
+        ) {
+            panic!("{e}");
+        }
+    });
+    let pct = |s: f64, of: f64| 100.0 * s / of;
     println!(
-        "(e) N = 4000, 3 inputs: ARX grid {:.2} ms; residual analysis (M = 25) {:.3} ms = {:.2} % of it; spa (M = 30, 128 frequencies) {:.3} ms = {:.2} % (target < 5 % each)",
+        "(e) N = 4000, 3 inputs: ARX grid {:.2} ms (as a search scored on one validation record: {:.2} ms); residual analysis (M = 25) {:.3} ms = {:.2} % of the grid, {:.2} % of the search; spa (M = 30, 128 frequencies) {:.3} ms = {:.2} %, {:.2} % (target < 5 %)",
         grid_secs * 1e3,
+        search_secs * 1e3,
         resid_secs * 1e3,
-        pct(resid_secs),
+        pct(resid_secs, grid_secs),
+        pct(resid_secs, search_secs),
         spa_secs * 1e3,
-        pct(spa_secs)
+        pct(spa_secs, grid_secs),
+        pct(spa_secs, search_secs)
     );
 }
 

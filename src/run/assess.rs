@@ -65,10 +65,11 @@ impl<'a> References<'a> {
         let ts = estimation.sample_time_secs;
         let u: Vec<&[f64]> = estimation.inputs.iter().map(Vec::as_slice).collect();
         let spa = freq::spa(&estimation.output, &u, ts, None)?;
-        let mut hi: f64 = 0.0;
-        for x in &u {
-            hi = hi.max(freq::excitation_band(x, ts, SPA_BAND_FRACTION)?.1);
-        }
+        // A constant input has no band (and no say in the comparison).
+        let hi = u
+            .iter()
+            .filter_map(|x| freq::excitation_band(x, ts, SPA_BAND_FRACTION).ok())
+            .fold(0.0, |hi: f64, b| hi.max(b.1));
         let etfe = match (periodic, u.len()) {
             (Some(p), _) => Some(freq::etfe(&estimation.output, &u, ts, Some(p))?),
             (None, 1) => Some(freq::etfe(&estimation.output, &u, ts, None)?),
@@ -153,10 +154,13 @@ pub(super) struct Assessment {
     pub curve: BodeCurve,
 }
 
-/// Judge a polynomial model: one-step residuals, its exact frequency response.
+/// Judge a polynomial model: one-step residuals, its exact frequency response against the
+/// truth, and against `spa` its own `spa` on the estimation input (like with like: the lag
+/// window smooths both alike).
 pub(super) fn assess_linear(
     model: &PolyModel,
     refs: &References<'_>,
+    estimation: &IdData,
     validation: &[ValidationRecord<'_>],
 ) -> Result<Assessment> {
     let names = model.input_names().to_vec();
@@ -173,12 +177,8 @@ pub(super) fn assess_linear(
         Some(t) => frf_error(&at(&t.frf.frequencies_hz), &t.frf, t.band_hz, &names),
         None => Vec::new(),
     };
-    let spa_frf_error = frf_error(
-        &at(&refs.spa.frequencies_hz),
-        &refs.spa,
-        refs.spa_band_hz,
-        &names,
-    );
+    let simulated = model.simulate(&estimation.inputs, crate::ident::Initial::Zero)?;
+    let spa_frf_error = own_spa_error(&simulated, estimation, refs, &names)?;
     let bode = Frf {
         method: "the model's frequency response".into(),
         frequencies_hz: refs.bode_hz.clone(),
@@ -204,6 +204,24 @@ fn frf_error(
     let mut out = freq::frf_error(model, reference, band_hz, names);
     out.retain(|e| e.frequencies > 0);
     out
+}
+
+/// `spa` of a model's free run on the estimation input: the model seen through the same
+/// estimator as the data.
+fn own_spa(simulated: &[f64], estimation: &IdData) -> Result<Frf> {
+    let u: Vec<&[f64]> = estimation.inputs.iter().map(Vec::as_slice).collect();
+    freq::spa(simulated, &u, estimation.sample_time_secs, None)
+}
+
+/// The error of a model's own `spa` against the data's.
+fn own_spa_error(
+    simulated: &[f64],
+    estimation: &IdData,
+    refs: &References<'_>,
+    names: &[String],
+) -> Result<Vec<FrfError>> {
+    let g = own_spa(simulated, estimation)?;
+    Ok(frf_error(&g.response, &refs.spa, refs.spa_band_hz, names))
 }
 
 fn in_record(record: &str, e: Error) -> Error {
@@ -260,12 +278,13 @@ pub(super) fn assess_hw(
         (Some(t), Some(g)) => frf_error(&g.response, &t.frf, t.band_hz, &names),
         _ => Vec::new(),
     };
-    let u: Vec<&[f64]> = estimation.inputs.iter().map(Vec::as_slice).collect();
-    let sim = model.simulate(&estimation.inputs)?;
-    let own_spa = freq::spa(&sim, &u, estimation.sample_time_secs, None)?;
-    let spa_frf_error = frf_error(&own_spa.response, &refs.spa, refs.spa_band_hz, &names);
+    let simulated = model.simulate(&estimation.inputs)?;
+    let spa_frf_error = own_spa_error(&simulated, estimation, refs, &names)?;
     let label = model.label();
-    let curve_frf = bla.unwrap_or(own_spa);
+    let curve_frf = match bla {
+        Some(g) => g,
+        None => own_spa(&simulated, estimation)?,
+    };
     Ok(Assessment {
         residuals,
         truth_frf_error,

@@ -91,7 +91,7 @@ impl<'a> Judged<'a> {
         let mut curves = self.refs.curves(&spec.inputs);
         let selected_label = chosen.label.clone();
         if let (Some(model), Some(summary)) = (&chosen.model, chosen.summary.as_mut()) {
-            let a = assess_linear(model, &self.refs, &records)?;
+            let a = assess_linear(model, &self.refs, &self.data.estimation, &records)?;
             for (v, r) in summary.validation.iter_mut().zip(&a.residuals) {
                 v.residuals = Some(r.clone());
             }
@@ -109,7 +109,7 @@ impl<'a> Judged<'a> {
             let Some(model) = best_model(result, &best.label, spec.integrating_output)? else {
                 continue;
             };
-            let a = assess_linear(&model, &self.refs, &records)?;
+            let a = assess_linear(&model, &self.refs, &self.data.estimation, &records)?;
             best.validation = self.scores(spec, &model, &a)?;
             (best.truth_frf_error, best.spa_frf_error) = errors(&a);
             if Some(&best.label) != selected_label.as_ref() {
