@@ -837,11 +837,7 @@ fn report_tabulates_residuals_and_frequency_errors_and_links_their_plots() {
     }
     assert!(sec.contains("independence is judged on lags >= 0 only"));
     let freq = subsection(sec, "\n### Frequency response");
-    assert!(
-        freq.contains("best linear approximation at the estimation experiment's excitation level"),
-        "{freq}"
-    );
-    assert!(freq.contains(note));
+    assert!(freq.contains(&format!("The truth is {note}")), "{freq}");
     assert_eq!(image_links(freq), vec!["plots/bode_servo.svg".to_string()]);
     let rows = table_rows(freq, "| structure | model | input |");
     assert_eq!(

@@ -254,7 +254,7 @@ pub(super) fn frequency_markdown(id: &IdentifySummary, links: &IdentifyLinks) ->
             })
             .collect();
         body.push_str(&format!(
-            "\nThe truth is the plant's best linear approximation at the estimation experiment's excitation level: {} Measured over {:.4} - {:.4} Hz by exciting {}; {} realisations x {} periods of {} samples after {} settling periods ({:.1} s simulated).\n",
+            "\nThe truth is {} Measured over {:.4} - {:.4} Hz by exciting {}; {} realisations x {} periods of {} samples after {} settling period(s) ({:.1} s simulated).\n",
             t.note.trim_end(),
             t.band_hz[0],
             t.band_hz[1],

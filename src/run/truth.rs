@@ -375,7 +375,7 @@ impl TruthRun {
 }
 
 /// What the truth is, for the report.
-const NOTE: &str = "the plant's best linear approximation (Pintelon and Schoukens): random-phase multisines with the estimation signals' RMS, offset and band on a noise-free twin (same initial state, sensor and camera noise off), the estimation record's loops kept closed, G = Phi_yr Phi_ur^-1 over the excited signals; a nonlinear plant (friction, tendons) has a best linear approximation at every level, so this one holds at the estimation excitation's level";
+const NOTE: &str = "the plant's best linear approximation (Pintelon and Schoukens), measured with random-phase multisines of the estimation signals' RMS, offset and band on a noise-free twin (same initial state, sensor and camera noise off), the estimation record's loops kept closed, G = Phi_yr Phi_ur^-1 over the excited signals. A nonlinear plant (friction, tendons) has a best linear approximation at every level, so this one holds at the estimation excitation's level.";
 
 /// The truth runs of one scenario run, measured once per estimation experiment and shared
 /// by every identification fitted on it.
