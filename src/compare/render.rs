@@ -36,30 +36,36 @@ pub(super) fn structure_md(t: &StructureTable, md: &mut String) {
         md.push_str("(no identification results)\n\n");
         return;
     }
-    md.push_str(&format!("| robot / output | {} |\n", t.columns.join(" | ")));
-    md.push_str(&format!("|---|{}\n", "---|".repeat(t.columns.len())));
-    for row in &t.rows {
-        let cells: Vec<String> = t
-            .columns
+    markdown_grid(&t.rows, &t.columns, md, |row, col| {
+        t.cells
             .iter()
-            .map(|col| {
-                t.cells
-                    .iter()
-                    .find(|c| &c.row == row && &c.column == col)
-                    .map_or(String::new(), |c| {
-                        format!(
-                            "{} n={}<br>`{}` ({}/{})<br>best {}/{}",
-                            interval(&c.stats),
-                            c.stats.n,
-                            c.orders,
-                            c.orders_count,
-                            c.stats.n,
-                            c.best_count,
-                            c.row_cases
-                        )
-                    })
+            .find(|c| c.row == row && c.column == col)
+            .map_or(String::new(), |c| {
+                format!(
+                    "{} n={}<br>`{}` ({}/{})<br>best {}/{}",
+                    interval(&c.stats),
+                    c.stats.n,
+                    c.orders,
+                    c.orders_count,
+                    c.stats.n,
+                    c.best_count,
+                    c.row_cases
+                )
             })
-            .collect();
+    });
+}
+
+/// A robot / output x structure table, each cell written by `cell(row, column)`.
+pub(super) fn markdown_grid(
+    rows: &[String],
+    columns: &[String],
+    md: &mut String,
+    cell: impl Fn(&str, &str) -> String,
+) {
+    md.push_str(&format!("| robot / output | {} |\n", columns.join(" | ")));
+    md.push_str(&format!("|---|{}\n", "---|".repeat(columns.len())));
+    for row in rows {
+        let cells: Vec<String> = columns.iter().map(|col| cell(row, col)).collect();
         md.push_str(&format!("| {} | {} |\n", md_escape(row), cells.join(" | ")));
     }
     md.push('\n');

@@ -2,7 +2,7 @@
 //! frequency-response error against the true plant (or, without one, the data's `spa`
 //! estimate) with where its ranking disagrees with the fit's, and the residual tests.
 
-use super::render::{md_escape, pairs_md, structure_md};
+use super::render::{markdown_grid, md_escape, pairs_md, structure_md};
 use super::residuals::{ResidualCell, ResidualTable};
 use super::structures::Figure;
 use super::Comparison;
@@ -51,24 +51,14 @@ fn rate(passed: usize, n: usize) -> String {
 
 /// One table of `t`, each cell written by `cell`.
 fn grid(t: &ResidualTable, md: &mut String, cell: impl Fn(&ResidualCell) -> String) {
-    md.push_str(&format!("| robot / output | {} |\n", t.columns.join(" | ")));
-    md.push_str(&format!("|---|{}\n", "---|".repeat(t.columns.len())));
-    for row in &t.rows {
-        let cells: Vec<String> = t
-            .columns
+    markdown_grid(&t.rows, &t.columns, md, |row, col| {
+        t.cells
             .iter()
-            .map(|col| {
-                t.cells
-                    .iter()
-                    .find(|c| &c.row == row && &c.column == col)
-                    .map_or(String::new(), |c| {
-                        format!("{}<br>{} cases", cell(c), c.cases)
-                    })
+            .find(|c| c.row == row && c.column == col)
+            .map_or(String::new(), |c| {
+                format!("{}<br>{} cases", cell(c), c.cases)
             })
-            .collect();
-        md.push_str(&format!("| {} | {} |\n", md_escape(row), cells.join(" | ")));
-    }
-    md.push('\n');
+    });
 }
 
 /// The whiteness and independence pass rates; nothing when no folder has residuals.
